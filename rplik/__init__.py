@@ -1,0 +1,14 @@
+"""rplik: identification and control of robot manipulators.
+
+The RPP cylindrical manipulator of the RLSPSO paper with a correct dynamic model,
+batch and recursive least-squares estimators (with PSO-tuned initial covariance),
+induction-motor joint drives, encoder-log datasets and the paper's experiment.
+"""
+
+from __future__ import annotations
+
+from rplik import exceptions
+
+__version__ = "0.1.0"
+
+__all__ = ["__version__", "exceptions"]
