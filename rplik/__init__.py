@@ -8,7 +8,14 @@ induction-motor joint drives, encoder-log datasets and the paper's experiment.
 from __future__ import annotations
 
 from rplik import exceptions
+from rplik.manipulator import CylindricalManipulator, Link, default_links
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__", "exceptions"]
+__all__ = [
+    "CylindricalManipulator",
+    "Link",
+    "__version__",
+    "default_links",
+    "exceptions",
+]

@@ -16,8 +16,8 @@ from rplik.exceptions import NonFiniteError, ParameterError, ShapeError
 __all__ = [
     "as_finite_array",
     "as_trajectory",
-    "check_positive",
     "check_in_interval",
+    "check_positive",
 ]
 
 
@@ -55,7 +55,7 @@ def as_finite_array(
     where = f" of {owner}" if owner else ""
     try:
         arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError) as exc:  # non-numeric or ragged
         raise ShapeError(
             f"The '{name}' argument{where} must be an array of numbers. Got {value!r} instead."
         ) from exc
@@ -93,11 +93,14 @@ def as_trajectory(
     single : bool
         True when the input was one sample, so results can be squeezed back.
     """
-    arr = np.asarray(value, dtype=float) if not isinstance(value, np.ndarray) else value
-    if np.ndim(arr) == 1:
-        out = as_finite_array(arr, name, (width,), owner)
+    try:
+        ndim = np.ndim(value)
+    except ValueError:  # ragged nested sequences
+        ndim = -1
+    if ndim == 1:
+        out = as_finite_array(value, name, (width,), owner)
         return out[None, :], True
-    out = as_finite_array(arr, name, (None, width), owner)
+    out = as_finite_array(value, name, (None, width), owner)
     return out, False
 
 

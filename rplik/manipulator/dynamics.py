@@ -1,0 +1,202 @@
+r"""Rigid-body dynamics of the RPP arm in closed form, linear in the inertial parameters.
+
+Derived with the Lagrangian of three rigid links with arbitrary centres of mass
+and inertia tensors (not the paper's Appendix A, which is wrong: see
+``paper-errata.md``). With ``r = d3 + b`` and the standard parameters of
+:data:`PARAMETER_NAMES` (link frame = standard-DH frame):
+
+.. math::
+
+    M_{11} &= ZZ_1 + YY_2 + YY_3 + (m_2 + m_3) a_2^2 + 2 a_2 (MX_2 + MX_3)
+              + m_3 r^2 + 2 r MZ_3 \\
+    M_{13} &= M_{31} = MX_3 + a_2 m_3, \quad M_{22} = m_2 + m_3, \quad M_{33} = m_3 \\
+    G &= [0, (m_2 + m_3) g, 0]
+
+and ``M12 = M23 = 0``. ``M`` depends on ``d3`` only; with
+``D = dM11/dd3 = 2 (m3 r + MZ3)`` the Christoffel-symbol Coriolis matrix is
+
+.. math::
+
+    C = \tfrac12 D \begin{bmatrix} \dot d_3 & 0 & \dot\theta_1 \\ 0 & 0 & 0 \\
+        -\dot\theta_1 & 0 & 0 \end{bmatrix},
+
+so that ``dM/dt - 2C`` is skew-symmetric. Joint friction adds
+``Fv qd + Fc sign(qd)``. The five base (identifiable) rigid-body parameters are
+``ZZR = ZZ1 + YY2 + YY3 + 2 a2 (MX2 + MX3) + a2² (m2 + m3)``, ``MX3R = MX3 + a2 m3``,
+``MZ3``, ``m2`` and ``m3``.
+
+All functions here take ``(n, 3)`` arrays and a full parameter vector ``pi`` of
+length :data:`N_PARAMETERS`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rplik.manipulator.kinematics import Geometry
+from rplik.manipulator.links import STANDARD_PARAMETER_NAMES
+
+__all__ = [
+    "BASE_PARAMETER_NAMES",
+    "N_PARAMETERS",
+    "PARAMETER_NAMES",
+    "base_map",
+    "base_regressor",
+    "coriolis",
+    "friction",
+    "gravity",
+    "inertia",
+    "regressor",
+]
+
+#: Names of the 36 dynamic parameters: 10 standard parameters per link
+#: (``XX1 ... M1, XX2 ... M3``), then viscous ``FV1..FV3`` and Coulomb ``FC1..FC3`` friction.
+PARAMETER_NAMES: tuple[str, ...] = (
+    *tuple(f"{name}{link}" for link in (1, 2, 3) for name in STANDARD_PARAMETER_NAMES),
+    "FV1",
+    "FV2",
+    "FV3",
+    "FC1",
+    "FC2",
+    "FC3",
+)
+N_PARAMETERS = len(PARAMETER_NAMES)
+_I = {name: i for i, name in enumerate(PARAMETER_NAMES)}
+
+#: Names of the 11 base parameters: 5 rigid-body combinations and the 6 friction terms.
+BASE_PARAMETER_NAMES: tuple[str, ...] = (
+    "ZZR", "MX3R", "MZ3", "M2", "M3", "FV1", "FV2", "FV3", "FC1", "FC2", "FC3",
+)  # fmt: skip
+
+
+def _unpack(pi: NDArray[np.float64], geo: Geometry) -> dict[str, float]:
+    a = geo.a2
+    return {
+        "zzr": pi[_I["ZZ1"]] + pi[_I["YY2"]] + pi[_I["YY3"]]
+        + 2 * a * (pi[_I["MX2"]] + pi[_I["MX3"]])
+        + a**2 * (pi[_I["M2"]] + pi[_I["M3"]]),
+        "mx3r": pi[_I["MX3"]] + a * pi[_I["M3"]],
+        "mz3": pi[_I["MZ3"]],
+        "m2": pi[_I["M2"]],
+        "m3": pi[_I["M3"]],
+    }  # fmt: skip
+
+
+def inertia(q: NDArray[np.float64], pi: NDArray[np.float64], geo: Geometry) -> NDArray[np.float64]:
+    """Joint-space inertia matrices ``(n, 3, 3)``, kg·m² / kg·m / kg."""
+    p = _unpack(pi, geo)
+    r = q[:, 2] + geo.d3_offset
+    m = np.zeros((q.shape[0], 3, 3))
+    m[:, 0, 0] = p["zzr"] + p["m3"] * r**2 + 2 * r * p["mz3"]
+    m[:, 0, 2] = m[:, 2, 0] = p["mx3r"]
+    m[:, 1, 1] = p["m2"] + p["m3"]
+    m[:, 2, 2] = p["m3"]
+    return m
+
+
+def coriolis(
+    q: NDArray[np.float64], qd: NDArray[np.float64], pi: NDArray[np.float64], geo: Geometry
+) -> NDArray[np.float64]:
+    """Coriolis and centrifugal matrices ``C(q, qd)`` ``(n, 3, 3)`` (Christoffel symbols)."""
+    p = _unpack(pi, geo)
+    half_d = p["m3"] * (q[:, 2] + geo.d3_offset) + p["mz3"]  # D / 2
+    c = np.zeros((q.shape[0], 3, 3))
+    c[:, 0, 0] = half_d * qd[:, 2]
+    c[:, 0, 2] = half_d * qd[:, 0]
+    c[:, 2, 0] = -half_d * qd[:, 0]
+    return c
+
+
+def gravity(q: NDArray[np.float64], pi: NDArray[np.float64], g: float) -> NDArray[np.float64]:
+    """Gravity torques/forces ``(n, 3)``; gravity acts along -z0 (joint 2 is vertical)."""
+    out = np.zeros((q.shape[0], 3))
+    out[:, 1] = (pi[_I["M2"]] + pi[_I["M3"]]) * g
+    return out
+
+
+def friction(qd: NDArray[np.float64], pi: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Joint friction ``Fv qd + Fc sign(qd)`` ``(n, 3)``."""
+    fv = pi[_I["FV1"] : _I["FV3"] + 1]
+    fc = pi[_I["FC1"] : _I["FC3"] + 1]
+    return fv * qd + fc * np.sign(qd)
+
+
+def regressor(
+    q: NDArray[np.float64],
+    qd: NDArray[np.float64],
+    qdd: NDArray[np.float64],
+    geo: Geometry,
+    g: float,
+) -> NDArray[np.float64]:
+    """Regressor ``Y`` ``(n, 3, 36)`` with ``tau = Y @ pi`` for the full parameter vector."""
+    a = geo.a2
+    n = q.shape[0]
+    r = q[:, 2] + geo.d3_offset
+    th_d, d3_d = qd[:, 0], qd[:, 2]
+    th_dd, d2_dd, d3_dd = qdd[:, 0], qdd[:, 1], qdd[:, 2]
+    y = np.zeros((n, 3, N_PARAMETERS))
+    for name in ("ZZ1", "YY2", "YY3"):
+        y[:, 0, _I[name]] = th_dd
+    y[:, 0, _I["MX2"]] = 2 * a * th_dd
+    y[:, 0, _I["M2"]] = a**2 * th_dd
+    y[:, 1, _I["M2"]] = d2_dd + g
+    y[:, 0, _I["MX3"]] = 2 * a * th_dd + d3_dd
+    y[:, 2, _I["MX3"]] = th_dd
+    y[:, 0, _I["MZ3"]] = 2 * r * th_dd + 2 * d3_d * th_d
+    y[:, 2, _I["MZ3"]] = -(th_d**2)
+    y[:, 0, _I["M3"]] = (r**2 + a**2) * th_dd + 2 * r * d3_d * th_d + a * d3_dd
+    y[:, 1, _I["M3"]] = d2_dd + g
+    y[:, 2, _I["M3"]] = a * th_dd + d3_dd - r * th_d**2
+    _friction_columns(y, qd, _I["FV1"])
+    return y
+
+
+def _friction_columns(y: NDArray[np.float64], qd: NDArray[np.float64], first: int) -> None:
+    for j in range(3):
+        y[:, j, first + j] = qd[:, j]
+        y[:, j, first + 3 + j] = np.sign(qd[:, j])
+
+
+def base_regressor(
+    q: NDArray[np.float64],
+    qd: NDArray[np.float64],
+    qdd: NDArray[np.float64],
+    geo: Geometry,
+    g: float,
+) -> NDArray[np.float64]:
+    """Base regressor ``(n, 3, 11)`` with ``tau = Y_b @ (base_map(geo) @ pi)``."""
+    n = q.shape[0]
+    r = q[:, 2] + geo.d3_offset
+    th_d, d3_d = qd[:, 0], qd[:, 2]
+    th_dd, d2_dd, d3_dd = qdd[:, 0], qdd[:, 1], qdd[:, 2]
+    y = np.zeros((n, 3, len(BASE_PARAMETER_NAMES)))
+    y[:, 0, 0] = th_dd  # ZZR
+    y[:, 0, 1] = d3_dd  # MX3R
+    y[:, 2, 1] = th_dd
+    y[:, 0, 2] = 2 * r * th_dd + 2 * d3_d * th_d  # MZ3
+    y[:, 2, 2] = -(th_d**2)
+    y[:, 1, 3] = d2_dd + g  # M2
+    y[:, 0, 4] = r**2 * th_dd + 2 * r * d3_d * th_d  # M3
+    y[:, 1, 4] = d2_dd + g
+    y[:, 2, 4] = d3_dd - r * th_d**2
+    _friction_columns(y, qd, 5)
+    return y
+
+
+def base_map(geo: Geometry) -> NDArray[np.float64]:
+    """Matrix ``K`` ``(11, 36)`` mapping the full parameters to the base parameters."""
+    a = geo.a2
+    k = np.zeros((len(BASE_PARAMETER_NAMES), N_PARAMETERS))
+    for name in ("ZZ1", "YY2", "YY3"):
+        k[0, _I[name]] = 1.0
+    k[0, _I["MX2"]] = k[0, _I["MX3"]] = 2 * a
+    k[0, _I["M2"]] = k[0, _I["M3"]] = a**2
+    k[1, _I["MX3"]] = 1.0
+    k[1, _I["M3"]] = a
+    k[2, _I["MZ3"]] = 1.0
+    k[3, _I["M2"]] = 1.0
+    k[4, _I["M3"]] = 1.0
+    for j in range(6):
+        k[5 + j, _I["FV1"] + j] = 1.0
+    return k
