@@ -195,6 +195,36 @@ class CylindricalManipulator:
         pp, single = as_trajectory(p, "p", owner="CylindricalManipulator.ikine")
         return _squeeze(kinematics.ikine(pp, self._geo, self.joint_limits), single)
 
+    def ikine_motion(
+        self, p: ArrayLike, pd: ArrayLike, pdd: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Joint positions, velocities and accelerations of a Cartesian tip motion.
+
+        ``q = ikine(p)``, ``qd = J^-1 pd``, ``qdd = J^-1 (pdd - dJ/dt qd)``.
+
+        Parameters
+        ----------
+        p, pd, pdd : array_like, shape (3,) or (n, 3)
+            Tip position (m), velocity (m/s) and acceleration (m/s²).
+
+        Returns
+        -------
+        q, qd, qdd : numpy.ndarray
+            Joint values (rad, m, m) and their first and second time derivatives.
+
+        Raises
+        ------
+        WorkspaceError
+            If a position is outside the workspace.
+        """
+        (pp, ppd, ppdd), single = _trajectories("ikine_motion", p=p, pd=pd, pdd=pdd)
+        q = kinematics.ikine(pp, self._geo, self.joint_limits)
+        jac = kinematics.linear_jacobian(q, self._geo)
+        qd = np.linalg.solve(jac, ppd[..., None])[..., 0]
+        rhs = ppdd - kinematics.jacobian_dot_qd(q, qd, self._geo)
+        qdd = np.linalg.solve(jac, rhs[..., None])[..., 0]
+        return _squeeze(q, single), _squeeze(qd, single), _squeeze(qdd, single)
+
     def jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
         """Linear-velocity Jacobian(s) ``(3, 3)`` or ``(n, 3, 3)``: ``p_dot = J q_dot``."""
         qq, single = as_trajectory(q, "q", owner="CylindricalManipulator.jacobian")

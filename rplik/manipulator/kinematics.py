@@ -36,6 +36,7 @@ __all__ = [
     "fkine",
     "geometric_jacobian",
     "ikine",
+    "jacobian_dot_qd",
     "linear_jacobian",
 ]
 
@@ -168,3 +169,19 @@ def geometric_jacobian(q: NDArray[np.float64], geo: Geometry) -> NDArray[np.floa
     jac[:, :3, :] = linear_jacobian(q, geo)
     jac[:, 5, 0] = 1.0  # joint 1 rotates about z0; the prismatic joints add no rotation
     return jac
+
+
+def jacobian_dot_qd(
+    q: NDArray[np.float64], qd: NDArray[np.float64], geo: Geometry
+) -> NDArray[np.float64]:
+    """The velocity-product term ``dJ/dt qd`` ``(n, 3)`` of ``p_ddot = J qdd + dJ/dt qd``."""
+    c, s = np.cos(q[:, 0]), np.sin(q[:, 0])
+    r = q[:, 2] + geo.d3_offset
+    th_d, d3_d = qd[:, 0], qd[:, 2]
+    return np.column_stack(
+        [
+            th_d**2 * (-geo.a2 * c + r * s) - 2 * th_d * d3_d * c,
+            th_d**2 * (-geo.a2 * s - r * c) - 2 * th_d * d3_d * s,
+            np.zeros_like(th_d),
+        ]
+    )

@@ -157,3 +157,23 @@ def test_bad_joint_input_is_refused(args: tuple, error: type, fragment: str) -> 
         ARMS["paper"].fkine(*args)
     with pytest.raises(error, match="'p'"):
         ARMS["paper"].ikine(*args)
+
+
+@pytest.mark.parametrize("geometry", GEOMETRIES)
+def test_ikine_motion_matches_differentiated_fkine(geometry: str) -> None:
+    arm = ARMS[geometry]
+    t = np.linspace(0, 2, 2001)
+    q_true = np.column_stack([0.5 * np.sin(1.3 * t), 0.4 + 0.2 * np.sin(t), 0.5 + 0.3 * np.cos(2 * t)])
+    qd_true = np.column_stack([0.65 * np.cos(1.3 * t), 0.2 * np.cos(t), -0.6 * np.sin(2 * t)])
+    qdd_true = np.column_stack([-0.845 * np.sin(1.3 * t), -0.2 * np.sin(t), -1.2 * np.cos(2 * t)])
+    p = arm.fkine(q_true)
+    pd = np.einsum("nij,nj->ni", arm.jacobian(q_true), qd_true)
+    h = 1e-5
+    pdd = (
+        np.einsum("nij,nj->ni", arm.jacobian(q_true + h * qd_true), qd_true)
+        - np.einsum("nij,nj->ni", arm.jacobian(q_true - h * qd_true), qd_true)
+    ) / (2 * h) + np.einsum("nij,nj->ni", arm.jacobian(q_true), qdd_true)
+    q, qd, qdd = arm.ikine_motion(p, pd, pdd)
+    np.testing.assert_allclose(q, q_true, atol=1e-12)
+    np.testing.assert_allclose(qd, qd_true, atol=1e-10)
+    np.testing.assert_allclose(qdd, qdd_true, atol=1e-7)
