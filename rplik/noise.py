@@ -1,0 +1,118 @@
+"""Seeded measurement-noise models of the paper's Section 5.2.
+
+The paper says both "white noise with standard deviation 0.05" and "the signal to
+noise ratio is 10 dB". One fixed σ gives a different SNR on every signal (on
+rplik's default helix σ = 0.05 is between about 5 and 12 dB depending on the
+channel), so the two statements cannot both hold; rplik implements both, plus a
+non-Gaussian case with outliers (the paper's "non-Gaussian noise ... outliers"):
+
+* ``"gaussian"``: white Gaussian noise of standard deviation ``sigma`` on every channel;
+* ``"snr"``: white Gaussian noise with power ``10^(-snr_db/10)`` times each
+  channel's signal power (its variance: the constant part carries no information);
+* ``"outliers"``: the Gaussian noise plus, on a fraction ``outlier_fraction`` of
+  the samples (chosen independently per channel), an impulse of ``outlier_scale · sigma``
+  with random sign;
+* ``"none"``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rplik._validation import as_finite_array, check_in_interval, check_positive
+from rplik.exceptions import ParameterError
+
+__all__ = ["NOISE_KINDS", "NoiseSpec", "add_noise"]
+
+NOISE_KINDS = ("none", "gaussian", "snr", "outliers")
+
+
+@dataclass(frozen=True)
+class NoiseSpec:
+    """A measurement-noise model.
+
+    Parameters
+    ----------
+    kind : {"none", "gaussian", "snr", "outliers"}
+        The model (see the module docstring).
+    sigma : float
+        Standard deviation of the white noise, in the units of each signal
+        (the paper's 0.05).
+    snr_db : float
+        Signal-to-noise ratio for ``kind="snr"``, dB (the paper's 10 dB).
+    outlier_fraction : float
+        Fraction of samples hit by an outlier, in [0, 1).
+    outlier_scale : float
+        Outlier size in multiples of ``sigma``.
+    """
+
+    kind: str = "gaussian"
+    sigma: float = 0.05
+    snr_db: float = 10.0
+    outlier_fraction: float = 0.02
+    outlier_scale: float = 10.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in NOISE_KINDS:
+            raise ParameterError(
+                f"The 'kind' parameter of NoiseSpec must be one of {list(NOISE_KINDS)}. "
+                f"Got {self.kind!r} instead."
+            )
+        check_positive(self.sigma, "sigma", "NoiseSpec", strict=False)
+        as_finite_array(self.snr_db, "snr_db", (), "NoiseSpec")
+        check_in_interval(self.outlier_fraction, "outlier_fraction", 0.0, 1.0, "NoiseSpec",
+                          closed="left")  # fmt: skip
+        check_positive(self.outlier_scale, "outlier_scale", "NoiseSpec", strict=False)
+
+    def describe(self) -> str:
+        """A one-line description for reports."""
+        if self.kind == "none":
+            return "noise-free"
+        if self.kind == "gaussian":
+            return f"white Gaussian noise, σ = {self.sigma:g}"
+        if self.kind == "snr":
+            return f"white Gaussian noise at SNR = {self.snr_db:g} dB per channel"
+        return (
+            f"white Gaussian noise σ = {self.sigma:g} plus outliers of ±{self.outlier_scale:g}σ "
+            f"on {100 * self.outlier_fraction:g} % of the samples"
+        )
+
+
+def add_noise(
+    signal: ArrayLike, spec: NoiseSpec, rng: np.random.Generator
+) -> NDArray[np.float64]:
+    """Return ``signal`` plus noise drawn from ``rng`` (the input is not modified).
+
+    Parameters
+    ----------
+    signal : array_like, shape (n, channels)
+        Time-first signals.
+    spec : NoiseSpec
+        The noise model.
+    rng : numpy.random.Generator
+        The source of randomness: the same generator state gives the same noise.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> clean = np.zeros((1000, 2))
+    >>> noisy = add_noise(clean, NoiseSpec(sigma=0.05), np.random.default_rng(1))
+    >>> bool(abs(noisy.std() - 0.05) < 0.005)
+    True
+    """
+    x = as_finite_array(signal, "signal", (None, None), "add_noise")
+    if spec.kind == "none":
+        return x.copy()
+    if spec.kind == "snr":
+        power = x.var(axis=0)
+        sigma = np.sqrt(power * 10 ** (-spec.snr_db / 10))
+        return x + rng.normal(size=x.shape) * sigma
+    noisy = x + rng.normal(scale=spec.sigma, size=x.shape)
+    if spec.kind == "outliers":
+        hit = rng.random(size=x.shape) < spec.outlier_fraction
+        signs = rng.choice([-1.0, 1.0], size=x.shape)
+        noisy = noisy + hit * signs * spec.outlier_scale * spec.sigma
+    return noisy

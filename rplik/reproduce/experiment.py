@@ -1,0 +1,286 @@
+"""The paper's Section 5, redone: inverse-kinematics identification of the RPP arm on a helix.
+
+For each noise case the tip positions of the helix (the inputs) and the joint
+values (the outputs, as encoders would measure them) are corrupted by seeded
+noise; the three joints share one regressor row and are identified together by
+LS, by RLS with the scalar P0 of an exhaustive search, and by RLS with the P0
+diagonal tuned by PSO (RLSPSO). Each method's identified joint trajectory is
+differentiated into speeds and accelerations, and turned into torques by the
+correct dynamics and, beside them, by the paper's published Eq. 17-19.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.signal import savgol_filter
+
+from rplik.filters import (
+    PAPER_P0_GRID,
+    BatchLeastSquares,
+    PSOTunedRLS,
+    RecursiveLeastSquares,
+    search_scalar_p0,
+)
+from rplik.manipulator import CylindricalManipulator
+from rplik.metrics import r_squared
+from rplik.noise import NoiseSpec, add_noise
+from rplik.regressors import get_regressor
+from rplik.trajectory import HelixSpec, Trajectory, helix
+
+__all__ = [
+    "CaseResult",
+    "ExperimentConfig",
+    "ExperimentResult",
+    "MethodResult",
+    "run_experiment",
+]
+
+log = logging.getLogger(__name__)
+
+METHODS = ("LS", "RLS", "RLSPSO")
+NOISE_TARGETS = ("inputs", "outputs", "both")
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """Settings of the reproduction; every default is stated in the report.
+
+    Parameters
+    ----------
+    helix : HelixSpec
+        The Cartesian helix (the paper gives none of its dimensions).
+    geometry : {"paper", "table2"}
+        Kinematic geometry of the arm.
+    regressor : str
+        Regressor of the identification (default ``"affine"``: ``[Px, Py, Pz, 1]``).
+    informed_regressor : str
+        The physically informed regressor also reported (``"cylindrical"``).
+    cases : tuple of (str, NoiseSpec)
+        Noise cases by label; ``"noise-free"`` feeds Table 3 and ``"noisy"`` Table 4.
+    noise_on : {"inputs", "outputs", "both"}
+        Which measurements the noise corrupts: the tip positions, the joint values, or both.
+    p0_grid : tuple of float
+        The exhaustive-search grid of the scalar RLS initial covariance.
+    pso_preset : {"paper", "stable"}
+        PSO settings of RLSPSO.
+    pso_particles, pso_iterations, pso_runs : int or None
+        Overrides of the preset (``--quick`` uses small ones).
+    savgol_window : float
+        Length of the Savitzky-Golay window that differentiates identified trajectories, s.
+    seed : int
+        Seed of every random choice (noise and swarm).
+    """
+
+    helix: HelixSpec = field(default_factory=HelixSpec)
+    geometry: str = "paper"
+    regressor: str = "affine"
+    informed_regressor: str = "cylindrical"
+    cases: tuple[tuple[str, NoiseSpec], ...] = (
+        ("noise-free", NoiseSpec("none")),
+        ("noisy", NoiseSpec("gaussian", sigma=0.05)),
+        ("snr-10db", NoiseSpec("snr", snr_db=10.0)),
+        ("outliers", NoiseSpec("outliers", sigma=0.05)),
+    )
+    noise_on: str = "both"
+    p0_grid: tuple[float, ...] = tuple(PAPER_P0_GRID)
+    pso_preset: str = "paper"
+    pso_particles: int | None = None
+    pso_iterations: int | None = None
+    pso_runs: int | None = None
+    savgol_window: float = 0.101
+    seed: int = 0
+
+    @classmethod
+    def quick(cls, **overrides: object) -> ExperimentConfig:
+        """A small configuration for tests and smoke runs (about a second)."""
+        settings: dict[str, object] = {
+            "helix": HelixSpec(rate_hz=100.0),
+            "pso_particles": 12,
+            "pso_iterations": 4,
+            "pso_runs": 2,
+            "p0_grid": tuple(PAPER_P0_GRID[::7]),
+        }
+        settings.update(overrides)
+        return cls(**settings)  # type: ignore[arg-type]
+
+
+@dataclass
+class MethodResult:
+    """One method on one noise case."""
+
+    method: str
+    theta: NDArray[np.float64]  # final parameters, (M, 3)
+    q_hat: NDArray[np.float64]  # identified joint trajectory, (n, 3)
+    r2: NDArray[np.float64]  # against the measured joint values (Eq. 29)
+    r2_truth: NDArray[np.float64]  # against the noise-free joint values
+    cost_s: float
+    p0: NDArray[np.float64] | None = None  # diagonal of P0 (RLS methods)
+    pso_history: NDArray[np.float64] | None = None  # best cost per iteration, best run
+    qd_hat: NDArray[np.float64] | None = None
+    qdd_hat: NDArray[np.float64] | None = None
+    tau: NDArray[np.float64] | None = None  # correct dynamics
+    tau_paper: NDArray[np.float64] | None = None  # Eq. 17-19 as published
+
+
+@dataclass
+class CaseResult:
+    """All methods on one noise case."""
+
+    label: str
+    noise: NoiseSpec
+    z_measured: NDArray[np.float64]
+    p_measured: NDArray[np.float64]
+    methods: dict[str, MethodResult]
+    informed: dict[str, MethodResult]
+
+
+@dataclass
+class ExperimentResult:
+    """Everything the report, the tables and the figures need."""
+
+    config: ExperimentConfig
+    arm: CylindricalManipulator
+    trajectory: Trajectory
+    tau_true: NDArray[np.float64]
+    tau_paper_true: NDArray[np.float64]
+    cases: dict[str, CaseResult]
+    wall_s: float = 0.0
+
+    def table(self, label: str) -> list[dict[str, float | str]]:
+        """Rows ``method, r2_joint1..3, cost_s`` of one case (Tables 3 and 4)."""
+        rows = []
+        for name, res in self.cases[label].methods.items():
+            row: dict[str, float | str] = {"method": name}
+            row.update({f"r2_joint{j + 1}": float(res.r2[j]) for j in range(3)})
+            row["cost_s"] = res.cost_s
+            rows.append(row)
+        return rows
+
+
+def _differentiate(q: NDArray[np.float64], dt: float, window_s: float) -> tuple[NDArray, NDArray]:
+    """Speeds and accelerations of a sampled trajectory by Savitzky-Golay (cubic) filtering."""
+    window = max(5, int(round(window_s / dt)) | 1)
+    window = min(window, (len(q) - 1) | 1 if len(q) % 2 == 0 else len(q))
+    qd = savgol_filter(q, window, 3, deriv=1, delta=dt, axis=0, mode="interp")
+    qdd = savgol_filter(q, window, 3, deriv=2, delta=dt, axis=0, mode="interp")
+    return qd, qdd
+
+
+def _identify(
+    zs: NDArray[np.float64],
+    hs: NDArray[np.float64],
+    truth: NDArray[np.float64],
+    config: ExperimentConfig,
+    methods: tuple[str, ...],
+    seed: np.random.SeedSequence,
+    progress: Callable[[str, int, int], None] | None,
+) -> dict[str, MethodResult]:
+    dim_x = hs.shape[1]
+    out: dict[str, MethodResult] = {}
+
+    def finish(name: str, theta, q_hat, cost, **extra) -> None:  # type: ignore[no-untyped-def]
+        out[name] = MethodResult(
+            name, theta, q_hat, r_squared(zs, q_hat), r_squared(truth, q_hat), cost, **extra
+        )
+
+    if "LS" in methods:
+        start = time.perf_counter()
+        ls = BatchLeastSquares(dim_x=dim_x, dim_z=3, shared_regressor=True).fit(zs, hs)
+        cost = time.perf_counter() - start
+        finish("LS", ls.x.copy(), hs @ ls.x, cost)
+    if "RLS" in methods:
+        start = time.perf_counter()
+        search = search_scalar_p0(zs, hs, grid=config.p0_grid, dim_x=dim_x, dim_z=3,
+                                  shared_regressor=True)  # fmt: skip
+        rls = RecursiveLeastSquares(dim_x, 3, P0=search.best_p0, shared_regressor=True)
+        res = rls.batch_filter(zs, hs)
+        cost = time.perf_counter() - start
+        finish("RLS", rls.x.copy(), res.z_pred, cost, p0=np.full(dim_x, search.best_p0))
+    if "RLSPSO" in methods:
+        start = time.perf_counter()
+        tuner = PSOTunedRLS(
+            dim_x, 3, shared_regressor=True, preset=config.pso_preset,
+            n_particles=config.pso_particles, iters=config.pso_iterations,
+            n_runs=config.pso_runs, seed=int(seed.generate_state(1)[0]),
+        )  # fmt: skip
+        tuning = tuner.tune(zs, hs, callback=progress)
+        res = tuner.batch_filter(zs, hs)
+        cost = time.perf_counter() - start
+        finish("RLSPSO", tuner.x.copy(), res.z_pred, cost, p0=np.diag(tuner.P0_).copy(),
+               pso_history=np.asarray(tuning.cost_history))  # fmt: skip
+    return out
+
+
+def run_experiment(
+    config: ExperimentConfig | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> ExperimentResult:
+    """Run the whole reproduction.
+
+    Parameters
+    ----------
+    config : ExperimentConfig, optional
+        The settings (default: the paper's experiment as rplik reads it).
+    progress : callable, optional
+        ``progress(stage, done, total)`` is called as the swarm runs (the CLI
+        draws a progress bar with it).
+
+    Returns
+    -------
+    ExperimentResult
+        Tables, identified trajectories, torques and costs. Every number except
+        the costs is a function of ``config`` alone (``config.seed`` included).
+    """
+    config = config if config is not None else ExperimentConfig()
+    if config.noise_on not in NOISE_TARGETS:
+        from rplik.exceptions import ParameterError
+
+        raise ParameterError(
+            f"The 'noise_on' parameter of ExperimentConfig must be one of {list(NOISE_TARGETS)}. "
+            f"Got {config.noise_on!r} instead."
+        )
+    started = time.perf_counter()
+    arm = CylindricalManipulator(geometry=config.geometry)
+    traj = helix(arm, config.helix)
+    regressor = get_regressor(config.regressor, arm)
+    informed = get_regressor(config.informed_regressor, arm)
+    dt = float(traj.t[1] - traj.t[0])
+    _warm_up()
+    seeds = np.random.SeedSequence(config.seed).spawn(len(config.cases))
+    cases: dict[str, CaseResult] = {}
+    for (label, noise), seed in zip(config.cases, seeds, strict=True):
+        noise_seed, pso_seed = seed.spawn(2)
+        rng = np.random.default_rng(noise_seed)
+        p_meas = traj.p if config.noise_on == "outputs" else add_noise(traj.p, noise, rng)
+        z_meas = traj.q if config.noise_on == "inputs" else add_noise(traj.q, noise, rng)
+        stage = progress and (lambda done, total, _l=label: progress(f"RLSPSO {_l}", done, total))
+        methods = _identify(z_meas, regressor(p_meas), traj.q, config, METHODS, pso_seed, stage)
+        for res in methods.values():
+            res.qd_hat, res.qdd_hat = _differentiate(res.q_hat, dt, config.savgol_window)
+            res.tau = arm.inverse_dynamics(res.q_hat, res.qd_hat, res.qdd_hat)
+            res.tau_paper = arm.paper_torques(res.q_hat, res.qd_hat, res.qdd_hat)
+        informed_methods = _identify(z_meas, informed(p_meas), traj.q, config, ("LS", "RLS"),
+                                     pso_seed, None)  # fmt: skip
+        cases[label] = CaseResult(label, noise, z_meas, p_meas, methods, informed_methods)
+        log.info("case %s done", label)
+    return ExperimentResult(
+        config, arm, traj,
+        arm.inverse_dynamics(traj.q, traj.qd, traj.qdd),
+        arm.paper_torques(traj.q, traj.qd, traj.qdd),
+        cases, time.perf_counter() - started,
+    )  # fmt: skip
+
+
+def _warm_up() -> None:
+    """Compile the estimators' kernels on a tiny problem so that costs exclude JIT time."""
+    rng = np.random.default_rng(0)
+    hs = rng.normal(size=(20, 4))
+    zs = hs @ rng.normal(size=(4, 3))
+    RecursiveLeastSquares(4, 3, shared_regressor=True).batch_filter(zs, hs)
+    search_scalar_p0(zs, hs, grid=(1.0, 2.0), dim_x=4, dim_z=3, shared_regressor=True)

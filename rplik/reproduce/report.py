@@ -1,0 +1,251 @@
+"""Tables (CSV) and the Markdown report of a reproduction."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from rplik import __version__
+from rplik.metrics import operation_counts
+from rplik.reproduce import paper_values
+from rplik.reproduce.experiment import ExperimentResult
+
+__all__ = ["TABLE_COLUMNS", "table5_rows", "write_report", "write_tables"]
+
+TABLE_COLUMNS = ("method", "r2_joint1", "r2_joint2", "r2_joint3", "cost_s")
+
+
+def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...]) -> Path:
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(columns), lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: (f"{v:.6f}" if isinstance(v, float) else v) for k, v in row.items()})
+    return path
+
+
+def table5_rows(m: int) -> list[dict[str, int | str]]:
+    """Per-sample operation counts for regressor length ``m``: the paper's Table 5 and rplik's."""
+    rows = []
+    for method in ("LS", "RLS", "RLSPSO"):
+        paper = [f(m) for f in paper_values.TABLE5_COUNTS[method]]
+        ours = operation_counts(method, m)
+        rows.append(
+            {
+                "method": method,
+                "M": m,
+                "additions_paper": paper[0],
+                "multiplications_paper": paper[1],
+                "divisions_paper": paper[2],
+                "additions_rplik": ours["additions"],
+                "multiplications_rplik": ours["multiplications"],
+                "divisions_rplik": ours["divisions"],
+            }
+        )
+    return rows
+
+
+def write_tables(result: ExperimentResult, folder: Path) -> list[Path]:
+    """``table3.csv`` (noise-free), ``table4.csv`` (noisy), ``table5.csv`` and one per extra case."""
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for label in result.cases:
+        name = {"noise-free": "table3", "noisy": "table4"}.get(label, f"table4_{label}")
+        written.append(_write_csv(folder / f"{name}.csv", result.table(label), TABLE_COLUMNS))
+    m = next(iter(result.cases.values())).methods["LS"].theta.shape[0]
+    rows5 = table5_rows(m)
+    written.append(_write_csv(folder / "table5.csv", rows5, tuple(rows5[0])))
+    return written
+
+
+def _markdown_table(header: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _r2_table(result: ExperimentResult, label: str, paper: dict | None) -> str:
+    rows = []
+    for name, res in result.cases[label].methods.items():
+        row = [name, *(f"{v:.4f}" for v in res.r2), f"{res.cost_s:.3f}"]
+        if paper is not None:
+            ref = paper[name]
+            row += [*(f"{v:.4f}" for v in ref[:3]), f"{ref[3]:.3f}"]
+        rows.append(row)
+    header = ["method", "R² J1", "R² J2", "R² J3", "cost [s]"]
+    if paper is not None:
+        header += ["paper R² J1", "paper R² J2", "paper R² J3", "paper cost [s]"]
+    return _markdown_table(header, rows)
+
+
+def _fmt_vector(v: np.ndarray | tuple | None) -> str:
+    if v is None:
+        return "—"
+    return "diag(" + ", ".join(f"{x:.4g}" for x in v) + ")"
+
+
+def _snr_db(result: ExperimentResult, sigma: float) -> str:
+    traj = result.trajectory
+    signals = {"Px": traj.p[:, 0], "Py": traj.p[:, 1], "Pz": traj.p[:, 2],
+               "θ1": traj.q[:, 0], "d2": traj.q[:, 1], "d3": traj.q[:, 2]}  # fmt: skip
+    return ", ".join(f"{k} {10 * np.log10(v.var() / sigma**2):.1f} dB" for k, v in signals.items())
+
+
+def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
+    """Write ``report.md``: the tables beside the paper's, the settings, the P0s, the deviations."""
+    cfg = result.config
+    spec = cfg.helix
+    traj = result.trajectory
+    speed = np.linalg.norm(traj.pd, axis=1)
+    lines: list[str] = [
+        "# Reproduction of the RLSPSO paper's Section 5",
+        "",
+        f"Made by `{command}` with rplik {__version__}, seed {cfg.seed}, in {result.wall_s:.1f} s.",
+        "Every number here except the costs is a function of the settings and the seed alone.",
+        "",
+        "## Settings",
+        "",
+        f"- Arm: `CylindricalManipulator(geometry={cfg.geometry!r})`, Table 1 masses; "
+        "correct dynamics (`docs/model.md`).",
+        f"- Helix (the paper gives none of these): centre {spec.centre} m, radius {spec.radius} m, "
+        f"pitch {spec.pitch} m/turn, {spec.turns:g} turns in {spec.duration:g} s with "
+        f"{spec.ramp:g} s smooth start/stop ramps, sampled at {spec.rate_hz:g} Hz "
+        f"({len(traj)} samples). Tip speed up to {speed.max():.3f} m/s, joint 1 up to "
+        f"{np.degrees(np.abs(traj.qd[:, 0]).max()):.1f} deg/s (paper: 0.1-1 m/s, 5-50 deg/s).",
+        f"- Regressor: `{cfg.regressor}` (M = "
+        f"{next(iter(result.cases.values())).methods['LS'].theta.shape[0]}; `[Px, Py, Pz, 1]` "
+        "for `affine`); the three joints share it and one P (one filter, three parameter columns).",
+        "- Initial estimates zero (Section 5). R² is Eq. 29 against the *measured* joint values; "
+        "for RLS and RLSPSO the identified trajectory is the one-step-ahead prediction "
+        "`H_k x_(k-1)` (the quantity the PSO cost J = 1 - mean(R²), Eq. 28, scores); for LS the "
+        "batch fit.",
+        f"- RLS: exhaustive search of P0 = p·I over {len(cfg.p0_grid)} values "
+        f"{min(cfg.p0_grid):g} ... {max(cfg.p0_grid):g}.",
+        f"- RLSPSO: pyswarms global-best PSO, preset `{cfg.pso_preset}`"
+        + (
+            f" overridden to {cfg.pso_particles} particles, {cfg.pso_iterations} iterations, "
+            f"{cfg.pso_runs} runs" if cfg.pso_particles else
+            " (paper: 60 particles, c1 = 3.1, c2 = 3.9, w = 1.0, 10 iterations, 10 runs, "
+            "bounds [0.01, 50])"
+        )
+        + ".",
+        f"- Noise on the {cfg.noise_on} (tip positions and/or joint values). Cases: "
+        + "; ".join(f"**{label}**: {case.noise.describe()}" for label, case in result.cases.items())
+        + ".",
+        f"- σ = 0.05 on the default helix is an SNR of {_snr_db(result, 0.05)} — not the paper's "
+        "10 dB on every channel; the `snr-10db` case applies exactly 10 dB per channel. "
+        "Table 4 uses σ = 0.05.",
+        "- Costs are wall-clock seconds of each whole method on this machine (RLS includes its "
+        "exhaustive search, RLSPSO its swarm), after compiling the kernels once.",
+        "",
+        "## Table 3 — noise-free",
+        "",
+        _r2_table(result, "noise-free", paper_values.TABLE3) if "noise-free" in result.cases else "",
+        "",
+        "## Table 4 — noisy (σ = 0.05)",
+        "",
+        _r2_table(result, "noisy", paper_values.TABLE4) if "noisy" in result.cases else "",
+        "",
+    ]
+    for label in result.cases:
+        if label in ("noise-free", "noisy"):
+            continue
+        lines += [f"## Extra case: {label}", "", _r2_table(result, label, None), ""]
+    lines += [
+        f"## The physically informed regressor `{cfg.informed_regressor}`",
+        "",
+        "`[theta1(p), Pz, r(p), 1]`: the features of the arm's closed-form IK, in which every "
+        "joint is exactly linear. R² against the measured joints:",
+        "",
+        _markdown_table(
+            ["case", "method", "R² J1", "R² J2", "R² J3"],
+            [
+                [label, name, *(f"{v:.6f}" for v in res.r2)]
+                for label, case in result.cases.items()
+                for name, res in case.informed.items()
+            ],
+        ),
+        "",
+        "## Initial covariances found (the paper's P matrices)",
+        "",
+        _markdown_table(
+            ["case", "method", "P0 (rplik)", "P0 (paper)"],
+            [
+                [label, name, _fmt_vector(res.p0),
+                 _fmt_vector(paper_values.P_MATRICES.get((name, label)))]
+                for label, case in result.cases.items()
+                for name, res in case.methods.items() if res.p0 is not None
+            ],  # fmt: skip
+        ),
+        "",
+        "## Table 5 — operations per sample",
+        "",
+        _markdown_table(
+            ["method", "M", "adds (paper)", "mults (paper)", "divs (paper)",
+             "adds (rplik)", "mults (rplik)", "divs (rplik)"],  # fmt: skip
+            [[str(v) for v in row.values()] for row in table5_rows(
+                next(iter(result.cases.values())).methods["LS"].theta.shape[0])],  # fmt: skip
+        ),
+        "",
+        "rplik counts its own per-sample update (`rplik.metrics.operation_counts`). The paper's "
+        "LS row counts a recursive form, and its RLSPSO row is cheaper than its RLS row although "
+        "RLSPSO runs the same recursion after tuning: PSO changes only P0, so its per-sample cost "
+        "is RLS's, plus particles × iterations × runs whole RLS passes while tuning.",
+        "",
+        "## Torques",
+        "",
+        _torque_table(result),
+        "",
+        "## What differs from the paper, and why",
+        "",
+        "1. **Dynamics.** The paper's Eq. 17-19 cannot come from a Lagrangian of this arm "
+        "(`paper-errata.md`); rplik computes torques with the correct model. The figures show the "
+        "published equations' torques beside them (dotted), and the table above gives their error.",
+        "2. **Kinematics.** The paper's Eq. 6 returns -theta1 and its Jacobian column 3 has the "
+        "wrong sign; rplik uses the corrected forms (`docs/model.md`).",
+        "3. **Trajectory.** The paper gives no helix dimensions, duration or sample rate; rplik's "
+        "are listed above. R² values depend on them, so the paper's R² cannot be matched "
+        "digit for digit: compare the ranking of methods, not the numbers.",
+        "4. **Regressor.** The paper does not say which four regressors it uses. With the "
+        "default affine row the IK map is not linear, so R² < 1 even without noise; the informed "
+        "regressor reaches R² ≈ 1, which shows the identification itself is exact when the "
+        "model class is right.",
+        "5. **Noise.** σ = 0.05 and '10 dB' do not describe the same noise (see Settings); "
+        "both are run. The outlier case is rplik's reading of the paper's 'non-Gaussian' noise.",
+        "6. **PSO.** The paper's c1 = 3.1, c2 = 3.9, w = 1.0 lie outside every stability region "
+        "of PSO: the swarm diverges and is held only by the bounds (pyswarms' boundary handling). "
+        "The paper's P0 values are the result of that; rplik's differ. The paper's 'converges "
+        "in 45 iterations' with '200 particles' (Fig. 32) contradicts its own 10 iterations and "
+        "60 particles; rplik uses the stated settings.",
+        "7. **Costs.** The paper's RLS takes 65 s and RLSPSO 37.6 s; rplik's compiled kernels "
+        "take a fraction of a second per filter and a few seconds per swarm. RLSPSO cannot be "
+        "cheaper than RLS here: it runs the same filter after tuning.",
+        "",
+        "## Figures",
+        "",
+        "`figures/helix.png` (Fig. 5); `figures/<case>_<method>.png` (Figs. 6-15, 17-31, 33-37: "
+        "joints real vs identified, errors, speeds, accelerations, torques); "
+        "`figures/<case>_pso_convergence.png` (Figs. 16, 32); "
+        "`figures/<case>_compare_<quantity>.png` (Figs. 38-45).",
+        "",
+    ]
+    path = folder / "report.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path
+
+
+def _torque_table(result: ExperimentResult) -> str:
+    true = result.tau_true
+    paper_err = np.sqrt(np.mean((result.tau_paper_true - true) ** 2, axis=0))
+    rows = [["true trajectory", "paper Eq. 17-19", *(f"{v:.3g}" for v in paper_err)]]
+    for label, case in result.cases.items():
+        for name, res in case.methods.items():
+            err = np.sqrt(np.mean((res.tau - true) ** 2, axis=0))
+            rows.append([label, f"{name} (correct model)", *(f"{v:.3g}" for v in err)])
+    return (
+        "RMS difference from the correct torques of the true trajectory "
+        "(τ1 in N·m, f2 and f3 in N):\n\n"
+        + _markdown_table(["trajectory", "torques from", "τ1", "f2", "f3"], rows)
+    )

@@ -1,0 +1,97 @@
+"""``rplik reproduce`` end to end (quick), determinism, and the informed regressor."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from rplik.cli import main
+from rplik.reproduce.experiment import ExperimentConfig, run_experiment
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("reproduce")
+    assert main(["reproduce", "--out", str(out), "--quick", "--seed", "7"]) == 0
+    return out
+
+
+def test_every_file_exists_and_parses(quick_run: Path) -> None:
+    for name in ("table3.csv", "table4.csv"):
+        table = pd.read_csv(quick_run / name)
+        assert list(table.columns) == ["method", "r2_joint1", "r2_joint2", "r2_joint3", "cost_s"]
+        assert list(table["method"]) == ["LS", "RLS", "RLSPSO"]
+        r2 = table[["r2_joint1", "r2_joint2", "r2_joint3"]].to_numpy()
+        assert np.all(np.isfinite(r2)) and np.all(r2 <= 1.0)
+        assert np.all(table["cost_s"] >= 0)
+    table5 = pd.read_csv(quick_run / "table5.csv")
+    assert list(table5["method"]) == ["LS", "RLS", "RLSPSO"]
+    assert table5.loc[0, "additions_paper"] == 2 * 16 + 2 * 4  # 2M² + 2M at M = 4
+    report = (quick_run / "report.md").read_text()
+    for fragment in ("Table 3", "Table 4", "paper R² J1", "P0 (paper)", "What differs"):
+        assert fragment in report
+    figures = sorted((quick_run / "figures").glob("*.png"))
+    assert len(figures) >= 1 + 4 * 8
+    for path in figures:
+        assert path.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_same_seed_gives_identical_tables(quick_run: Path, tmp_path: Path) -> None:
+    assert main(["reproduce", "--out", str(tmp_path), "--quick", "--seed", "7"]) == 0
+    for name in ("table3.csv", "table4.csv", "table4_outliers.csv", "table4_snr-10db.csv"):
+        a = pd.read_csv(quick_run / name).drop(columns="cost_s")
+        b = pd.read_csv(tmp_path / name).drop(columns="cost_s")
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_another_seed_changes_the_noisy_table(quick_run: Path, tmp_path: Path) -> None:
+    assert main(["reproduce", "--out", str(tmp_path), "--quick", "--seed", "8"]) == 0
+    a = pd.read_csv(quick_run / "table4.csv").drop(columns="cost_s")
+    b = pd.read_csv(tmp_path / "table4.csv").drop(columns="cost_s")
+    assert not a.equals(b)
+
+
+def test_informed_regressor_reaches_r2_one_noise_free() -> None:
+    config = ExperimentConfig.quick(cases=ExperimentConfig().cases[:1])
+    result = run_experiment(config)
+    informed = result.cases["noise-free"].informed
+    assert np.all(informed["LS"].r2 > 0.999)
+    assert np.all(informed["RLS"].r2 > 0.999)
+    # while the affine regressor stays below it on the nonlinear joints
+    assert result.cases["noise-free"].methods["LS"].r2[0] < 0.999
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["reproduce"],  # --out missing
+        ["reproduce", "--out", "x", "--radius", "-1"],
+        ["reproduce", "--out", "x", "--geometry", "spherical"],
+        ["reproduce", "--out", "x", "--particles", "0"],
+    ],
+)
+def test_bad_options_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    assert "error" in capsys.readouterr().err
+
+
+def test_bad_values_exit_2_with_a_message(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["reproduce", "--out", str(tmp_path), "--quick", "--radius", "0.9"])
+    assert code == 2
+    assert "outside the workspace" in capsys.readouterr().err
+
+
+def test_python_dash_m_works() -> None:
+    proc = subprocess.run([sys.executable, "-m", "rplik", "reproduce", "--help"],
+                          capture_output=True, text=True, check=False)  # fmt: skip
+    assert proc.returncode == 0
+    assert "--quick" in proc.stdout
