@@ -1,0 +1,354 @@
+"""Compiled kernels of the recursive least-squares update.
+
+All estimators, the PSO tuner, the scalar-P0 search and the tests share these pure
+functions. One general form covers every shape rplik supports: at each sample ``k``
+the measurement is ``Z_k = H_k X + noise`` with
+
+- ``X`` of shape ``(M, q)``: ``q`` parameter columns sharing one covariance ``P`` (M, M),
+- ``H_k`` of shape ``(r, M)``: ``r`` regressor rows,
+- ``Z_k`` of shape ``(r, q)``.
+
+A single output is ``r = q = 1``; several outputs sharing one regressor row (the paper's three
+joints) is ``r = 1, q > 1``; several rows per sample for one parameter vector
+(``tau = Y(q, qd, qdd) pi``) is ``r > 1, q = 1``.
+
+One step, with forgetting factor ``lam_k`` (Eq. 22-25 of the paper written as a Kalman filter
+with ``F = I``, ``Q = 0``, ``R = I``)::
+
+    P_prior = P / lam_k                         x_prior = X
+    S       = H P_prior H^T + I                 (r, r)
+    K       = P_prior H^T S^-1                  (M, r)
+    Y       = Z - H x_prior                     (r, q)  innovation, one-step-ahead error
+    X       = x_prior + K Y
+    P       = P_prior - K S K^T                 only the upper triangle is computed and
+                                                mirrored, so P is exactly symmetric
+
+``lam_k = lam`` unless a trace bound ``max_trace > 0`` is given, in which case
+``lam_k = min(1, max(lam, trace(P) / max_trace))`` so that ``trace(P_prior)`` never exceeds
+``max(max_trace, trace(P))``: forgetting is switched off while the covariance is already large
+(anti-windup for poorly exciting data).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = [
+    "STATUS_NONFINITE_H",
+    "STATUS_NONFINITE_STATE",
+    "STATUS_NONFINITE_Z",
+    "STATUS_OK",
+    "rls_bank_sse",
+    "rls_run",
+    "rls_step",
+    "textbook_rls_run",
+]
+
+STATUS_OK = 0
+STATUS_NONFINITE_Z = 1
+STATUS_NONFINITE_H = 2
+STATUS_NONFINITE_STATE = 3
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _effective_lambda(P, lam, max_trace):
+    """Forgetting factor of this step (anti-windup when ``max_trace > 0``)."""
+    if max_trace <= 0.0:
+        return lam
+    tr = 0.0
+    for i in range(P.shape[0]):
+        tr += P[i, i]
+    lam_k = tr / max_trace
+    if lam_k < lam:
+        lam_k = lam
+    if lam_k > 1.0:
+        lam_k = 1.0
+    return lam_k
+
+
+@njit(cache=True, error_model="numpy")
+def _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W):
+    """One RLS step from (X, P) into the output arrays; returns the log-likelihood.
+
+    ``L`` (r, r) receives the Cholesky factor of ``S``; ``W`` (M, r) is workspace for
+    ``P_prior H^T``. Inputs are not modified (outputs may not alias inputs).
+    """
+    M = P.shape[0]
+    r = H.shape[0]
+    q = X.shape[1]
+    inv_lam = 1.0 / lam_k
+    for i in range(M):
+        for j in range(M):
+            Pp[i, j] = P[i, j] * inv_lam
+        for c in range(q):
+            Xp[i, c] = X[i, c]
+    # W = P_prior H^T
+    for i in range(M):
+        for a in range(r):
+            acc = 0.0
+            for j in range(M):
+                acc += Pp[i, j] * H[a, j]
+            W[i, a] = acc
+    # S = H W + I (symmetric; lower triangle computed, mirrored)
+    for a in range(r):
+        for b in range(a + 1):
+            acc = 0.0
+            for j in range(M):
+                acc += H[a, j] * W[j, b]
+            if a == b:
+                acc += 1.0
+            S[a, b] = acc
+            S[b, a] = acc
+    # innovation Y = Z - H x_prior
+    for a in range(r):
+        for c in range(q):
+            acc = Z[a, c]
+            for j in range(M):
+                acc -= H[a, j] * Xp[j, c]
+            Y[a, c] = acc
+    if r == 1:
+        s = S[0, 0]
+        inv_s = 1.0 / s
+        for i in range(M):
+            K[i, 0] = W[i, 0] * inv_s
+        for c in range(q):
+            yc = Y[0, c]
+            for i in range(M):
+                Xn[i, c] = Xp[i, c] + K[i, 0] * yc
+        for i in range(M):
+            ki = K[i, 0]
+            for j in range(i, M):
+                v = Pp[i, j] - ki * W[j, 0]
+                Pn[i, j] = v
+                Pn[j, i] = v
+        maha = 0.0
+        for c in range(q):
+            maha += Y[0, c] * Y[0, c]
+        return -0.5 * (q * (_LOG_2PI + math.log(s)) + maha * inv_s)
+    # Cholesky S = L L^T
+    for a in range(r):
+        for b in range(r):
+            L[a, b] = 0.0
+    for a in range(r):
+        for b in range(a + 1):
+            acc = S[a, b]
+            for t in range(b):
+                acc -= L[a, t] * L[b, t]
+            if a == b:
+                L[a, a] = math.sqrt(acc)
+            else:
+                L[a, b] = acc / L[b, b]
+    logdet = 0.0
+    for a in range(r):
+        logdet += 2.0 * math.log(L[a, a])
+    # K^T = S^-1 W^T: solve L L^T K^T = W^T column by column (one column per state i)
+    for i in range(M):
+        for a in range(r):
+            acc = W[i, a]
+            for t in range(a):
+                acc -= L[a, t] * K[i, t]
+            K[i, a] = acc / L[a, a]
+        for a in range(r - 1, -1, -1):
+            acc = K[i, a]
+            for t in range(a + 1, r):
+                acc -= L[t, a] * K[i, t]
+            K[i, a] = acc / L[a, a]
+    for i in range(M):
+        for c in range(q):
+            acc = Xp[i, c]
+            for a in range(r):
+                acc += K[i, a] * Y[a, c]
+            Xn[i, c] = acc
+    # P = P_prior - K W^T  (= P_prior - K S K^T), upper triangle mirrored
+    for i in range(M):
+        for j in range(i, M):
+            acc = Pp[i, j]
+            for a in range(r):
+                acc -= K[i, a] * W[j, a]
+            Pn[i, j] = acc
+            Pn[j, i] = acc
+    # Mahalanobis term: sum_c y_c^T S^-1 y_c via forward substitution with L
+    maha = 0.0
+    for c in range(q):
+        maha += _maha_col(L, Y, c)
+    return -0.5 * (q * (r * _LOG_2PI + logdet) + maha)
+
+
+@njit(cache=True, error_model="numpy")
+def _maha_col(L, Y, c):
+    """``y^T S^-1 y`` for column ``c`` of ``Y`` with ``S = L L^T``."""
+    r = L.shape[0]
+    v = np.empty(r)
+    total = 0.0
+    for a in range(r):
+        acc = Y[a, c]
+        for t in range(a):
+            acc -= L[a, t] * v[t]
+        v[a] = acc / L[a, a]
+        total += v[a] * v[a]
+    return total
+
+
+@njit(cache=True, error_model="numpy")
+def _all_finite(A):
+    for v in A.flat:
+        if not math.isfinite(v):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _state_finite(X, P):
+    for i in range(P.shape[0]):
+        if not math.isfinite(P[i, i]):
+            return False
+        for c in range(X.shape[1]):
+            if not math.isfinite(X[i, c]):
+                return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def rls_step(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, out):
+    """One checked RLS step; writes the log-likelihood to ``out[0]`` and ``lam_k`` to ``out[1]``.
+
+    Returns a status code: ``STATUS_OK``, or ``STATUS_NONFINITE_Z`` / ``STATUS_NONFINITE_H``
+    when ``Z`` or ``H`` holds NaN or infinity, in which case no output is written, or
+    ``STATUS_NONFINITE_STATE`` when the new ``x`` or ``P`` is not finite (covariance wind-up).
+    """
+    if not _all_finite(Z):
+        return STATUS_NONFINITE_Z
+    if not _all_finite(H):
+        return STATUS_NONFINITE_H
+    lam_k = _effective_lambda(P, lam, max_trace)
+    out[0] = _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W)
+    out[1] = lam_k
+    if not _state_finite(Xn, Pn):
+        return STATUS_NONFINITE_STATE
+    return STATUS_OK
+
+
+@njit(cache=True, error_model="numpy")
+def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, xps, Ks, Ys, Ss, ll, Pp_last, lam_last):
+    """Run the RLS recursion over ``n`` samples, updating ``X`` and ``P`` in place.
+
+    ``Zs`` (n, r, q) and ``Hs`` (n, r, M) must be finite (checked by the caller). The history
+    arrays ``xs`` (n, M, q), ``xps`` (n, M, q), ``Ks`` (n, M, r), ``Ys`` (n, r, q),
+    ``Ss`` (n, r, r), ``ll`` (n,) are always filled; ``Ps`` (n, M, M) is filled only when its
+    first dimension is ``n`` (pass a ``(0, M, M)`` array to skip storing covariances).
+    ``Pp_last`` (M, M) and ``lam_last`` (1,) receive the last step's ``P_prior`` and ``lam_k``.
+    Returns -1, or the index of the first sample after which ``x`` or ``P`` was not finite
+    (then ``X`` and ``P`` are left as they were).
+    """
+    n = Zs.shape[0]
+    M = P.shape[0]
+    r = Hs.shape[1]
+    q = X.shape[1]
+    store_P = Ps.shape[0] == n
+    Xa = X.copy()
+    Pa = P.copy()
+    Xb = np.empty_like(Xa)
+    Pb = np.empty_like(Pa)
+    Pp = np.empty((M, M))
+    L = np.empty((r, r))
+    W = np.empty((M, r))
+    lam_k = lam
+    for k in range(n):
+        lam_k = _effective_lambda(Pa, lam, max_trace)
+        ll[k] = _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, xps[k], Pp, Ks[k], Ys[k], Ss[k], L, W)
+        Xa, Xb = Xb, Xa
+        Pa, Pb = Pb, Pa
+        if not _state_finite(Xa, Pa):
+            return k
+        for i in range(M):
+            for c in range(q):
+                xs[k, i, c] = Xa[i, c]
+        if store_P:
+            for i in range(M):
+                for j in range(M):
+                    Ps[k, i, j] = Pa[i, j]
+    for i in range(M):
+        for c in range(q):
+            X[i, c] = Xa[i, c]
+        for j in range(M):
+            P[i, j] = Pa[i, j]
+            Pp_last[i, j] = Pp[i, j]
+    lam_last[0] = lam_k
+    return -1
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def rls_bank_sse(P0diag, lams, X0, Zs, Hs, max_trace):
+    """Sum of squared one-step-ahead errors of a bank of RLS filters.
+
+    Filter ``b`` starts from ``x0 = X0`` and ``P0 = diag(P0diag[b])`` with forgetting factor
+    ``lams[b]``; all filters see the same data ``Zs`` (n, r, q), ``Hs`` (n, r, M). Returns
+    ``sse`` of shape ``(B, r, q)``: per filter and output channel, the sum over samples of the
+    squared a-priori error ``(Z_k - H_k x_{k-1})^2``. A filter whose recursion produces a
+    non-finite number gets ``inf`` on every channel.
+    """
+    B, M = P0diag.shape
+    n = Zs.shape[0]
+    r = Hs.shape[1]
+    q = X0.shape[1]
+    sse = np.zeros((B, r, q))
+    for b in prange(B):
+        Xa = X0.copy()
+        Pa = np.zeros((M, M))
+        for i in range(M):
+            Pa[i, i] = P0diag[b, i]
+        Xb = np.empty_like(Xa)
+        Pb = np.empty_like(Pa)
+        Xp = np.empty_like(Xa)
+        Pp = np.empty((M, M))
+        K = np.empty((M, r))
+        Y = np.empty((r, q))
+        S = np.empty((r, r))
+        L = np.empty((r, r))
+        W = np.empty((M, r))
+        acc = np.zeros((r, q))
+        lam = lams[b]
+        for k in range(n):
+            lam_k = _effective_lambda(Pa, lam, max_trace)
+            _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, Xp, Pp, K, Y, S, L, W)
+            Xa, Xb = Xb, Xa
+            Pa, Pb = Pb, Pa
+            for a in range(r):
+                for c in range(q):
+                    acc[a, c] += Y[a, c] * Y[a, c]
+        ok = True
+        for a in range(r):
+            for c in range(q):
+                if not math.isfinite(acc[a, c]):
+                    ok = False
+        for a in range(r):
+            for c in range(q):
+                sse[b, a, c] = acc[a, c] if ok else np.inf
+    return sse
+
+
+@njit(cache=True, error_model="numpy")
+def textbook_rls_run(x, P, lam, zs, Hs):
+    """The textbook update of Eq. 23-25 for one output, with no symmetrisation.
+
+    Used only by tests and benchmarks to show why rplik does not use it. Returns the number
+    of steps completed before ``P`` stopped being finite (``n`` when it stayed finite).
+    """
+    n = zs.shape[0]
+    M = x.shape[0]
+    for k in range(n):
+        h = Hs[k]
+        Ph = P @ h
+        den = lam + h @ Ph
+        Lg = Ph / den
+        x = x + Lg * (zs[k] - h @ x)
+        P = (P - np.outer(Lg, h @ P)) / lam
+        for i in range(M):
+            for j in range(M):
+                if not math.isfinite(P[i, j]):
+                    return k
+    return n

@@ -1,0 +1,268 @@
+"""What every rplik estimator shares: the shape layout, argument checks and the result object.
+
+Canonical shapes (``M = dim_x`` parameters, ``n`` samples):
+
+============================  ==============  ===============  =============  ==============
+case                          ``x``           ``H`` per call   ``z`` per call ``Hs`` / ``zs``
+============================  ==============  ===============  =============  ==============
+one output (``dim_z = 1``)    ``(M,)``        ``(M,)``         ``(1,)``       ``(n, M)`` / ``(n, 1)``
+outputs sharing one row       ``(M, dim_z)``  ``(M,)``         ``(dim_z,)``   ``(n, M)`` / ``(n, dim_z)``
+(``shared_regressor=True``)
+several rows, one parameter   ``(M,)``        ``(dim_z, M)``   ``(dim_z,)``   ``(n, dim_z, M)`` /
+vector (default)                                                              ``(n, dim_z)``
+============================  ==============  ===============  =============  ==============
+
+For one output, ``z`` may also be a scalar, ``H`` a ``(1, M)`` row, ``zs`` of shape ``(n,)`` and
+``Hs`` of shape ``(n, 1, M)``. ``P`` is always ``(M, M)``; ``K`` is ``(M, r)`` and ``S`` is
+``(r, r)`` where ``r`` is the number of regressor rows per sample (1 when the regressor is shared).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rplik._validation import as_finite_array, check_positive
+from rplik.exceptions import ConvergenceError, NonFiniteError, ParameterError, ShapeError
+
+__all__ = ["FilterResult", "Layout"]
+
+
+class Layout:
+    """Map the public shapes of one estimator onto the kernels' ``(r, q)`` form.
+
+    Parameters
+    ----------
+    dim_x : int
+        Number of parameters per output column ``M``.
+    dim_z : int
+        Number of measured values per sample.
+    shared_regressor : bool
+        True when the ``dim_z`` outputs share one regressor row.
+    owner : str
+        Class name used in error messages.
+    """
+
+    def __init__(self, dim_x: int, dim_z: int, shared_regressor: bool, owner: str) -> None:
+        for name, value in (("dim_x", dim_x), ("dim_z", dim_z)):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+                raise ParameterError(
+                    f"The '{name}' parameter of {owner} must be an int >= 1. Got {value!r} instead."
+                )
+        if not isinstance(shared_regressor, (bool, np.bool_)):
+            raise ParameterError(
+                f"The 'shared_regressor' parameter of {owner} must be a bool. "
+                f"Got {shared_regressor!r} instead."
+            )
+        self.owner = owner
+        self.M = int(dim_x)
+        self.dim_z = int(dim_z)
+        self.shared = bool(shared_regressor) or self.dim_z == 1
+        self.r = 1 if self.shared else self.dim_z
+        self.q = self.dim_z if self.shared else 1
+        self.x_shape: tuple[int, ...] = (self.M,) if self.q == 1 else (self.M, self.q)
+        self.z_shape = (self.dim_z,)
+        self.h_shape: tuple[int, ...] = (self.M,) if self.r == 1 else (self.r, self.M)
+        self.P_shape = (self.M, self.M)
+        self.z_ok = frozenset({(self.dim_z,)} | ({(), (1, 1)} if self.dim_z == 1 else set()))
+        self.h_ok = frozenset({self.h_shape, (self.r, self.M)})
+
+    # -- one sample ---------------------------------------------------------------------------
+    def z_internal(self, z: ArrayLike) -> NDArray[np.float64]:
+        """``z`` as an ``(r, q)`` float array (finiteness is checked by the kernel)."""
+        arr = np.asarray(z, dtype=float)
+        if arr.shape not in self.z_ok:
+            raise ShapeError(
+                f"The 'z' argument of {self.owner}.update must have shape {self.z_shape}. "
+                f"Got shape {arr.shape} instead."
+            )
+        return arr.reshape(self.r, self.q)
+
+    def h_internal(self, H: ArrayLike) -> NDArray[np.float64]:
+        """``H`` as an ``(r, M)`` float array."""
+        arr = np.asarray(H, dtype=float)
+        if arr.shape not in self.h_ok:
+            raise ShapeError(
+                f"The 'H' argument of {self.owner}.update must have shape {self.h_shape}. "
+                f"Got shape {arr.shape} instead."
+            )
+        return arr.reshape(self.r, self.M)
+
+    # -- whole sequences ----------------------------------------------------------------------
+    def zs_internal(self, zs: ArrayLike, name: str = "zs") -> NDArray[np.float64]:
+        """``zs`` as a finite, C-contiguous ``(n, r, q)`` array."""
+        arr = np.asarray(zs, dtype=float)
+        if self.dim_z == 1 and arr.ndim == 1:
+            arr = arr[:, None]
+        arr = as_finite_array(arr, name, (None, self.dim_z), self.owner)
+        if arr.shape[0] == 0:
+            raise ShapeError(f"The '{name}' argument of {self.owner} holds no samples.")
+        return np.ascontiguousarray(arr.reshape(arr.shape[0], self.r, self.q))
+
+    def hs_internal(self, Hs: ArrayLike, n: int, name: str = "Hs") -> NDArray[np.float64]:
+        """``Hs`` as a finite, C-contiguous ``(n, r, M)`` array."""
+        arr = np.asarray(Hs, dtype=float)
+        if self.r == 1 and arr.ndim == 3 and arr.shape[1] == 1:
+            arr = arr[:, 0, :]
+        shape = (n, self.M) if self.r == 1 else (n, self.r, self.M)
+        arr = as_finite_array(arr, name, shape, self.owner)
+        return np.ascontiguousarray(arr.reshape(n, self.r, self.M))
+
+    def x_internal(self, x: ArrayLike, name: str = "x") -> NDArray[np.float64]:
+        """A state in public shape -> finite ``(M, q)`` array."""
+        arr = as_finite_array(x, name, self.x_shape, self.owner)
+        return arr.reshape(self.M, self.q)
+
+    def x_public(self, X: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(..., M, q)`` -> ``(..., M)`` or ``(..., M, q)``."""
+        return X[..., 0] if self.q == 1 else X
+
+    def z_public(self, Z: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(..., r, q)`` -> ``(..., dim_z)``."""
+        return Z.reshape(*Z.shape[:-2], self.dim_z)
+
+
+def covariance_from(P0: ArrayLike, M: int, owner: str, name: str = "P0") -> NDArray[np.float64]:
+    """Turn a scalar, a diagonal vector or a full matrix into an SPD ``(M, M)`` covariance.
+
+    Raises
+    ------
+    ParameterError
+        If a scalar or diagonal entry is not positive, or a matrix is not symmetric positive
+        definite.
+    ShapeError, NonFiniteError
+        If the shape is not ``()``, ``(M,)`` or ``(M, M)`` or a value is not finite.
+    """
+    arr = np.asarray(P0, dtype=float) if not isinstance(P0, np.ndarray) else P0.astype(float)
+    if arr.ndim == 0:
+        return check_positive(float(arr), name, owner) * np.eye(M)
+    if arr.ndim == 1:
+        arr = as_finite_array(arr, name, (M,), owner)
+        if np.any(arr <= 0):
+            raise ParameterError(
+                f"The '{name}' parameter of {owner} must have positive diagonal entries. "
+                f"Got {arr.tolist()!r} instead."
+            )
+        return np.diag(arr)
+    arr = as_finite_array(arr, name, (M, M), owner)
+    if not np.allclose(arr, arr.T, rtol=1e-12, atol=1e-14 * max(1.0, np.abs(arr).max())):
+        raise ParameterError(f"The '{name}' parameter of {owner} must be a symmetric matrix.")
+    try:
+        np.linalg.cholesky(arr)
+    except np.linalg.LinAlgError as exc:
+        raise ParameterError(
+            f"The '{name}' parameter of {owner} must be positive definite."
+        ) from exc
+    return 0.5 * (arr + arr.T)
+
+
+def check_finite_or_raise(status: int, owner: str) -> None:
+    """Turn a kernel status code into the error the user sees."""
+    if status == 1:
+        raise NonFiniteError(
+            f"The 'z' argument of {owner}.update must be finite; the state was left unchanged."
+        )
+    if status == 2:
+        raise NonFiniteError(
+            f"The 'H' argument of {owner}.update must be finite; the state was left unchanged."
+        )
+    if status == 3:
+        raise ConvergenceError(WINDUP_MESSAGE.format(owner=owner, where="this update"))
+
+
+WINDUP_MESSAGE = (
+    "The covariance P of {owner} overflowed at {where} (covariance wind-up: the regressors do "
+    "not excite every direction and lam < 1 inflates P by 1/lam per step). Set 'max_trace' to "
+    "bound trace(P), raise 'lam', or excite the system better. The state was left unchanged."
+)
+
+
+@dataclass(frozen=True)
+class FilterResult:
+    """History of an estimator over a sequence, time first.
+
+    Attributes
+    ----------
+    x : numpy.ndarray
+        Estimates after each sample (a-posteriori), shape ``(n, M)`` or ``(n, M, dim_z)``.
+    x_prior : numpy.ndarray
+        Estimates before each sample, same shape as ``x``.
+    P : numpy.ndarray or None
+        Covariances after each sample ``(n, M, M)``; None when not stored.
+    K : numpy.ndarray
+        Gains ``(n, M, r)``.
+    y : numpy.ndarray
+        Innovations ``z_k - H_k x_prior_k`` ``(n, dim_z)``, in the units of ``z``.
+    S : numpy.ndarray
+        Normalised innovation covariances ``(n, r, r)`` (unit measurement-noise variance).
+    z_pred : numpy.ndarray
+        One-step-ahead (a-priori) predictions ``H_k x_prior_k`` ``(n, dim_z)``.
+    log_likelihood : numpy.ndarray
+        Log-likelihood of each innovation under the unit-noise model ``(n,)``.
+    """
+
+    x: NDArray[np.float64]
+    x_prior: NDArray[np.float64]
+    P: NDArray[np.float64] | None
+    K: NDArray[np.float64]
+    y: NDArray[np.float64]
+    S: NDArray[np.float64]
+    z_pred: NDArray[np.float64]
+    log_likelihood: NDArray[np.float64]
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of samples."""
+        return int(self.x.shape[0])
+
+    def to_frame(
+        self, param_names: list[str] | None = None, output_names: list[str] | None = None
+    ) -> Any:
+        """Return the estimates, predictions and innovations as a pandas DataFrame.
+
+        Parameters
+        ----------
+        param_names : list of str, optional
+            Names of the ``M`` parameters (default ``x0, x1, ...``).
+        output_names : list of str, optional
+            Names of the ``dim_z`` outputs (default ``z0, z1, ...``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per sample (index ``k``); columns ``<param>`` (one output) or
+            ``<param>__<output>`` (several outputs sharing a regressor), ``z_pred__<output>``,
+            ``y__<output>`` and ``log_likelihood``.
+        """
+        import pandas as pd
+
+        M = self.x.shape[1]
+        dim_z = self.y.shape[1]
+        pn = list(param_names) if param_names is not None else [f"x{i}" for i in range(M)]
+        on = list(output_names) if output_names is not None else [f"z{j}" for j in range(dim_z)]
+        if len(pn) != M:
+            raise ShapeError(f"The 'param_names' argument must have {M} names. Got {len(pn)}.")
+        if len(on) != dim_z:
+            raise ShapeError(
+                f"The 'output_names' argument must have {dim_z} names. Got {len(on)}."
+            )
+        cols: dict[str, NDArray[np.float64]] = {}
+        if self.x.ndim == 2:
+            for i, p in enumerate(pn):
+                cols[p] = self.x[:, i]
+        else:
+            for j, o in enumerate(on):
+                for i, p in enumerate(pn):
+                    cols[f"{p}__{o}"] = self.x[:, i, j]
+        for j, o in enumerate(on):
+            cols[f"z_pred__{o}"] = self.z_pred[:, j]
+        for j, o in enumerate(on):
+            cols[f"y__{o}"] = self.y[:, j]
+        cols["log_likelihood"] = self.log_likelihood
+        frame = pd.DataFrame(cols)
+        frame.index.name = "k"
+        return frame

@@ -1,0 +1,384 @@
+"""Recursive least squares with a forgetting factor (Eq. 22-25 of the RLSPSO paper)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rplik._validation import check_in_interval, check_positive
+from rplik.exceptions import ConvergenceError
+from rplik.filters import _kernels
+from rplik.filters.base import (
+    WINDUP_MESSAGE,
+    FilterResult,
+    Layout,
+    check_finite_or_raise,
+    covariance_from,
+)
+
+__all__ = ["RecursiveLeastSquares"]
+
+
+class RecursiveLeastSquares:
+    r"""Recursive least squares with exponential forgetting, in filterpy's vocabulary.
+
+    Estimates ``x`` in ``z_k = H_k x + e_k`` one sample at a time. The update is Eq. 23-25 of
+    the RLSPSO paper, written as a Kalman filter with ``F = I``, ``Q = 0`` and unit
+    measurement noise, and computed so that ``P`` stays exactly symmetric (see Notes).
+
+    Parameters
+    ----------
+    dim_x : int
+        Number of parameters ``M`` (length of one regressor row).
+    dim_z : int, default 1
+        Number of measured values per sample.
+    lam : float, default 1.0
+        Forgetting factor λ in (0, 1]; 1 gives ordinary (growing-memory) least squares and
+        ``1 / (1 - λ)`` samples is the effective memory otherwise.
+    P0 : float, array_like (M,) or (M, M), default 1000.0
+        Initial covariance, in (units of x / units of z)²: a scalar ``p`` (``p I``), a diagonal
+        or a full symmetric positive definite matrix. Large means a weak prior.
+    x0 : array_like, optional
+        Initial estimate, shape of ``x`` (default zeros).
+    shared_regressor : bool, default False
+        True when the ``dim_z`` outputs share one regressor row ``H`` of shape ``(M,)`` and each
+        output has its own parameter column: ``x`` is ``(M, dim_z)`` and one ``P`` serves all
+        columns (the paper's three joints). False when each sample brings ``dim_z`` rows ``H``
+        of shape ``(dim_z, M)`` for one parameter vector ``x`` of shape ``(M,)``.
+    max_trace : float, optional
+        Anti-windup bound on ``trace(P)``: while ``trace(P) / λ`` would exceed it, the step's
+        forgetting factor is raised (up to 1) so that it does not. None (default) disables it.
+
+    Attributes
+    ----------
+    x, P : numpy.ndarray
+        Current estimate and covariance.
+    x_prior, P_prior, x_post, P_post : numpy.ndarray
+        Values before and after the last update.
+    K, y, S, z : numpy.ndarray
+        Gain ``(M, r)``, innovation ``(dim_z,)``, normalised innovation covariance ``(r, r)``
+        and the last measurement.
+    H : numpy.ndarray or None
+        Last regressor, as given.
+    log_likelihood : float
+        Log-likelihood of the last innovation under unit measurement noise.
+    lam_k : float
+        Forgetting factor actually applied at the last step (differs from ``lam`` only with
+        ``max_trace``).
+
+    Notes
+    -----
+    One step with regressor rows ``H`` (r, M)::
+
+        P_prior = P / λ_k ;  S = H P_prior Hᵀ + I ;  K = P_prior Hᵀ S⁻¹
+        y = z - H x ;  x ← x + K y ;  P ← P_prior - K S Kᵀ
+
+    For ``r = 1`` this is Eq. 24 (``K = P h / (λ + hᵀ P h)``) and Eq. 25. Only the upper triangle
+    of ``P`` is computed and mirrored: the antisymmetric rounding error of the textbook form grows
+    like λ⁻ᵏ (Verhaegen, 1989) and overflows within ~10⁵ steps at λ = 0.98, while this form stays
+    symmetric positive definite. ``predict()`` applies the forgetting (``P_prior``) and ``update``
+    the measurement; ``update`` alone performs the whole step, so ``predict(); update(z, H)``
+    and ``update(z, H)`` are the same step. ``update(None)`` (missing sample) keeps ``x`` and
+    sets ``P`` to ``P_prior``: time passes, no information arrives.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.filters import RecursiveLeastSquares
+    >>> rng = np.random.default_rng(0)
+    >>> Hs = rng.normal(size=(200, 2))
+    >>> zs = Hs @ np.array([1.5, -0.5])
+    >>> rls = RecursiveLeastSquares(dim_x=2, P0=1e6)
+    >>> res = rls.batch_filter(zs, Hs)
+    >>> np.round(rls.x, 6)
+    array([ 1.5, -0.5])
+    """
+
+    def __init__(
+        self,
+        dim_x: int,
+        dim_z: int = 1,
+        *,
+        lam: float = 1.0,
+        P0: ArrayLike = 1000.0,
+        x0: ArrayLike | None = None,
+        shared_regressor: bool = False,
+        max_trace: float | None = None,
+    ) -> None:
+        self.dim_x = dim_x
+        self.dim_z = dim_z
+        self.lam = lam
+        self.P0 = P0
+        self.x0 = x0
+        self.shared_regressor = shared_regressor
+        self.max_trace = max_trace
+        self._configure()
+        self.reset()
+
+    # -- set-up ---------------------------------------------------------------------------------
+    def _configure(self) -> None:
+        owner = type(self).__name__
+        self._layout = Layout(self.dim_x, self.dim_z, self.shared_regressor, owner)
+        self._lam = check_in_interval(self.lam, "lam", 0.0, 1.0, owner, closed="right")
+        self._max_trace = (
+            0.0 if self.max_trace is None else check_positive(self.max_trace, "max_trace", owner)
+        )
+        M = self._layout.M
+        self._P0 = covariance_from(self.P0, M, owner)
+        if self.x0 is None:
+            self._x0 = np.zeros(self._layout.x_shape)
+        else:
+            self._x0 = self._layout.x_internal(self.x0, "x0").reshape(self._layout.x_shape).copy()
+        r = self._layout.r
+        self._L = np.empty((r, r))
+        self._W = np.empty((M, r))
+        self._out = np.empty(2)
+
+    def reset(self) -> None:
+        """Return to ``x0`` and ``P0`` and forget the last step's quantities."""
+        lay = self._layout
+        M, r = lay.M, lay.r
+        self.x = self._x0.copy()
+        self.P = self._P0.copy()
+        self.x_prior = self.x.copy()
+        self.P_prior = self.P.copy()
+        self.x_post = self.x.copy()
+        self.P_post = self.P.copy()
+        self.K = np.zeros((M, r))
+        self.y = np.zeros(lay.z_shape)
+        self.S = np.zeros((r, r))
+        self.z: NDArray[np.float64] | None = None
+        self.H: NDArray[np.float64] | None = None
+        self.log_likelihood = 0.0
+        self.lam_k = self._lam
+        self._predicted = False
+
+    def get_params(self) -> dict[str, Any]:
+        """Return the constructor parameters, unchanged, by name."""
+        return {
+            "dim_x": self.dim_x,
+            "dim_z": self.dim_z,
+            "lam": self.lam,
+            "P0": self.P0,
+            "x0": self.x0,
+            "shared_regressor": self.shared_regressor,
+            "max_trace": self.max_trace,
+        }
+
+    def __repr__(self) -> str:
+        p0 = self.P0 if np.ndim(self.P0) == 0 else f"<array {np.shape(self.P0)}>"
+        return (
+            f"{type(self).__name__}(dim_x={self.dim_x}, dim_z={self.dim_z}, lam={self.lam}, "
+            f"P0={p0}, shared_regressor={self.shared_regressor}, max_trace={self.max_trace})"
+        )
+
+    # -- state access ---------------------------------------------------------------------------
+    def _state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(X (M, q), P (M, M))`` from the public attributes, checked (fast when unchanged)."""
+        lay = self._layout
+        x, P = self.x, self.P
+        if not (
+            type(x) is np.ndarray
+            and x.dtype == np.float64
+            and x.shape == lay.x_shape
+            and type(P) is np.ndarray
+            and P.dtype == np.float64
+            and P.shape == lay.P_shape
+        ):
+            x = lay.x_internal(x, "x")
+            P = covariance_from(P, lay.M, type(self).__name__, "P")
+        return x.reshape(lay.M, lay.q), P
+
+    # -- the protocol ---------------------------------------------------------------------------
+    def predict(self) -> None:
+        """Apply the forgetting factor: ``x_prior = x``, ``P_prior = P / λ_k``."""
+        X, P = self._state()
+        lam_k = _kernels._effective_lambda(P, self._lam, self._max_trace)
+        self.lam_k = lam_k
+        self._before_predict = (X.copy(), P.copy())
+        self.x_prior = X.reshape(self._layout.x_shape).copy()
+        self.P_prior = P / lam_k
+        self.x = self.x_prior.copy()
+        self.P = self.P_prior.copy()
+        self._predicted = True
+
+    def update(self, z: ArrayLike | None, H: ArrayLike | None = None) -> None:
+        """Incorporate one sample ``z = H x + e``.
+
+        Parameters
+        ----------
+        z : array_like or None
+            Measurement, shape ``(dim_z,)`` (a scalar for one output), in the output's units.
+            None marks a missing sample: ``x`` is kept and ``P`` becomes ``P_prior``.
+        H : array_like, optional
+            Regressor of this sample: ``(M,)`` with a shared row or one output, ``(dim_z, M)``
+            with several rows. Defaults to the last one given.
+
+        Raises
+        ------
+        ShapeError
+            If ``z`` or ``H`` has the wrong shape.
+        NonFiniteError
+            If ``z`` or ``H`` holds NaN or infinity (the state is left unchanged).
+        """
+        lay = self._layout
+        if z is None:
+            if not self._predicted:
+                self.predict()
+            self._predicted = False
+            self.z = None
+            self.y = np.zeros(lay.z_shape)
+            self.x_post = np.array(self.x, dtype=float, copy=True)
+            self.P_post = np.array(self.P, dtype=float, copy=True)
+            return
+        if H is None:
+            if self.H is None:
+                raise ValueError(
+                    f"{type(self).__name__}.update needs a regressor 'H' on the first call."
+                )
+            H = self.H
+        Z = np.asarray(z, dtype=float)
+        if Z.shape not in lay.z_ok:
+            Z = lay.z_internal(Z)  # raises the ShapeError
+        Hm = np.asarray(H, dtype=float)
+        if Hm.shape not in lay.h_ok:
+            Hm = lay.h_internal(Hm)
+        X, P = self._state()
+        M, r, q = lay.M, lay.r, lay.q
+        empty = np.empty
+        Xn = empty((M, q))
+        Pn = empty((M, M))
+        Xp = empty((M, q))
+        Pp = empty((M, M))
+        K = empty((M, r))
+        Y = empty((r, q))
+        S = empty((r, r))
+        if self._predicted:
+            lam, max_trace = 1.0, 0.0
+        else:
+            lam, max_trace = self._lam, self._max_trace
+        status = _kernels.rls_step(
+            X,
+            P,
+            lam,
+            max_trace,
+            Z.reshape(r, q),
+            Hm.reshape(r, M),
+            Xn,
+            Pn,
+            Xp,
+            Pp,
+            K,
+            Y,
+            S,
+            self._L,
+            self._W,
+            self._out,
+        )
+        if status:
+            check_finite_or_raise(status, type(self).__name__)
+        if self._predicted:
+            self._predicted = False
+        else:
+            self.lam_k = self._out[1]
+            self.x_prior = Xp.reshape(lay.x_shape)
+            self.P_prior = Pp
+        self.x = x = Xn.reshape(lay.x_shape)
+        self.P = Pn
+        # x_post/P_post are the same (never mutated in place) arrays as x/P, as the next
+        # update allocates new ones; filterpy copies here, which is what costs it time.
+        self.x_post = x
+        self.P_post = Pn
+        self.K = K
+        self.S = S
+        self.y = Y.reshape(lay.z_shape)
+        self.z = Z.reshape(lay.z_shape)
+        self.H = Hm
+        self.log_likelihood = self._out[0]
+
+    @property
+    def likelihood(self) -> float:
+        """``exp(log_likelihood)`` of the last innovation."""
+        return float(np.exp(self.log_likelihood))
+
+    def batch_filter(
+        self, zs: ArrayLike, Hs: ArrayLike, *, store_covariance: bool = True
+    ) -> FilterResult:
+        """Run the update over a whole sequence with the compiled kernel.
+
+        Equivalent to calling ``update(zs[k], Hs[k])`` for every ``k``; the estimator's state
+        advances to the end of the sequence.
+
+        Parameters
+        ----------
+        zs : array_like
+            Measurements ``(n, dim_z)`` (``(n,)`` for one output).
+        Hs : array_like
+            Regressors ``(n, M)`` (shared row / one output) or ``(n, dim_z, M)``.
+        store_covariance : bool, default True
+            Keep ``P`` after every sample (``n M²`` floats); False stores None.
+
+        Returns
+        -------
+        FilterResult
+            Time-first history.
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            On a wrong shape or NaN/inf anywhere in ``zs`` or ``Hs`` (nothing is run).
+        """
+        lay = self._layout
+        Zs = lay.zs_internal(zs)
+        n = Zs.shape[0]
+        Hm = lay.hs_internal(Hs, n)
+        X, P = self._state()
+        if self._predicted:  # restart the pending step from the state before predict()
+            X, P = self._before_predict
+        X = np.ascontiguousarray(X, dtype=float).copy()
+        P = np.ascontiguousarray(P, dtype=float).copy()
+        M, r, q = lay.M, lay.r, lay.q
+        xs = np.empty((n, M, q))
+        xps = np.empty((n, M, q))
+        Ps = np.empty((n if store_covariance else 0, M, M))
+        Ks = np.empty((n, M, r))
+        Ys = np.empty((n, r, q))
+        Ss = np.empty((n, r, r))
+        ll = np.empty(n)
+        Pp_last = np.empty((M, M))
+        lam_last = np.empty(1)
+        failed = _kernels.rls_run(
+            X, P, self._lam, self._max_trace, Zs, Hm, xs, Ps, xps, Ks, Ys, Ss, ll, Pp_last, lam_last
+        )
+        if failed >= 0:
+            raise ConvergenceError(
+                WINDUP_MESSAGE.format(owner=type(self).__name__, where=f"sample {failed}")
+            )
+        self._predicted = False
+        self.lam_k = float(lam_last[0])
+        self.x_prior = lay.x_public(xps[-1]).copy()
+        self.P_prior = Pp_last
+        self.x = X.reshape(lay.x_shape)
+        self.P = P
+        self.x_post = self.x.copy()
+        self.P_post = P.copy()
+        self.K = Ks[-1].copy()
+        self.S = Ss[-1].copy()
+        self.y = lay.z_public(Ys[-1]).copy()
+        self.z = lay.z_public(Zs[-1]).copy()
+        self.H = Hm[-1].reshape(lay.h_shape).copy()
+        self.log_likelihood = float(ll[-1])
+        y_pub = lay.z_public(Ys)
+        return FilterResult(
+            x=lay.x_public(xs),
+            x_prior=lay.x_public(xps),
+            P=Ps if store_covariance else None,
+            K=Ks,
+            y=y_pub,
+            S=Ss,
+            z_pred=lay.z_public(Zs) - y_pub,
+            log_likelihood=ll,
+            meta={"estimator": repr(self)},
+        )
