@@ -70,7 +70,55 @@ def _effective_lambda(P, lam, max_trace):
     return lam_k
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
+def _step_r1(X, P, lam_k, Z2, H2, k, Ph, E2, ke):
+    """One in-place step for a single regressor row ``H2[k]`` (M,) and outputs ``Z2[k]`` (q,).
+
+    Same algebra as :func:`_core` with ``r = 1`` (``s = λ S``, ``K = P h / s``,
+    ``P <- (P - K (P h)^T) / λ``, upper triangle mirrored) with no temporary prior matrix.
+    Rows are addressed by index, not sliced, so no array views (and their reference counts)
+    are created in the inner loop. On return ``Ph`` holds ``P_old h`` and ``E2[ke]`` the
+    innovation; returns ``s = λ + hᵀ P_old h``.
+    """
+    M = P.shape[0]
+    q = X.shape[1]
+    s = lam_k
+    for i in range(M):
+        a = 0.0
+        for j in range(M):
+            a += P[i, j] * H2[k, j]
+        Ph[i] = a
+        s += H2[k, i] * a
+    inv_s = 1.0 / s
+    inv_lam = 1.0 / lam_k
+    for c in range(q):
+        a = Z2[k, c]
+        for j in range(M):
+            a -= H2[k, j] * X[j, c]
+        E2[ke, c] = a
+    for i in range(M):
+        ki = Ph[i] * inv_s
+        for c in range(q):
+            X[i, c] += ki * E2[ke, c]
+        for j in range(i, M):
+            v = (P[i, j] - ki * Ph[j]) * inv_lam
+            P[i, j] = v
+            P[j, i] = v
+    return s
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _loglik_r1(s, lam_k, E2, k):
+    """Log-likelihood of innovations ``E2[k]`` (q,) with variance ``S = s / λ`` each."""
+    S = s / lam_k
+    m = 0.0
+    q = E2.shape[1]
+    for c in range(q):
+        m += E2[k, c] * E2[k, c]
+    return -0.5 * (q * (_LOG_2PI + math.log(S)) + m / S)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W):
     """One RLS step from (X, P) into the output arrays; returns the log-likelihood.
 
@@ -225,7 +273,24 @@ def rls_step(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, out):
     if not _all_finite(H):
         return STATUS_NONFINITE_H
     lam_k = _effective_lambda(P, lam, max_trace)
-    out[0] = _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W)
+    if H.shape[0] == 1:
+        M = P.shape[0]
+        inv_lam = 1.0 / lam_k
+        for i in range(M):
+            for c in range(X.shape[1]):
+                Xp[i, c] = X[i, c]
+                Xn[i, c] = X[i, c]
+            for j in range(M):
+                Pp[i, j] = P[i, j] * inv_lam
+                Pn[i, j] = P[i, j]
+        Ph = np.empty(M)
+        sval = _step_r1(Xn, Pn, lam_k, Z, H, 0, Ph, Y, 0)
+        for i in range(M):
+            K[i, 0] = Ph[i] / sval
+        S[0, 0] = sval / lam_k
+        out[0] = _loglik_r1(sval, lam_k, Y, 0)
+    else:
+        out[0] = _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W)
     out[1] = lam_k
     if not _state_finite(Xn, Pn):
         return STATUS_NONFINITE_STATE
@@ -257,6 +322,43 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, xps, Ks, Ys, Ss, ll, Pp_last, 
     L = np.empty((r, r))
     W = np.empty((M, r))
     lam_k = lam
+    if r == 1:
+        Ph = np.empty(M)
+        Z2 = Zs.reshape((n, q))
+        H2 = Hs.reshape((n, M))
+        Y2 = Ys.reshape((n, q))
+        for k in range(n):
+            lam_k = _effective_lambda(Pa, lam, max_trace)
+            if k == n - 1:
+                inv_lam = 1.0 / lam_k
+                for i in range(M):
+                    for j in range(M):
+                        Pp[i, j] = Pa[i, j] * inv_lam
+            for i in range(M):
+                for c in range(q):
+                    xps[k, i, c] = Xa[i, c]
+            sval = _step_r1(Xa, Pa, lam_k, Z2, H2, k, Ph, Y2, k)
+            for i in range(M):
+                Ks[k, i, 0] = Ph[i] / sval
+            Ss[k, 0, 0] = sval / lam_k
+            ll[k] = _loglik_r1(sval, lam_k, Y2, k)
+            if not _state_finite(Xa, Pa):
+                return k
+            for i in range(M):
+                for c in range(q):
+                    xs[k, i, c] = Xa[i, c]
+            if store_P:
+                for i in range(M):
+                    for j in range(M):
+                        Ps[k, i, j] = Pa[i, j]
+        for i in range(M):
+            for c in range(q):
+                X[i, c] = Xa[i, c]
+            for j in range(M):
+                P[i, j] = Pa[i, j]
+                Pp_last[i, j] = Pp[i, j]
+        lam_last[0] = lam_k
+        return -1
     for k in range(n):
         lam_k = _effective_lambda(Pa, lam, max_trace)
         ll[k] = _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, xps[k], Pp, Ks[k], Ys[k], Ss[k], L, W)
@@ -281,53 +383,87 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, xps, Ks, Ys, Ss, ll, Pp_last, 
     return -1
 
 
+@njit(cache=True, error_model="numpy")
+def _bank_one_r1(p0, lam, X0, Z2, H2, max_trace, out):
+    """SSE of one filter, single regressor row per sample; ``out`` (q,)."""
+    M = p0.shape[0]
+    n, q = Z2.shape
+    X = X0.copy()
+    P = np.zeros((M, M))
+    for i in range(M):
+        P[i, i] = p0[i]
+    Ph = np.empty(M)
+    e = np.empty((1, q))
+    acc = np.zeros(q)
+    for k in range(n):
+        lam_k = _effective_lambda(P, lam, max_trace)
+        _step_r1(X, P, lam_k, Z2, H2, k, Ph, e, 0)
+        for c in range(q):
+            acc[c] += e[0, c] * e[0, c]
+    ok = _state_finite(X, P)
+    for c in range(q):
+        out[c] = acc[c] if ok and math.isfinite(acc[c]) else np.inf
+
+
+@njit(cache=True, error_model="numpy")
+def _bank_one_general(p0, lam, X0, Zs, Hs, max_trace, out):
+    """SSE of one filter, several regressor rows per sample; ``out`` (r, q)."""
+    M = p0.shape[0]
+    n = Zs.shape[0]
+    r = Hs.shape[1]
+    q = X0.shape[1]
+    Xa = X0.copy()
+    Pa = np.zeros((M, M))
+    for i in range(M):
+        Pa[i, i] = p0[i]
+    Xb = np.empty_like(Xa)
+    Pb = np.empty_like(Pa)
+    Xp = np.empty_like(Xa)
+    Pp = np.empty((M, M))
+    K = np.empty((M, r))
+    Y = np.empty((r, q))
+    S = np.empty((r, r))
+    L = np.empty((r, r))
+    W = np.empty((M, r))
+    acc = np.zeros((r, q))
+    for k in range(n):
+        lam_k = _effective_lambda(Pa, lam, max_trace)
+        _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, Xp, Pp, K, Y, S, L, W)
+        Xa, Xb = Xb, Xa
+        Pa, Pb = Pb, Pa
+        for a in range(r):
+            for c in range(q):
+                acc[a, c] += Y[a, c] * Y[a, c]
+    ok = _state_finite(Xa, Pa)
+    for a in range(r):
+        for c in range(q):
+            out[a, c] = acc[a, c] if ok and math.isfinite(acc[a, c]) else np.inf
+
+
 @njit(cache=True, error_model="numpy", parallel=True)
 def rls_bank_sse(P0diag, lams, X0, Zs, Hs, max_trace):
     """Sum of squared one-step-ahead errors of a bank of RLS filters.
 
     Filter ``b`` starts from ``x0 = X0`` and ``P0 = diag(P0diag[b])`` with forgetting factor
-    ``lams[b]``; all filters see the same data ``Zs`` (n, r, q), ``Hs`` (n, r, M). Returns
-    ``sse`` of shape ``(B, r, q)``: per filter and output channel, the sum over samples of the
-    squared a-priori error ``(Z_k - H_k x_{k-1})^2``. A filter whose recursion produces a
-    non-finite number gets ``inf`` on every channel.
+    ``lams[b]``; all filters see the same data ``Zs`` (n, r, q), ``Hs`` (n, r, M) (C-contiguous).
+    Returns ``sse`` of shape ``(B, r, q)``: per filter and output channel, the sum over samples of
+    the squared a-priori error ``(Z_k - H_k x_{k-1})^2``. A filter whose recursion produces a
+    non-finite number gets ``inf`` on every channel. Filters run in parallel threads.
     """
-    B, M = P0diag.shape
+    B = P0diag.shape[0]
+    M = P0diag.shape[1]
     n = Zs.shape[0]
     r = Hs.shape[1]
     q = X0.shape[1]
-    sse = np.zeros((B, r, q))
-    for b in prange(B):
-        Xa = X0.copy()
-        Pa = np.zeros((M, M))
-        for i in range(M):
-            Pa[i, i] = P0diag[b, i]
-        Xb = np.empty_like(Xa)
-        Pb = np.empty_like(Pa)
-        Xp = np.empty_like(Xa)
-        Pp = np.empty((M, M))
-        K = np.empty((M, r))
-        Y = np.empty((r, q))
-        S = np.empty((r, r))
-        L = np.empty((r, r))
-        W = np.empty((M, r))
-        acc = np.zeros((r, q))
-        lam = lams[b]
-        for k in range(n):
-            lam_k = _effective_lambda(Pa, lam, max_trace)
-            _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, Xp, Pp, K, Y, S, L, W)
-            Xa, Xb = Xb, Xa
-            Pa, Pb = Pb, Pa
-            for a in range(r):
-                for c in range(q):
-                    acc[a, c] += Y[a, c] * Y[a, c]
-        ok = True
-        for a in range(r):
-            for c in range(q):
-                if not math.isfinite(acc[a, c]):
-                    ok = False
-        for a in range(r):
-            for c in range(q):
-                sse[b, a, c] = acc[a, c] if ok else np.inf
+    sse = np.empty((B, r, q))
+    if r == 1:
+        Z2 = Zs.reshape((n, q))
+        H2 = Hs.reshape((n, M))
+        for b in prange(B):
+            _bank_one_r1(P0diag[b], lams[b], X0, Z2, H2, max_trace, sse[b, 0])
+    else:
+        for b in prange(B):
+            _bank_one_general(P0diag[b], lams[b], X0, Zs, Hs, max_trace, sse[b])
     return sse
 
 

@@ -154,6 +154,8 @@ class RecursiveLeastSquares:
         self.log_likelihood = 0.0
         self.lam_k = self._lam
         self._predicted = False
+        self._x_before = np.zeros((M, lay.q))
+        self._P_before = self.P.copy()
 
     def get_params(self) -> dict[str, Any]:
         """Return the constructor parameters, unchanged, by name."""
@@ -197,9 +199,9 @@ class RecursiveLeastSquares:
         X, P = self._state()
         lam_k = _kernels._effective_lambda(P, self._lam, self._max_trace)
         self.lam_k = lam_k
-        self._before_predict = (X.copy(), P.copy())
+        self._x_before, self._P_before = X.copy(), P.copy()
         self.x_prior = X.reshape(self._layout.x_shape).copy()
-        self.P_prior = P / lam_k
+        self.P_prior = P * (1.0 / lam_k)  # as the kernels compute it
         self.x = self.x_prior.copy()
         self.P = self.P_prior.copy()
         self._predicted = True
@@ -247,6 +249,16 @@ class RecursiveLeastSquares:
             Hm = lay.h_internal(Hm)
         X, P = self._state()
         M, r, q = lay.M, lay.r, lay.q
+        if self._predicted:
+            if np.array_equal(P, self.P_prior) and np.array_equal(X.ravel(), self.x_prior.ravel()):
+                # untouched since predict(): run the fused step from the state before it, so
+                # predict(); update() is bit-identical to update() and to batch_filter
+                X, P = self._x_before, self._P_before
+                lam, max_trace = self.lam_k, 0.0
+            else:  # the user changed x or P after predict() (e.g. added process noise)
+                lam, max_trace = 1.0, 0.0
+        else:
+            lam, max_trace = self._lam, self._max_trace
         empty = np.empty
         Xn = empty((M, q))
         Pn = empty((M, M))
@@ -255,10 +267,6 @@ class RecursiveLeastSquares:
         K = empty((M, r))
         Y = empty((r, q))
         S = empty((r, r))
-        if self._predicted:
-            lam, max_trace = 1.0, 0.0
-        else:
-            lam, max_trace = self._lam, self._max_trace
         status = _kernels.rls_step(
             X,
             P,
@@ -336,7 +344,7 @@ class RecursiveLeastSquares:
         Hm = lay.hs_internal(Hs, n)
         X, P = self._state()
         if self._predicted:  # restart the pending step from the state before predict()
-            X, P = self._before_predict
+            X, P = self._x_before, self._P_before
         X = np.ascontiguousarray(X, dtype=float).copy()
         P = np.ascontiguousarray(P, dtype=float).copy()
         M, r, q = lay.M, lay.r, lay.q

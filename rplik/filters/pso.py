@@ -1,0 +1,440 @@
+"""RLS whose initial covariance (and optionally λ) is tuned by particle swarm (the paper's RLSPSO)."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, replace
+from typing import Any
+from unittest import mock
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rplik._validation import check_in_interval
+from rplik.exceptions import ParameterError
+from rplik.filters.rls import RecursiveLeastSquares
+from rplik.filters.search import PredictionCost
+
+__all__ = ["PSO_PRESETS", "PSOResult", "PSOSettings", "PSOTunedRLS"]
+
+logger = logging.getLogger(__name__)
+
+_BH_STRATEGIES = ("nearest", "random", "shrink", "reflective", "intermediate", "periodic")
+
+#: ``progress(done, total, best_cost)``: called after every swarm evaluation.
+ProgressCallback = Callable[[int, int, float], None]
+
+
+@dataclass(frozen=True)
+class PSOSettings:
+    """Settings of pyswarms' global-best PSO as used by :class:`PSOTunedRLS`.
+
+    Attributes
+    ----------
+    n_particles, iters, n_runs : int
+        Swarm size, iterations per run, independent runs (the best run is kept).
+    c1, c2, w : float
+        Cognitive and social coefficients and inertia weight (Eq. 27).
+    bounds : (float, float)
+        Search interval of every diagonal entry of ``P0``.
+    bh_strategy : str
+        pyswarms boundary handling for particles leaving ``bounds``: ``"nearest"`` clips them
+        onto the bound; other choices are pyswarms' ``random``, ``shrink``, ``reflective``,
+        ``intermediate``, ``periodic``.
+    velocity_clamp : (float, float) or None
+        pyswarms velocity clamp (None: unclamped).
+    """
+
+    n_particles: int
+    iters: int
+    n_runs: int
+    c1: float
+    c2: float
+    w: float
+    bounds: tuple[float, float] = (0.01, 50.0)
+    bh_strategy: str = "nearest"
+    velocity_clamp: tuple[float, float] | None = None
+
+
+#: ``"paper"``: Section 4.3 (60 particles, c1 = 3.1, c2 = 3.9, w = 1, 10 iterations, 10 runs,
+#: bounds [0.01, 50]). These coefficients lie outside every stability region of the PSO update:
+#: the swarm diverges and is held only by the bounds (``bh_strategy="nearest"`` clips particles
+#: onto them); use it to reproduce the paper. ``"stable"`` (the default) uses the
+#: constriction-equivalent coefficients w = 0.7298, c1 = c2 = 1.49618 (Clerc & Kennedy 2002).
+PSO_PRESETS: dict[str, PSOSettings] = {
+    "paper": PSOSettings(n_particles=60, iters=10, n_runs=10, c1=3.1, c2=3.9, w=1.0),
+    "stable": PSOSettings(n_particles=40, iters=30, n_runs=3, c1=1.49618, c2=1.49618, w=0.7298),
+}
+
+
+@dataclass(frozen=True)
+class PSOResult:
+    """What :meth:`PSOTunedRLS.tune` found.
+
+    Attributes
+    ----------
+    best_cost : float
+        Lowest cost J = 1 - mean(R²) over all runs (dimensionless).
+    best_pos : numpy.ndarray
+        Position of that particle: the ``M`` diagonal entries of ``P0``, then λ when tuned.
+    P0_diag : numpy.ndarray
+        Diagonal of the tuned ``P0``, shape ``(M,)``.
+    lam : float
+        Forgetting factor of the best particle (the fixed one when λ is not tuned).
+    r2 : numpy.ndarray
+        R² per output of the tuned filter's one-step-ahead predictions, shape ``(dim_z,)``.
+    cost_history : numpy.ndarray
+        Best cost after each iteration of the best run, shape ``(iters,)`` (the paper's Fig. 16).
+    run_costs, run_histories, run_positions : numpy.ndarray
+        Best cost ``(n_runs,)``, per-iteration history ``(n_runs, iters)`` and best position
+        ``(n_runs, dims)`` of every run.
+    best_run : int
+        Index of the run that gave the best cost.
+    run_seeds : numpy.ndarray
+        Seed of numpy's legacy generator for each run, ``(n_runs,)``.
+    settings : PSOSettings
+        The settings used.
+    n_evaluations : int
+        Number of filters run.
+    """
+
+    best_cost: float
+    best_pos: NDArray[np.float64]
+    P0_diag: NDArray[np.float64]
+    lam: float
+    r2: NDArray[np.float64]
+    cost_history: NDArray[np.float64]
+    run_costs: NDArray[np.float64]
+    run_histories: NDArray[np.float64]
+    run_positions: NDArray[np.float64]
+    best_run: int
+    run_seeds: NDArray[np.int64]
+    settings: PSOSettings
+    n_evaluations: int
+
+
+@contextlib.contextmanager
+def isolated_global_rng(seed: int) -> Iterator[None]:
+    """Seed numpy's legacy global generator for a block and restore the caller's state after.
+
+    pyswarms draws positions, velocities and ``r1, r2`` from ``np.random``; this gives a seed
+    bit-identical results while leaving the user's global generator untouched. Not thread-safe
+    (nothing using ``np.random`` may run concurrently).
+    """
+    state = np.random.get_state()
+    try:
+        np.random.seed(seed)
+        yield
+    finally:
+        np.random.set_state(state)
+
+
+@contextlib.contextmanager
+def _quiet_pyswarms() -> Iterator[None]:
+    """Stop pyswarms from reconfiguring logging while it is imported and constructed.
+
+    Every pyswarms ``Reporter`` (created at import and by ``GlobalBestPSO()``) calls
+    ``logging.config.dictConfig``, which replaces the root logger's handlers with a stream
+    handler and a ``report.log`` file handler in the current directory. A library must do
+    neither, so ``dictConfig`` is a no-op for the duration of this block.
+    """
+    import logging.config
+
+    with mock.patch.object(logging.config, "dictConfig", lambda config: None):
+        yield
+
+
+def _global_best_pso() -> Any:
+    with _quiet_pyswarms():
+        from pyswarms.single import GlobalBestPSO
+    return GlobalBestPSO
+
+
+def _legacy_seeds(seed: int | np.random.Generator | None, n: int) -> NDArray[np.int64]:
+    if isinstance(seed, np.random.Generator):
+        return seed.integers(0, 2**32, size=n, dtype=np.int64)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
+        raise ParameterError(
+            f"The 'seed' parameter of PSOTunedRLS must be an int, a numpy Generator or None. "
+            f"Got {seed!r} instead."
+        )
+    children = np.random.SeedSequence(seed).spawn(n)
+    return np.array([c.generate_state(1, dtype=np.uint32)[0] for c in children], dtype=np.int64)
+
+
+class PSOTunedRLS(RecursiveLeastSquares):
+    """RLS with ``P0 = diag(p)`` (and optionally λ) chosen by global-best PSO (the paper's RLSPSO).
+
+    Before :meth:`tune` it is a :class:`RecursiveLeastSquares` with the given ``P0``; ``tune``
+    searches ``p`` in ``bounds`` to minimise ``J = 1 - mean(R²)`` of the filter's one-step-ahead
+    predictions over the data (Eq. 28-29), then sets ``P0`` (and ``lam``) and resets.
+
+    Parameters
+    ----------
+    dim_x, dim_z, lam, P0, x0, shared_regressor, max_trace
+        As in :class:`RecursiveLeastSquares`.
+    preset : {"stable", "paper"}, default "stable"
+        Base PSO settings, see :data:`PSO_PRESETS`.
+    n_particles, iters, n_runs, c1, c2, w, bounds, bh_strategy, velocity_clamp : optional
+        Override one setting of the preset (see :class:`PSOSettings`).
+    tune_lam : bool, default False
+        Also search λ within ``lam_bounds``.
+    lam_bounds : (float, float), default (0.9, 1.0)
+        Search interval of λ, inside (0, 1].
+    seed : int, numpy.random.Generator or None
+        Seed of the swarm; the same seed gives bit-identical results.
+
+    Attributes
+    ----------
+    tuning_ : PSOResult
+        Set by :meth:`tune`.
+
+    Notes
+    -----
+    Each swarm evaluation runs all particles as one compiled bank of filters. pyswarms draws
+    from numpy's global generator, so each run is seeded with its own seed and the caller's
+    global state is restored afterwards (see :func:`isolated_global_rng`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.filters import PSOTunedRLS
+    >>> rng = np.random.default_rng(2)
+    >>> Hs = rng.normal(size=(300, 2))
+    >>> zs = Hs @ np.array([1.0, 3.0]) + 0.1 * rng.normal(size=300)
+    >>> est = PSOTunedRLS(dim_x=2, seed=0, n_particles=10, iters=5, n_runs=1)
+    >>> res = est.tune(zs, Hs)
+    >>> bool(res.best_cost < 0.05)
+    True
+    """
+
+    def __init__(
+        self,
+        dim_x: int,
+        dim_z: int = 1,
+        *,
+        lam: float = 1.0,
+        P0: ArrayLike = 1000.0,
+        x0: ArrayLike | None = None,
+        shared_regressor: bool = False,
+        max_trace: float | None = None,
+        preset: str = "stable",
+        n_particles: int | None = None,
+        iters: int | None = None,
+        n_runs: int | None = None,
+        c1: float | None = None,
+        c2: float | None = None,
+        w: float | None = None,
+        bounds: tuple[float, float] | None = None,
+        bh_strategy: str | None = None,
+        velocity_clamp: tuple[float, float] | None = None,
+        tune_lam: bool = False,
+        lam_bounds: tuple[float, float] = (0.9, 1.0),
+        seed: int | np.random.Generator | None = None,
+    ) -> None:
+        self.preset = preset
+        self.n_particles = n_particles
+        self.iters = iters
+        self.n_runs = n_runs
+        self.c1 = c1
+        self.c2 = c2
+        self.w = w
+        self.bounds = bounds
+        self.bh_strategy = bh_strategy
+        self.velocity_clamp = velocity_clamp
+        self.tune_lam = tune_lam
+        self.lam_bounds = lam_bounds
+        self.seed = seed
+        super().__init__(
+            dim_x,
+            dim_z,
+            lam=lam,
+            P0=P0,
+            x0=x0,
+            shared_regressor=shared_regressor,
+            max_trace=max_trace,
+        )
+        self.settings = self._settings()
+
+    def _settings(self) -> PSOSettings:
+        owner = type(self).__name__
+        if self.preset not in PSO_PRESETS:
+            raise ParameterError(
+                f"The 'preset' parameter of {owner} must be one of {sorted(PSO_PRESETS)}. "
+                f"Got {self.preset!r} instead."
+            )
+        s = PSO_PRESETS[self.preset]
+        over = {
+            k: getattr(self, k)
+            for k in ("n_particles", "iters", "n_runs", "c1", "c2", "w", "bounds", "bh_strategy")
+            if getattr(self, k) is not None
+        }
+        if self.velocity_clamp is not None:
+            over["velocity_clamp"] = tuple(float(v) for v in self.velocity_clamp)
+        s = replace(s, **over)
+        for name in ("n_particles", "iters", "n_runs"):
+            v = getattr(s, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise ParameterError(
+                    f"The '{name}' parameter of {owner} must be an int >= 1. Got {v!r} instead."
+                )
+        for name in ("c1", "c2", "w"):
+            v = getattr(s, name)
+            if not isinstance(v, (int, float, np.floating)) or not np.isfinite(v) or v < 0:
+                raise ParameterError(
+                    f"The '{name}' parameter of {owner} must be a non-negative float. "
+                    f"Got {v!r} instead."
+                )
+        lo, hi = _interval(s.bounds, "bounds", owner)
+        if lo <= 0:
+            raise ParameterError(
+                f"The 'bounds' parameter of {owner} must lie above 0 (P0 entries are "
+                f"variances). Got {s.bounds!r} instead."
+            )
+        s = replace(s, bounds=(lo, hi))
+        if s.bh_strategy not in _BH_STRATEGIES:
+            raise ParameterError(
+                f"The 'bh_strategy' parameter of {owner} must be one of {list(_BH_STRATEGIES)}. "
+                f"Got {s.bh_strategy!r} instead."
+            )
+        if self.tune_lam:
+            llo, lhi = _interval(self.lam_bounds, "lam_bounds", owner)
+            check_in_interval(llo, "lam_bounds", 0.0, 1.0, owner, closed="right")
+            check_in_interval(lhi, "lam_bounds", 0.0, 1.0, owner, closed="right")
+        _legacy_seeds(self.seed if not isinstance(self.seed, np.random.Generator) else None, 1)
+        return s
+
+    def get_params(self) -> dict[str, Any]:
+        """Return the constructor parameters, unchanged, by name."""
+        params = super().get_params()
+        for k in (
+            "preset",
+            "n_particles",
+            "iters",
+            "n_runs",
+            "c1",
+            "c2",
+            "w",
+            "bounds",
+            "bh_strategy",
+            "velocity_clamp",
+            "tune_lam",
+            "lam_bounds",
+            "seed",
+        ):
+            params[k] = getattr(self, k)
+        return params
+
+    def __repr__(self) -> str:
+        base = super().__repr__()[:-1]
+        return f"{base}, preset={self.preset!r}, tune_lam={self.tune_lam}, seed={self.seed!r})"
+
+    def tune(
+        self, zs: ArrayLike, Hs: ArrayLike, *, progress: ProgressCallback | None = None
+    ) -> PSOResult:
+        """Search ``diag(P0)`` (and λ) on ``zs``, ``Hs``; set them and reset the filter.
+
+        Parameters
+        ----------
+        zs, Hs : array_like
+            Training data in the shapes of :meth:`batch_filter`.
+        progress : callable, optional
+            ``progress(done, total, best_cost)`` after every swarm evaluation (``total`` is
+            ``n_runs * iters``); e.g. to drive a progress bar. Library code never prints.
+
+        Returns
+        -------
+        PSOResult
+            Also kept as ``self.tuning_``.
+        """
+        GlobalBestPSO = _global_best_pso()
+        s = self.settings
+        owner = type(self).__name__
+        cost = PredictionCost(
+            zs, Hs, self.dim_x, self.dim_z, self.shared_regressor, self.x0, self.max_trace, owner
+        )
+        M = cost.layout.M
+        lb = [s.bounds[0]] * M
+        ub = [s.bounds[1]] * M
+        if self.tune_lam:
+            lb.append(float(self.lam_bounds[0]))
+            ub.append(float(self.lam_bounds[1]))
+        dims = len(lb)
+        fixed_lam = self._lam
+        total = s.n_runs * s.iters
+        done = 0
+        best_so_far = np.inf
+
+        def objective(pos: NDArray[np.float64]) -> NDArray[np.float64]:
+            nonlocal done, best_so_far
+            lams = pos[:, M] if self.tune_lam else np.full(pos.shape[0], fixed_lam)
+            J = cost(pos[:, :M], lams)
+            done += 1
+            best_so_far = min(best_so_far, float(np.min(J)))
+            if progress is not None:
+                progress(done, total, best_so_far)
+            return J
+
+        seeds = _legacy_seeds(self.seed, s.n_runs)
+        run_costs = np.empty(s.n_runs)
+        run_pos = np.empty((s.n_runs, dims))
+        hist = np.full((s.n_runs, s.iters), np.nan)
+        for i, sd in enumerate(seeds):
+            with isolated_global_rng(int(sd)), _quiet_pyswarms():
+                opt = GlobalBestPSO(
+                    n_particles=s.n_particles,
+                    dimensions=dims,
+                    options={"c1": s.c1, "c2": s.c2, "w": s.w},
+                    bounds=(np.array(lb), np.array(ub)),
+                    bh_strategy=s.bh_strategy,
+                    velocity_clamp=s.velocity_clamp,
+                )
+                c, p = opt.optimize(objective, iters=s.iters, verbose=False)
+            run_costs[i] = c
+            run_pos[i] = p
+            h = np.asarray(opt.cost_history, dtype=float)
+            hist[i, : h.size] = h
+            logger.debug("PSO run %d/%d: best cost %.6g", i + 1, s.n_runs, c)
+        best = int(np.argmin(run_costs))
+        pos = run_pos[best]
+        lam = float(pos[M]) if self.tune_lam else fixed_lam
+        r2 = cost.r2(pos[None, :M], [lam])[0]
+        result = PSOResult(
+            best_cost=float(run_costs[best]),
+            best_pos=pos.copy(),
+            P0_diag=pos[:M].copy(),
+            lam=lam,
+            r2=r2,
+            cost_history=hist[best].copy(),
+            run_costs=run_costs,
+            run_histories=hist,
+            run_positions=run_pos,
+            best_run=best,
+            run_seeds=seeds,
+            settings=s,
+            n_evaluations=cost.n_evaluations,
+        )
+        self.P0 = result.P0_diag.copy()
+        if self.tune_lam:
+            self.lam = lam
+        self._configure()
+        self.reset()
+        self.tuning_ = result
+        return result
+
+
+def _interval(value: Any, name: str, owner: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError) as exc:
+        raise ParameterError(
+            f"The '{name}' parameter of {owner} must be a pair (low, high). Got {value!r} instead."
+        ) from exc
+    if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+        raise ParameterError(
+            f"The '{name}' parameter of {owner} must be finite with low < high. "
+            f"Got {value!r} instead."
+        )
+    return lo, hi

@@ -1,0 +1,193 @@
+"""Goodness of fit (R², RMSE) and per-sample operation counts of the estimators (Table 5).
+
+Examples
+--------
+>>> import numpy as np
+>>> from rplik.metrics import r2_score, rmse
+>>> y = np.array([1.0, 2.0, 3.0, 4.0])
+>>> float(r2_score(y, y + np.array([0.1, -0.1, 0.1, -0.1])))
+0.992
+>>> float(rmse(y, y + 0.5))
+0.5
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rplik._validation import as_finite_array
+from rplik.exceptions import ParameterError, ShapeError
+
+__all__ = [
+    "OperationCount",
+    "operation_counts",
+    "paper_operation_counts",
+    "r2_score",
+    "rls_operation_counts",
+    "rmse",
+]
+
+
+def _pair(y_true: ArrayLike, y_pred: ArrayLike, owner: str) -> tuple[NDArray, NDArray]:
+    a = as_finite_array(y_true, "y_true", owner=owner)
+    b = as_finite_array(y_pred, "y_pred", owner=owner)
+    if a.shape != b.shape or a.ndim not in (1, 2) or a.shape[0] == 0:
+        raise ShapeError(
+            f"The 'y_true' and 'y_pred' arguments of {owner} must have the same shape (n,) or "
+            f"(n, n_outputs) with n >= 1. Got {a.shape} and {b.shape} instead."
+        )
+    return a, b
+
+
+def r2_score(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64]:
+    """Coefficient of determination per output (Eq. 29 of the RLSPSO paper).
+
+    ``R² = 1 - Σ (y - ŷ)² / Σ (y - ȳ)²``, computed per column.
+
+    Parameters
+    ----------
+    y_true : array_like, shape (n,) or (n, n_outputs)
+        Observed values, any unit.
+    y_pred : array_like, same shape
+        Predicted values, same unit.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Dimensionless; a float for 1-D input, an array ``(n_outputs,)`` otherwise. At most 1;
+        negative when the prediction is worse than the mean.
+
+    Raises
+    ------
+    ShapeError, NonFiniteError
+        On mismatched shapes or NaN/inf.
+    ParameterError
+        If an output of ``y_true`` is constant (R² undefined).
+    """
+    a, b = _pair(y_true, y_pred, "r2_score")
+    sst = np.sum((a - a.mean(axis=0)) ** 2, axis=0)
+    if np.any(sst <= 0):
+        raise ParameterError("r2_score: an output of 'y_true' is constant, so R² is undefined.")
+    r2 = 1.0 - np.sum((a - b) ** 2, axis=0) / sst
+    return float(r2) if a.ndim == 1 else r2
+
+
+def rmse(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64]:
+    """Root-mean-square error per output, in the unit of ``y_true``.
+
+    Parameters
+    ----------
+    y_true, y_pred : array_like, shape (n,) or (n, n_outputs)
+
+    Returns
+    -------
+    float or numpy.ndarray
+        A float for 1-D input, an array ``(n_outputs,)`` otherwise.
+    """
+    a, b = _pair(y_true, y_pred, "rmse")
+    e = np.sqrt(np.mean((a - b) ** 2, axis=0))
+    return float(e) if a.ndim == 1 else e
+
+
+@dataclass(frozen=True)
+class OperationCount:
+    """Floating-point operations per input sample.
+
+    Attributes
+    ----------
+    additions, multiplications, divisions : int
+        Subtractions count as additions.
+    """
+
+    additions: int
+    multiplications: int
+    divisions: int
+
+    @property
+    def total(self) -> int:
+        """Sum of the three counts."""
+        return self.additions + self.multiplications + self.divisions
+
+
+def _check_m(M: int, name: str = "M") -> int:
+    if isinstance(M, bool) or not isinstance(M, (int, np.integer)) or M < 1:
+        raise ParameterError(f"The '{name}' parameter must be an int >= 1. Got {M!r} instead.")
+    return int(M)
+
+
+def rls_operation_counts(M: int, n_outputs: int = 1) -> OperationCount:
+    """Operations of one rplik RLS update with one regressor row, counted from its code.
+
+    The kernel (``rplik.filters._kernels._step_r1``) does, per sample, with ``q = n_outputs``:
+    ``P h`` (M² mult, M² add, accumulating from 0), ``s = λ + hᵀ(P h)`` (M, M),
+    ``1/s`` and ``1/λ`` (2 div), the innovations (qM, qM), the gains (M mult), the estimate
+    update (qM, qM) and the upper triangle of ``P`` (M(M+1) mult, M(M+1)/2 add).
+
+    Parameters
+    ----------
+    M : int
+        Number of regressors.
+    n_outputs : int, default 1
+        Outputs sharing the regressor row (one covariance for all).
+
+    Returns
+    -------
+    OperationCount
+        ``additions = (3M² + 3M)/2 + 2qM``, ``multiplications = 2M² + 3M + 2qM``,
+        ``divisions = 2``. Bookkeeping (history, log-likelihood) is not counted.
+
+    Examples
+    --------
+    >>> from rplik.metrics import rls_operation_counts
+    >>> rls_operation_counts(4)
+    OperationCount(additions=38, multiplications=52, divisions=2)
+    """
+    M = _check_m(M)
+    q = _check_m(n_outputs, "n_outputs")
+    return OperationCount(
+        additions=(3 * M * M + 3 * M) // 2 + 2 * q * M,
+        multiplications=2 * M * M + 3 * M + 2 * q * M,
+        divisions=2,
+    )
+
+
+def paper_operation_counts(M: int) -> dict[str, OperationCount]:
+    """Table 5 of the RLSPSO paper, as printed, for ``M`` regressors.
+
+    Examples
+    --------
+    >>> from rplik.metrics import paper_operation_counts
+    >>> paper_operation_counts(4)["RLS"]
+    OperationCount(additions=63, multiplications=141, divisions=1)
+    """
+    M = _check_m(M)
+    return {
+        "LS": OperationCount(2 * M * M + 2 * M, 4 * M * M + 6 * M + 1, 1),
+        "RLS": OperationCount(3 * M * M + 4 * M - 1, 6 * M * M + 11 * M + 1, 1),
+        "RLSPSO": OperationCount(2 * M * M + 3 * M - 1, 4 * M * M + 8 * M + 1, 1),
+    }
+
+
+def operation_counts(M: int, n_outputs: int = 1) -> dict[str, dict[str, OperationCount]]:
+    """rplik's per-sample counts next to the paper's Table 5.
+
+    ``PSOTunedRLS`` runs the same update as ``RecursiveLeastSquares`` once tuned (the swarm
+    only chooses ``P0``), so both have the same per-sample count; tuning costs
+    ``n_particles × iters × n_runs`` filter passes on top.
+
+    Returns
+    -------
+    dict
+        ``{"rplik": {"RLS": ..., "RLSPSO": ...}, "paper": {"LS": ..., "RLS": ..., "RLSPSO": ...}}``
+
+    Examples
+    --------
+    >>> from rplik.metrics import operation_counts
+    >>> operation_counts(4)["rplik"]["RLSPSO"].multiplications
+    52
+    """
+    ours = rls_operation_counts(M, n_outputs)
+    return {"rplik": {"RLS": ours, "RLSPSO": ours}, "paper": paper_operation_counts(M)}
