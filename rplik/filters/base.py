@@ -1,16 +1,13 @@
 """What every rplik estimator shares: the shape layout, argument checks and the result object.
 
-Canonical shapes (``M = dim_x`` parameters, ``n`` samples):
+Canonical shapes (``M = dim_x`` parameters, ``n`` samples, ``r`` regressor rows per sample):
 
-============================  ==============  ===============  =============  ==============
-case                          ``x``           ``H`` per call   ``z`` per call ``Hs`` / ``zs``
-============================  ==============  ===============  =============  ==============
-one output (``dim_z = 1``)    ``(M,)``        ``(M,)``         ``(1,)``       ``(n, M)`` / ``(n, 1)``
-outputs sharing one row       ``(M, dim_z)``  ``(M,)``         ``(dim_z,)``   ``(n, M)`` / ``(n, dim_z)``
-(``shared_regressor=True``)
-several rows, one parameter   ``(M,)``        ``(dim_z, M)``   ``(dim_z,)``   ``(n, dim_z, M)`` /
-vector (default)                                                              ``(n, dim_z)``
-============================  ==============  ===============  =============  ==============
+- one output (``dim_z = 1``): ``x`` (M,), ``H`` (M,), ``z`` (1,); ``Hs`` (n, M), ``zs`` (n, 1).
+- ``dim_z`` outputs sharing one regressor row (``shared_regressor=True``, ``r = 1``):
+  ``x`` (M, dim_z), one column per output; ``H`` (M,); ``z`` (dim_z,); ``Hs`` (n, M),
+  ``zs`` (n, dim_z). One ``P`` serves every column.
+- ``dim_z`` rows per sample for one parameter vector (default, ``r = dim_z``):
+  ``x`` (M,); ``H`` (dim_z, M); ``z`` (dim_z,); ``Hs`` (n, dim_z, M), ``zs`` (n, dim_z).
 
 For one output, ``z`` may also be a scalar, ``H`` a ``(1, M)`` row, ``zs`` of shape ``(n,)`` and
 ``Hs`` of shape ``(n, 1, M)``. ``P`` is always ``(M, M)``; ``K`` is ``(M, r)`` and ``S`` is
@@ -247,9 +244,7 @@ class FilterResult:
         if len(pn) != M:
             raise ShapeError(f"The 'param_names' argument must have {M} names. Got {len(pn)}.")
         if len(on) != dim_z:
-            raise ShapeError(
-                f"The 'output_names' argument must have {dim_z} names. Got {len(on)}."
-            )
+            raise ShapeError(f"The 'output_names' argument must have {dim_z} names. Got {len(on)}.")
         cols: dict[str, NDArray[np.float64]] = {}
         if self.x.ndim == 2:
             for i, p in enumerate(pn):

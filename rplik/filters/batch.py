@@ -104,8 +104,9 @@ class BatchLeastSquares:
         self.K = np.zeros((M, r))
         self.y = np.zeros(lay.z_shape)
         self.S = np.zeros((r, r))
-        self.z: NDArray[np.float64] | None = None
-        self.H: NDArray[np.float64] | None = None
+        self.z = np.full(lay.z_shape, np.nan)  # NaN: no measurement (yet)
+        self.H = np.zeros(lay.h_shape)
+        self._has_H = False
         self.log_likelihood = 0.0
         self.n_samples_ = 0
 
@@ -175,12 +176,12 @@ class BatchLeastSquares:
         self.x_prior = np.array(self.x, dtype=float, copy=True)
         self.P_prior = np.array(self.P, dtype=float, copy=True)
         if z is None:
-            self.z = None
+            self.z = np.full(lay.z_shape, np.nan)
             self.y = np.zeros(lay.z_shape)
             self.x_post, self.P_post = self.x_prior.copy(), self.P_prior.copy()
             return
         if H is None:
-            if self.H is None:
+            if not self._has_H:
                 raise ValueError(
                     f"{type(self).__name__}.update needs a regressor 'H' on the first call."
                 )
@@ -223,7 +224,9 @@ class BatchLeastSquares:
         self._commit(res, Zs[-1], Hm[-1])
         return res
 
-    def fit(self, zs: ArrayLike, Hs: ArrayLike, weights: ArrayLike | None = None) -> BatchLeastSquares:
+    def fit(
+        self, zs: ArrayLike, Hs: ArrayLike, weights: ArrayLike | None = None
+    ) -> BatchLeastSquares:
         """Solve Eq. 21 in one shot over ``zs``, ``Hs`` (after :meth:`reset`).
 
         The stacked (weighted) regressor, with the prior's square-root rows appended when
@@ -274,7 +277,7 @@ class BatchLeastSquares:
         store_covariance: bool,
     ) -> FilterResult:
         lay = self._layout
-        n, r, q = Zs.shape[0], lay.r, lay.q
+        r, q = lay.r, lay.q
         Hw = Hm * w[:, None, None]
         info = self._info + np.cumsum(np.einsum("nri,nrj->nij", Hw, Hm), axis=0)
         eta = self._eta + np.cumsum(np.einsum("nri,nrc->nic", Hw, Zs), axis=0)
@@ -332,5 +335,6 @@ class BatchLeastSquares:
         self.y = res.y[-1].copy()
         self.z = lay.z_public(Z).copy()
         self.H = Hm.reshape(lay.h_shape).copy()
+        self._has_H = True
         self.log_likelihood = float(res.log_likelihood[-1])
         self.n_samples_ += res.n_steps

@@ -1,4 +1,4 @@
-"""RLS whose initial covariance (and optionally λ) is tuned by particle swarm (the paper's RLSPSO)."""
+"""RLS with its initial covariance (and optionally λ) tuned by particle swarm: the RLSPSO."""
 
 from __future__ import annotations
 
@@ -123,12 +123,12 @@ def isolated_global_rng(seed: int) -> Iterator[None]:
     bit-identical results while leaving the user's global generator untouched. Not thread-safe
     (nothing using ``np.random`` may run concurrently).
     """
-    state = np.random.get_state()
+    state = np.random.get_state()  # noqa: NPY002 - pyswarms uses the legacy global generator
     try:
-        np.random.seed(seed)
+        np.random.seed(seed)  # noqa: NPY002
         yield
     finally:
-        np.random.set_state(state)
+        np.random.set_state(state)  # noqa: NPY002
 
 
 @contextlib.contextmanager

@@ -59,9 +59,9 @@ class RecursiveLeastSquares:
         Values before and after the last update.
     K, y, S, z : numpy.ndarray
         Gain ``(M, r)``, innovation ``(dim_z,)``, normalised innovation covariance ``(r, r)``
-        and the last measurement.
-    H : numpy.ndarray or None
-        Last regressor, as given.
+        and the last measurement (NaN when there was none).
+    H : numpy.ndarray
+        Last regressor (zeros before the first update).
     log_likelihood : float
         Log-likelihood of the last innovation under unit measurement noise.
     lam_k : float
@@ -149,8 +149,9 @@ class RecursiveLeastSquares:
         self.K = np.zeros((M, r))
         self.y = np.zeros(lay.z_shape)
         self.S = np.zeros((r, r))
-        self.z: NDArray[np.float64] | None = None
-        self.H: NDArray[np.float64] | None = None
+        self.z = np.full(lay.z_shape, np.nan)  # NaN: no measurement (yet)
+        self.H = np.zeros(lay.h_shape)
+        self._has_H = False
         self.log_likelihood = 0.0
         self.lam_k = self._lam
         self._predicted = False
@@ -230,13 +231,13 @@ class RecursiveLeastSquares:
             if not self._predicted:
                 self.predict()
             self._predicted = False
-            self.z = None
+            self.z = np.full(lay.z_shape, np.nan)
             self.y = np.zeros(lay.z_shape)
             self.x_post = np.array(self.x, dtype=float, copy=True)
             self.P_post = np.array(self.P, dtype=float, copy=True)
             return
         if H is None:
-            if self.H is None:
+            if not self._has_H:
                 raise ValueError(
                     f"{type(self).__name__}.update needs a regressor 'H' on the first call."
                 )
@@ -302,8 +303,9 @@ class RecursiveLeastSquares:
         self.K = K
         self.S = S
         self.y = Y.reshape(lay.z_shape)
-        self.z = Z.reshape(lay.z_shape)
-        self.H = Hm
+        self.z = Z.reshape(lay.z_shape).copy()  # never alias the caller's buffers
+        self.H = Hm.reshape(lay.h_shape).copy()
+        self._has_H = True
         self.log_likelihood = self._out[0]
 
     @property
@@ -377,6 +379,7 @@ class RecursiveLeastSquares:
         self.y = lay.z_public(Ys[-1]).copy()
         self.z = lay.z_public(Zs[-1]).copy()
         self.H = Hm[-1].reshape(lay.h_shape).copy()
+        self._has_H = True
         self.log_likelihood = float(ll[-1])
         y_pub = lay.z_public(Ys)
         return FilterResult(

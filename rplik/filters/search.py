@@ -178,11 +178,11 @@ def search_scalar_p0(
     zarr = np.asarray(zs, dtype=float)
     harr = np.asarray(Hs, dtype=float)
     if harr.ndim < 2:
-        raise ShapeError(f"The 'Hs' argument of {owner} must be 2-D or 3-D. Got shape {harr.shape}.")
+        raise ShapeError(
+            f"The 'Hs' argument of {owner} must be 2-D or 3-D. Got shape {harr.shape}."
+        )
     dim_z = 1 if zarr.ndim == 1 else zarr.shape[-1]
-    cost = PredictionCost(
-        zarr, harr, harr.shape[-1], dim_z, shared_regressor, x0, max_trace, owner
-    )
+    cost = PredictionCost(zarr, harr, harr.shape[-1], dim_z, shared_regressor, x0, max_trace, owner)
     M = cost.layout.M
     sse = cost.sse(np.repeat(g[:, None], M, axis=1), np.full(g.size, lam))
     costs = np.mean(sse / cost.sst, axis=1)

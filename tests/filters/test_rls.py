@@ -98,7 +98,9 @@ def test_batch_filter_equals_update_loop(rng, dim_z, shared):
     np.testing.assert_array_equal(saver.log_likelihood, res.log_likelihood)
     np.testing.assert_allclose(res.z_pred + res.y, zs.reshape(n, dim_z), rtol=1e-13, atol=1e-14)
     Xp = res.x_prior.reshape(n, M, -1)
-    pred = np.einsum("nm,nmq->nq", Hs, Xp) if Hs.ndim == 2 else np.einsum("nrm,nm->nr", Hs, Xp[..., 0])
+    pred = (
+        np.einsum("nm,nmq->nq", Hs, Xp) if Hs.ndim == 2 else np.einsum("nrm,nm->nr", Hs, Xp[..., 0])
+    )
     np.testing.assert_allclose(res.z_pred, pred, rtol=1e-12, atol=1e-12)
     for name in ("x", "P", "x_prior", "P_prior", "K", "S", "y", "lam_k", "log_likelihood"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
@@ -122,7 +124,7 @@ def test_missing_sample_applies_only_forgetting(rng):
     rls.update(None)
     np.testing.assert_array_equal(rls.x, x)
     np.testing.assert_allclose(rls.P, P / 0.9)
-    assert rls.z is None
+    assert np.all(np.isnan(rls.z))
 
 
 def test_nonfinite_sample_is_refused_and_state_kept():

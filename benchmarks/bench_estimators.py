@@ -1,0 +1,255 @@
+"""Throughput of rplik's estimators side by side with their peers, in one run, as ratios.
+
+    python benchmarks/bench_estimators.py [--out benchmarks/results/estimators.json] [--quick]
+
+Every figure is the best of a few repeats (wall-clock, after a warm-up so numba compile time is
+excluded). Ratios compare runs made in the same process on the same data, so they hold on a
+loaded machine better than the absolute times do.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from rplik.filters import PredictionCost, PSOTunedRLS, RecursiveLeastSquares
+
+
+def best_time(fn, repeats: int = 3) -> float:
+    fn()  # warm-up (JIT, caches)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def make_data(n: int, M: int, q: int = 1, seed: int = 0):
+    g = np.random.default_rng(seed)
+    Hs = g.normal(size=(n, M))
+    zs = Hs @ g.normal(size=(M, q)) + 0.1 * g.normal(size=(n, q))
+    return zs, Hs
+
+
+def numpy_loop(zs, Hs, P0=1e3):
+    n, M = Hs.shape
+    x = np.zeros(M)
+    P = P0 * np.eye(M)
+    for k in range(n):
+        h = Hs[k]
+        Ph = P @ h
+        K = Ph / (1.0 + h @ Ph)
+        x = x + K * (zs[k] - h @ x)
+        P = P - np.outer(K, Ph)
+    return x
+
+
+def filterpy_rls(zs, Hs, P0=1e3):
+    from filterpy.kalman import KalmanFilter
+
+    n, M = Hs.shape
+    kf = KalmanFilter(dim_x=M, dim_z=1)
+    kf.P = P0 * np.eye(M)
+    kf.Q = np.zeros((M, M))
+    kf.R = np.eye(1)
+    for k in range(n):
+        kf.predict()
+        kf.update(zs[k], H=Hs[k : k + 1])
+    return kf.x
+
+
+def padasip_rls(zs, Hs):
+    import padasip as pa
+
+    f = pa.filters.FilterRLS(Hs.shape[1], mu=1.0, w="zeros")
+    f.run(zs, Hs)
+    return f.w
+
+
+def statsmodels_rls(zs, Hs):
+    from statsmodels.regression.recursive_ls import RecursiveLS
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return RecursiveLS(zs, Hs).filter().params
+
+
+def bench_batch(n: int, M: int, repeats: int) -> dict:
+    zs, Hs = make_data(n, M)
+    z1 = zs[:, 0]
+    rls = RecursiveLeastSquares(M, P0=1e3)
+
+    def ours():
+        rls.reset()
+        rls.batch_filter(z1, Hs)
+
+    def ours_nocov():
+        rls.reset()
+        rls.batch_filter(z1, Hs, store_covariance=False)
+
+    slow_n = min(n, 2000)  # pure-Python peers are timed on fewer samples and scaled
+    scale = n / slow_n
+    t = {
+        "rplik RecursiveLeastSquares.batch_filter": best_time(ours, repeats),
+        "rplik batch_filter(store_covariance=False)": best_time(ours_nocov, repeats),
+        "statsmodels RecursiveLS.filter": best_time(lambda: statsmodels_rls(z1, Hs), repeats),
+        "numpy.linalg.lstsq (batch, not recursive)": best_time(
+            lambda: np.linalg.lstsq(Hs, z1, rcond=None), repeats
+        ),
+        "padasip FilterRLS.run": scale
+        * best_time(lambda: padasip_rls(z1[:slow_n], Hs[:slow_n]), 1),
+        "filterpy KalmanFilter as RLS": scale
+        * best_time(lambda: filterpy_rls(z1[:slow_n], Hs[:slow_n]), 1),
+        "numpy loop": scale * best_time(lambda: numpy_loop(z1[:slow_n], Hs[:slow_n]), 1),
+    }
+    ref = t["rplik RecursiveLeastSquares.batch_filter"]
+    return {
+        "n": n,
+        "M": M,
+        "seconds": t,
+        "throughput_samples_per_s": {k: n / v for k, v in t.items()},
+        "speedup_of_rplik_vs": {k: v / ref for k, v in t.items()},
+    }
+
+
+def bench_update(M: int, n_calls: int) -> dict:
+    from filterpy.kalman import KalmanFilter
+
+    zs, Hs = make_data(n_calls, M)
+    z1 = zs[:, 0]
+    rows = [Hs[k] for k in range(n_calls)]
+    rows_fp = [Hs[k : k + 1] for k in range(n_calls)]
+    rls = RecursiveLeastSquares(M, P0=1e3)
+
+    def ours():
+        rls.reset()
+        for k in range(n_calls):
+            rls.update(z1[k], rows[k])
+
+    def fp():
+        kf = KalmanFilter(dim_x=M, dim_z=1)
+        kf.P *= 1e3
+        kf.Q = np.zeros((M, M))
+        for k in range(n_calls):
+            kf.predict()
+            kf.update(z1[k], H=rows_fp[k])
+
+    t_ours = best_time(ours, 3) / n_calls
+    t_fp = best_time(fp, 3) / n_calls
+    return {
+        "M": M,
+        "us_per_call": {"rplik update()": 1e6 * t_ours, "filterpy predict()+update()": 1e6 * t_fp},
+        "speedup": t_fp / t_ours,
+    }
+
+
+def bench_swarm(n: int, M: int, n_particles: int) -> dict:
+    from filterpy.kalman import KalmanFilter
+
+    zs, Hs = make_data(n, M)
+    z1 = zs[:, 0]
+    g = np.random.default_rng(1)
+    P0s = g.uniform(0.01, 50.0, size=(n_particles, M))
+    cost = PredictionCost(z1, Hs, M, 1, False)
+    t_bank = best_time(lambda: cost(P0s, np.ones(n_particles)), 3)
+
+    slow_n = min(n, 1000)
+    sst = np.sum((z1[:slow_n] - z1[:slow_n].mean()) ** 2)
+
+    def separate():
+        out = []
+        for b in range(n_particles):
+            kf = KalmanFilter(dim_x=M, dim_z=1)
+            kf.P = np.diag(P0s[b])
+            kf.Q = np.zeros((M, M))
+            sse = 0.0
+            for k in range(slow_n):
+                kf.predict()
+                kf.update(z1[k], H=Hs[k : k + 1])
+                sse += float(kf.y[0, 0]) ** 2
+            out.append(sse / sst)
+        return out
+
+    t_sep = (n / slow_n) * best_time(separate, 1)
+    return {
+        "n": n,
+        "M": M,
+        "n_particles": n_particles,
+        "seconds": {"rplik bank (one call)": t_bank, "separate filterpy filters": t_sep},
+        "speedup": t_sep / t_bank,
+    }
+
+
+def bench_paper_preset(n: int) -> dict:
+    g = np.random.default_rng(2)
+    t = np.linspace(0.0, 8.0 * np.pi, n)
+    pos = np.column_stack([0.4 * np.cos(t), 0.4 * np.sin(t), 0.3 + 0.01 * t])
+    Hs = np.column_stack([pos, np.ones(n)])
+    zs = Hs @ g.normal(size=(4, 3)) + 0.05 * g.normal(size=(n, 3))
+    est = PSOTunedRLS(4, 3, shared_regressor=True, preset="paper", seed=0)
+    est.tune(zs[:200], Hs[:200])  # warm-up
+    t0 = time.perf_counter()
+    res = est.tune(zs, Hs)
+    dt = time.perf_counter() - t0
+    return {
+        "n": n,
+        "filters_run": int(res.n_evaluations),
+        "seconds": dt,
+        "paper_seconds": 37.585912,
+        "best_cost": res.best_cost,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(Path(__file__).with_name("results") / "estimators.json"))
+    ap.add_argument("--quick", action="store_true", help="smaller sizes (smoke test)")
+    args = ap.parse_args(argv)
+    n = 2000 if args.quick else 20000
+    reps = 1 if args.quick else 3
+    results = {
+        "machine": {
+            "python": platform.python_version(),
+            "platform": platform.platform(),
+            "numpy": np.__version__,
+        },
+        "batch_filter_M4": bench_batch(n, 4, reps),
+        "batch_filter_M20": bench_batch(n, 20, reps),
+        "update_M4": bench_update(4, 2000 if args.quick else 20000),
+        "swarm_60": bench_swarm(n, 4, 60),
+        "paper_preset": bench_paper_preset(n),
+    }
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(results, indent=2))
+    for key in ("batch_filter_M4", "batch_filter_M20"):
+        r = results[key]
+        print(f"\n{key}: n={r['n']}, M={r['M']}")
+        print(f"  {'method':46s} {'samples/s':>12s} {'rplik is x faster':>18s}")
+        for name, tp in r["throughput_samples_per_s"].items():
+            print(f"  {name:46s} {tp:12.3g} {r['speedup_of_rplik_vs'][name]:18.1f}")
+    u = results["update_M4"]
+    print(f"\nupdate() M=4: {u['us_per_call']}  speedup vs filterpy {u['speedup']:.1f}x")
+    s = results["swarm_60"]
+    print(f"swarm of 60 over n={s['n']}: {s['seconds']}  speedup {s['speedup']:.0f}x")
+    p = results["paper_preset"]
+    print(
+        f"paper preset 60x10x10, 3 joints, n={p['n']}: {p['seconds']:.2f} s "
+        f"(paper: {p['paper_seconds']} s), {p['filters_run']} filters run"
+    )
+    print(f"\nwritten to {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

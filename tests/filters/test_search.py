@@ -1,0 +1,38 @@
+"""The paper's exhaustive scalar-P0 search."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from filters_data import make_problem
+
+from rplik.exceptions import ParameterError
+from rplik.filters import PAPER_P0_GRID, RecursiveLeastSquares, search_scalar_p0
+
+
+def test_grid_costs_equal_individual_filters(rng):
+    zs, Hs, _ = make_problem(rng, 200, 4, 3, True, noise=0.5)
+    res = search_scalar_p0(zs, Hs, [0.05, 0.5, 5.0, 50.0], lam=0.99, shared_regressor=True)
+    sst = np.sum((zs - zs.mean(axis=0)) ** 2, axis=0)
+    for p, J in zip(res.grid, res.costs, strict=True):
+        out = RecursiveLeastSquares(4, 3, lam=0.99, P0=p, shared_regressor=True).batch_filter(
+            zs, Hs
+        )
+        np.testing.assert_allclose(J, np.mean(np.sum(out.y**2, axis=0) / sst), rtol=1e-12)
+    assert res.best_p0 == res.grid[np.argmin(res.costs)]
+
+
+def test_stacked_rows_and_default_grid(rng):
+    zs, Hs, _ = make_problem(rng, 100, 3, 2, False)
+    res = search_scalar_p0(zs, Hs)
+    np.testing.assert_array_equal(res.grid, PAPER_P0_GRID)
+    assert res.grid[4] == pytest.approx(4.999) and res.grid[8] == pytest.approx(8.999)
+    assert res.r2.shape == (50, 2)
+
+
+def test_bad_grid(rng):
+    zs, Hs, _ = make_problem(rng, 20, 2, 1, False)
+    with pytest.raises(ParameterError, match="'grid'"):
+        search_scalar_p0(zs, Hs, [1.0, -1.0])
+    with pytest.raises(ParameterError, match="'lam'"):
+        search_scalar_p0(zs, Hs, lam=0.0)
