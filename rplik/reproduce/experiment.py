@@ -28,7 +28,7 @@ from rplik.filters import (
     search_scalar_p0,
 )
 from rplik.manipulator import CylindricalManipulator
-from rplik.metrics import r_squared
+from rplik.metrics import r2_score
 from rplik.noise import NoiseSpec, add_noise
 from rplik.regressors import get_regressor
 from rplik.trajectory import HelixSpec, Trajectory, helix
@@ -186,7 +186,7 @@ def _identify(
 
     def finish(name: str, theta, q_hat, cost, **extra) -> None:  # type: ignore[no-untyped-def]
         out[name] = MethodResult(
-            name, theta, q_hat, r_squared(zs, q_hat), r_squared(truth, q_hat), cost, **extra
+            name, theta, q_hat, r2_score(zs, q_hat), r2_score(truth, q_hat), cost, **extra
         )
 
     if "LS" in methods:
@@ -196,8 +196,7 @@ def _identify(
         finish("LS", ls.x.copy(), hs @ ls.x, cost)
     if "RLS" in methods:
         start = time.perf_counter()
-        search = search_scalar_p0(zs, hs, grid=config.p0_grid, dim_x=dim_x, dim_z=3,
-                                  shared_regressor=True)  # fmt: skip
+        search = search_scalar_p0(zs, hs, grid=config.p0_grid, shared_regressor=True)
         rls = RecursiveLeastSquares(dim_x, 3, P0=search.best_p0, shared_regressor=True)
         res = rls.batch_filter(zs, hs)
         cost = time.perf_counter() - start
@@ -209,10 +208,10 @@ def _identify(
             n_particles=config.pso_particles, iters=config.pso_iterations,
             n_runs=config.pso_runs, seed=int(seed.generate_state(1)[0]),
         )  # fmt: skip
-        tuning = tuner.tune(zs, hs, callback=progress)
+        tuning = tuner.tune(zs, hs, progress=progress)
         res = tuner.batch_filter(zs, hs)
         cost = time.perf_counter() - start
-        finish("RLSPSO", tuner.x.copy(), res.z_pred, cost, p0=np.diag(tuner.P0_).copy(),
+        finish("RLSPSO", tuner.x.copy(), res.z_pred, cost, p0=tuning.P0_diag.copy(),
                pso_history=np.asarray(tuning.cost_history))  # fmt: skip
     return out
 
@@ -259,7 +258,9 @@ def run_experiment(
         rng = np.random.default_rng(noise_seed)
         p_meas = traj.p if config.noise_on == "outputs" else add_noise(traj.p, noise, rng)
         z_meas = traj.q if config.noise_on == "inputs" else add_noise(traj.q, noise, rng)
-        stage = progress and (lambda done, total, _l=label: progress(f"RLSPSO {_l}", done, total))
+        stage = progress and (
+            lambda done, total, _best, _l=label: progress(f"RLSPSO {_l}", done, total)
+        )
         methods = _identify(z_meas, regressor(p_meas), traj.q, config, METHODS, pso_seed, stage)
         for res in methods.values():
             res.qd_hat, res.qdd_hat = _differentiate(res.q_hat, dt, config.savgol_window)
@@ -283,4 +284,5 @@ def _warm_up() -> None:
     hs = rng.normal(size=(20, 4))
     zs = hs @ rng.normal(size=(4, 3))
     RecursiveLeastSquares(4, 3, shared_regressor=True).batch_filter(zs, hs)
-    search_scalar_p0(zs, hs, grid=(1.0, 2.0), dim_x=4, dim_z=3, shared_regressor=True)
+    search_scalar_p0(zs, hs, grid=(1.0, 2.0), shared_regressor=True)
+    PSOTunedRLS(4, 3, shared_regressor=True, n_particles=2, iters=1, n_runs=1, seed=0).tune(zs, hs)

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from rplik import __version__
-from rplik.metrics import operation_counts
+from rplik.metrics import OperationCount, operation_counts
 from rplik.reproduce import paper_values
 from rplik.reproduce.experiment import ExperimentResult
 
@@ -26,12 +26,29 @@ def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...]) -> Path:
     return path
 
 
+def _ls_counts(m: int, n_outputs: int) -> OperationCount:
+    """Leading-order per-sample work of rplik's batch LS (LAPACK least squares via QR).
+
+    Householder QR of an ``n x M`` matrix costs ``2 n M²`` flops to leading order
+    (half multiplications, half additions), and applying it to ``q`` right-hand
+    sides ``4 n M q``; divisions happen only in the final ``M x M`` solve, so none
+    per sample. These are flop counts of the factorisation, not of rplik's Python.
+    """
+    return OperationCount(
+        additions=m * m + 2 * m * n_outputs,
+        multiplications=m * m + 2 * m * n_outputs,
+        divisions=0,
+    )
+
+
 def table5_rows(m: int) -> list[dict[str, int | str]]:
     """Per-sample operation counts for regressor length ``m``: the paper's Table 5 and rplik's."""
+    counts = operation_counts(m, n_outputs=3)
+    ours_by_method = {**counts["rplik"], "LS": _ls_counts(m, 3)}
     rows = []
     for method in ("LS", "RLS", "RLSPSO"):
         paper = [f(m) for f in paper_values.TABLE5_COUNTS[method]]
-        ours = operation_counts(method, m)
+        ours = ours_by_method[method]
         rows.append(
             {
                 "method": method,
@@ -39,9 +56,9 @@ def table5_rows(m: int) -> list[dict[str, int | str]]:
                 "additions_paper": paper[0],
                 "multiplications_paper": paper[1],
                 "divisions_paper": paper[2],
-                "additions_rplik": ours["additions"],
-                "multiplications_rplik": ours["multiplications"],
-                "divisions_rplik": ours["divisions"],
+                "additions_rplik": ours.additions,
+                "multiplications_rplik": ours.multiplications,
+                "divisions_rplik": ours.divisions,
             }
         )
     return rows
@@ -189,7 +206,9 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
                 next(iter(result.cases.values())).methods["LS"].theta.shape[0])],  # fmt: skip
         ),
         "",
-        "rplik counts its own per-sample update (`rplik.metrics.operation_counts`). The paper's "
+        "rplik counts its own per-sample RLS update with the three joints sharing one P "
+        "(`rplik.metrics.operation_counts`), and the leading-order flops of the QR "
+        "factorisation behind its batch LS. The paper's "
         "LS row counts a recursive form, and its RLSPSO row is cheaper than its RLS row although "
         "RLSPSO runs the same recursion after tuning: PSO changes only P0, so its per-sample cost "
         "is RLS's, plus particles × iterations × runs whole RLS passes while tuning.",
