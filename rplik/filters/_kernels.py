@@ -285,8 +285,9 @@ def rls_step(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, out):
                 Pn[i, j] = P[i, j]
         Ph = np.empty(M)
         sval = _step_r1(Xn, Pn, lam_k, Z, H, 0, Ph, Y, 0)
+        inv_s = 1.0 / sval
         for i in range(M):
-            K[i, 0] = Ph[i] / sval
+            K[i, 0] = Ph[i] * inv_s  # the gain _step_r1 applied
         S[0, 0] = sval / lam_k
         out[0] = _loglik_r1(sval, lam_k, Y, 0)
     else:
@@ -298,13 +299,58 @@ def rls_step(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, out):
 
 
 @njit(cache=True, error_model="numpy")
-def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, xps, Ks, Ys, Ss, ll, Pp_last, lam_last):
+def _run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, ll, Pp_last, lam_last):
+    """:func:`rls_run` for one regressor row per sample (2-D ``Z2`` (n, q), ``H2`` (n, M))."""
+    n = Z2.shape[0]
+    M = P.shape[0]
+    q = X.shape[1]
+    store_P = Ps.shape[0] == n
+    Xa = X.copy()
+    Pa = P.copy()
+    Pp = np.empty((M, M))
+    Ph = np.empty(M)
+    lam_k = lam
+    for k in range(n):
+        lam_k = _effective_lambda(Pa, lam, max_trace)
+        if k == n - 1:
+            inv_lam = 1.0 / lam_k
+            for i in range(M):
+                for j in range(M):
+                    Pp[i, j] = Pa[i, j] * inv_lam
+        sval = _step_r1(Xa, Pa, lam_k, Z2, H2, k, Ph, Y2, k)
+        inv_s = 1.0 / sval
+        for i in range(M):
+            Ks[k, i, 0] = Ph[i] * inv_s  # the gain _step_r1 applied
+        Ss[k, 0, 0] = sval / lam_k
+        ll[k] = _loglik_r1(sval, lam_k, Y2, k)
+        if not _state_finite(Xa, Pa):
+            return k
+        for i in range(M):
+            for c in range(q):
+                xs[k, i, c] = Xa[i, c]
+        if store_P:
+            for i in range(M):
+                for j in range(M):
+                    Ps[k, i, j] = Pa[i, j]
+    for i in range(M):
+        for c in range(q):
+            X[i, c] = Xa[i, c]
+        for j in range(M):
+            P[i, j] = Pa[i, j]
+            Pp_last[i, j] = Pp[i, j]
+    lam_last[0] = lam_k
+    return -1
+
+
+@njit(cache=True, error_model="numpy")
+def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, ll, Pp_last, lam_last):
     """Run the RLS recursion over ``n`` samples, updating ``X`` and ``P`` in place.
 
     ``Zs`` (n, r, q) and ``Hs`` (n, r, M) must be finite (checked by the caller). The history
-    arrays ``xs`` (n, M, q), ``xps`` (n, M, q), ``Ks`` (n, M, r), ``Ys`` (n, r, q),
-    ``Ss`` (n, r, r), ``ll`` (n,) are always filled; ``Ps`` (n, M, M) is filled only when its
-    first dimension is ``n`` (pass a ``(0, M, M)`` array to skip storing covariances).
+    arrays ``xs`` (n, M, q) (a-posteriori; the priors are ``X`` then ``xs[:-1]``),
+    ``Ks`` (n, M, r), ``Ys`` (n, r, q), ``Ss`` (n, r, r), ``ll`` (n,) are always filled;
+    ``Ps`` (n, M, M) is filled only when its first dimension is ``n`` (pass ``(0, M, M)`` to
+    skip storing covariances).
     ``Pp_last`` (M, M) and ``lam_last`` (1,) receive the last step's ``P_prior`` and ``lam_k``.
     Returns -1, or the index of the first sample after which ``x`` or ``P`` was not finite
     (then ``X`` and ``P`` are left as they were).
@@ -319,49 +365,30 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, xps, Ks, Ys, Ss, ll, Pp_last, 
     Xb = np.empty_like(Xa)
     Pb = np.empty_like(Pa)
     Pp = np.empty((M, M))
+    Xp = np.empty_like(Xa)
     L = np.empty((r, r))
     W = np.empty((M, r))
     lam_k = lam
     if r == 1:
-        Ph = np.empty(M)
-        Z2 = Zs.reshape((n, q))
-        H2 = Hs.reshape((n, M))
-        Y2 = Ys.reshape((n, q))
-        for k in range(n):
-            lam_k = _effective_lambda(Pa, lam, max_trace)
-            if k == n - 1:
-                inv_lam = 1.0 / lam_k
-                for i in range(M):
-                    for j in range(M):
-                        Pp[i, j] = Pa[i, j] * inv_lam
-            for i in range(M):
-                for c in range(q):
-                    xps[k, i, c] = Xa[i, c]
-            sval = _step_r1(Xa, Pa, lam_k, Z2, H2, k, Ph, Y2, k)
-            for i in range(M):
-                Ks[k, i, 0] = Ph[i] / sval
-            Ss[k, 0, 0] = sval / lam_k
-            ll[k] = _loglik_r1(sval, lam_k, Y2, k)
-            if not _state_finite(Xa, Pa):
-                return k
-            for i in range(M):
-                for c in range(q):
-                    xs[k, i, c] = Xa[i, c]
-            if store_P:
-                for i in range(M):
-                    for j in range(M):
-                        Ps[k, i, j] = Pa[i, j]
-        for i in range(M):
-            for c in range(q):
-                X[i, c] = Xa[i, c]
-            for j in range(M):
-                P[i, j] = Pa[i, j]
-                Pp_last[i, j] = Pp[i, j]
-        lam_last[0] = lam_k
-        return -1
+        return _run_r1(
+            X,
+            P,
+            lam,
+            max_trace,
+            Zs.reshape((n, q)),
+            Hs.reshape((n, M)),
+            xs,
+            Ps,
+            Ks,
+            Ys.reshape((n, q)),
+            Ss,
+            ll,
+            Pp_last,
+            lam_last,
+        )
     for k in range(n):
         lam_k = _effective_lambda(Pa, lam, max_trace)
-        ll[k] = _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, xps[k], Pp, Ks[k], Ys[k], Ss[k], L, W)
+        ll[k] = _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, Xp, Pp, Ks[k], Ys[k], Ss[k], L, W)
         Xa, Xb = Xb, Xa
         Pa, Pb = Pb, Pa
         if not _state_finite(Xa, Pa):

@@ -185,8 +185,8 @@ class FilterResult:
     ----------
     x : numpy.ndarray
         Estimates after each sample (a-posteriori), shape ``(n, M)`` or ``(n, M, dim_z)``.
-    x_prior : numpy.ndarray
-        Estimates before each sample, same shape as ``x``.
+    x_start : numpy.ndarray
+        Estimate before the first sample (``x_prior`` is derived from it and ``x``).
     P : numpy.ndarray or None
         Covariances after each sample ``(n, M, M)``; None when not stored.
     K : numpy.ndarray
@@ -195,19 +195,19 @@ class FilterResult:
         Innovations ``z_k - H_k x_prior_k`` ``(n, dim_z)``, in the units of ``z``.
     S : numpy.ndarray
         Normalised innovation covariances ``(n, r, r)`` (unit measurement-noise variance).
-    z_pred : numpy.ndarray
-        One-step-ahead (a-priori) predictions ``H_k x_prior_k`` ``(n, dim_z)``.
+    zs : numpy.ndarray
+        The measurements ``(n, dim_z)``.
     log_likelihood : numpy.ndarray
         Log-likelihood of each innovation under the unit-noise model ``(n,)``.
     """
 
     x: NDArray[np.float64]
-    x_prior: NDArray[np.float64]
+    x_start: NDArray[np.float64]
     P: NDArray[np.float64] | None
     K: NDArray[np.float64]
     y: NDArray[np.float64]
     S: NDArray[np.float64]
-    z_pred: NDArray[np.float64]
+    zs: NDArray[np.float64]
     log_likelihood: NDArray[np.float64]
     meta: dict[str, Any] = field(default_factory=dict)
 
@@ -215,6 +215,16 @@ class FilterResult:
     def n_steps(self) -> int:
         """Number of samples."""
         return int(self.x.shape[0])
+
+    @property
+    def x_prior(self) -> NDArray[np.float64]:
+        """Estimates before each sample: ``x_start`` then ``x[:-1]`` (built on access)."""
+        return np.concatenate([self.x_start[None], self.x[:-1]])
+
+    @property
+    def z_pred(self) -> NDArray[np.float64]:
+        """One-step-ahead (a-priori) predictions ``H_k x_prior_k = z_k - y_k``, ``(n, dim_z)``."""
+        return self.zs - self.y
 
     def to_frame(
         self, param_names: list[str] | None = None, output_names: list[str] | None = None

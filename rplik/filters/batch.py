@@ -304,12 +304,12 @@ class BatchLeastSquares:
         y_pub = lay.z_public(Y)
         return FilterResult(
             x=lay.x_public(X),
-            x_prior=lay.x_public(Xp),
+            x_start=lay.x_public(X0),
             P=P if store_covariance else None,
             K=K,
             y=y_pub,
             S=S,
-            z_pred=lay.z_public(Zs) - y_pub,
+            zs=lay.z_public(Zs),
             log_likelihood=ll,
             meta={
                 "estimator": repr(self),

@@ -349,9 +349,9 @@ class RecursiveLeastSquares:
             X, P = self._x_before, self._P_before
         X = np.ascontiguousarray(X, dtype=float).copy()
         P = np.ascontiguousarray(P, dtype=float).copy()
+        X_start = X.copy()
         M, r, q = lay.M, lay.r, lay.q
         xs = np.empty((n, M, q))
-        xps = np.empty((n, M, q))
         Ps = np.empty((n if store_covariance else 0, M, M))
         Ks = np.empty((n, M, r))
         Ys = np.empty((n, r, q))
@@ -360,7 +360,7 @@ class RecursiveLeastSquares:
         Pp_last = np.empty((M, M))
         lam_last = np.empty(1)
         failed = _kernels.rls_run(
-            X, P, self._lam, self._max_trace, Zs, Hm, xs, Ps, xps, Ks, Ys, Ss, ll, Pp_last, lam_last
+            X, P, self._lam, self._max_trace, Zs, Hm, xs, Ps, Ks, Ys, Ss, ll, Pp_last, lam_last
         )
         if failed >= 0:
             raise ConvergenceError(
@@ -368,7 +368,7 @@ class RecursiveLeastSquares:
             )
         self._predicted = False
         self.lam_k = float(lam_last[0])
-        self.x_prior = lay.x_public(xps[-1]).copy()
+        self.x_prior = (lay.x_public(xs[-2]) if n > 1 else X_start.reshape(lay.x_shape)).copy()
         self.P_prior = Pp_last
         self.x = X.reshape(lay.x_shape)
         self.P = P
@@ -384,12 +384,12 @@ class RecursiveLeastSquares:
         y_pub = lay.z_public(Ys)
         return FilterResult(
             x=lay.x_public(xs),
-            x_prior=lay.x_public(xps),
+            x_start=X_start.reshape(lay.x_shape),
             P=Ps if store_covariance else None,
             K=Ks,
             y=y_pub,
             S=Ss,
-            z_pred=lay.z_public(Zs) - y_pub,
+            zs=lay.z_public(Zs),
             log_likelihood=ll,
             meta={"estimator": repr(self)},
         )
