@@ -1,0 +1,34 @@
+"""Encoder-log datasets: the CSV schema, loaders and writers, column maps, shipped logs.
+
+Column names carry their unit (``t_s``, ``q1_rad``, ``q2_m``, ``tau1_Nm``, ``f2_N``,
+``enc1_counts``, ...; see :mod:`rplik.datasets.schema`); metadata sits in a ``#`` YAML header
+block or a ``<stem>.meta.yaml`` / ``.meta.json`` sidecar (:mod:`rplik.datasets.metadata`).
+
+* :func:`load_encoder_log` / :func:`save_encoder_log` -- exact round trip, every problem of a
+  malformed file listed in one :class:`~rplik.exceptions.DataFormatError`;
+* :class:`ColumnMap` -- read foreign logs (other names, other units) without editing them;
+* :func:`list_datasets` / :func:`load_dataset` -- the logs shipped with rplik, checksum-verified.
+"""
+
+from __future__ import annotations
+
+from rplik.datasets.columnmap import ColumnMap
+from rplik.datasets.loader import load_encoder_log
+from rplik.datasets.registry import dataset_path, list_datasets, load_dataset
+from rplik.datasets.schema import TIME_COLUMN, ColumnSpec, column_name, parse_column
+from rplik.datasets.units import EncoderResolution
+from rplik.datasets.writer import save_encoder_log
+
+__all__ = [
+    "TIME_COLUMN",
+    "ColumnMap",
+    "ColumnSpec",
+    "EncoderResolution",
+    "column_name",
+    "dataset_path",
+    "list_datasets",
+    "load_dataset",
+    "load_encoder_log",
+    "parse_column",
+    "save_encoder_log",
+]

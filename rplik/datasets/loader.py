@@ -1,0 +1,272 @@
+"""Load encoder logs (CSV) into pandas DataFrames with SI columns and metadata in ``attrs``.
+
+See :mod:`rplik.datasets.schema` for the column names and :mod:`rplik.datasets.metadata` for the
+header block and sidecar files. The loader never drops, reorders or alters a row: every defect is
+an error naming file, line and column, all listed in one
+:class:`~rplik.exceptions.DataFormatError`; recoverable oddities are
+:class:`~rplik.exceptions.DataFormatWarning` saying what was (not) done.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from rplik.datasets._csvread import Problems, RawTable, read_raw
+from rplik.datasets.columnmap import ColumnMap
+from rplik.datasets.metadata import (
+    MetadataProblem,
+    merge_metadata,
+    normalise_metadata,
+    read_sidecar,
+    sidecar_paths,
+)
+from rplik.datasets.schema import TIME_COLUMN, ColumnSpec, column_name
+from rplik.datasets.validation import (
+    check_columns,
+    check_resolutions,
+    check_time,
+    check_values,
+    sampling_warnings,
+)
+from rplik.exceptions import DataFormatError, DataFormatWarning
+
+__all__ = ["load_encoder_log"]
+
+#: Key of ``df.attrs`` under which the loader records provenance; never written back to files.
+RPLIK_ATTR = "rplik"
+
+
+def load_encoder_log(
+    path: str | Path | Sequence[str | Path],
+    *,
+    column_map: ColumnMap | None = None,
+    metadata: Mapping[str, Any] | None = None,
+    required: Sequence[str] = (),
+    max_gap_s: float | None = None,
+) -> pd.DataFrame:
+    """Read an encoder log into a DataFrame indexed by time.
+
+    Parameters
+    ----------
+    path : str, Path or sequence of them
+        The CSV file. Several files (e.g. positions, velocities and efforts logged apart) are
+        joined column-wise; they must hold exactly the same time stamps.
+    column_map : ColumnMap, optional
+        Renames and converts the columns of a foreign log to the schema.
+    metadata : mapping, optional
+        Extra metadata (e.g. encoder resolution); conflicts with the file's own are errors.
+    required : sequence of str, optional
+        Schema columns that must be present besides ``t_s``.
+    max_gap_s : float, optional
+        Time steps longer than this [s] are errors; shorter gaps only warn.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index ``t_s`` [s]; one column per schema column in file order (``enc{j}_counts`` as
+        int64, everything else float64, SI units); for every encoder column the SI position
+        ``q{j}_rad`` or ``q{j}_m`` is inserted after it. ``df.attrs`` holds the file metadata
+        plus ``attrs["rplik"]`` (source files, derived columns, column map, warnings).
+
+    Raises
+    ------
+    DataFormatError
+        Listing every problem: unreadable or empty file, missing header, wrong field counts,
+        truncated last line, empty or non-numeric cells, NaN/inf, unknown or duplicated columns,
+        unknown units, time not strictly increasing or repeated, counts without a resolution,
+        bad or conflicting metadata.
+
+    Warns
+    -----
+    DataFormatWarning
+        Irregular sampling or gaps (rows are kept as recorded), or an SI position given both
+        in the file and by encoder counts (the file's column is kept).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "log.csv").write_text(
+    ...     "# joints: {1: {counts_per_rev: 4000, gear_ratio: 1}}\\n"
+    ...     "t_s,enc1_counts,tau1_Nm\\n0.0,0,0.5\\n0.001,1000,0.25\\n0.002,2000,0.0\\n"
+    ... )
+    >>> df = load_encoder_log(d / "log.csv")
+    >>> list(df.columns)
+    ['enc1_counts', 'q1_rad', 'tau1_Nm']
+    >>> float(df["q1_rad"].iloc[1])  # a quarter turn
+    1.5707963267948966
+    """
+    paths = [Path(path)] if isinstance(path, (str, Path)) else [Path(p) for p in path]
+    if not paths:
+        raise DataFormatError("load_encoder_log needs at least one file")
+    label = str(paths[0]) if len(paths) == 1 else f"{len(paths)} files ({paths[0].name}, ...)"
+    all_problems: list[str] = []
+    tables: list[tuple[RawTable, list[ColumnSpec | None]]] = []
+    meta_sources: list[tuple[str, Mapping[str, Any]]] = []
+
+    for p in paths:
+        raw = read_raw(p)
+        problems = raw.problems or Problems(p)
+        meta_sources.append((f"the header of {p}", raw.metadata))
+        sidecars = sidecar_paths(p)
+        if len(sidecars) > 1:
+            problems.add(f"several sidecar files, keep one: {[s.name for s in sidecars]}")
+        for sc in sidecars[:1]:
+            try:
+                meta_sources.append((f"sidecar {sc}", read_sidecar(sc)))
+            except MetadataProblem as exc:
+                problems.items.append(str(exc))
+        if raw.names:
+            if column_map is not None:
+                _apply_column_map(raw, column_map, problems)
+            specs = check_columns(raw.names, problems, raw.header_line, ())
+            if raw.values:
+                check_values(specs, raw.values, raw.empty, raw.lines, problems)
+                if TIME_COLUMN in raw.names:
+                    k = raw.names.index(TIME_COLUMN)
+                    check_time(raw.values[k], raw.lines, k + 1, problems)
+                    if max_gap_s is not None and raw.values[k].size > 1:
+                        _check_max_gap(raw.values[k], raw.lines, k + 1, max_gap_s, problems)
+            tables.append((raw, specs))
+        all_problems.extend(problems.items)
+
+    if column_map is not None and column_map.metadata:
+        meta_sources.append(("the column map", normalise_metadata(column_map.metadata)))
+    if metadata:
+        meta_sources.append(("the 'metadata' argument", normalise_metadata(metadata)))
+    merged: dict[str, Any] = {}
+    try:
+        merged = merge_metadata(meta_sources)
+    except MetadataProblem as exc:
+        all_problems.append(f"{label}: {exc}")
+
+    if RPLIK_ATTR in merged:
+        all_problems.append(f"{label}: metadata key '{RPLIK_ATTR}' is reserved for the loader")
+    if len(tables) > 1 and not all_problems:
+        _check_join(tables, all_problems)
+    present = {n for raw, _ in tables for n in raw.names}
+    for name in required:
+        if name not in present:
+            all_problems.append(f"{label}: missing required column '{name}'")
+    resolutions = {}
+    for raw, specs in tables:
+        problems = Problems(raw.path)
+        resolutions.update(check_resolutions(specs, merged, problems))
+        all_problems.extend(problems.items)
+
+    if all_problems:
+        raise DataFormatError(
+            f"{label}: {len(all_problems)} problem(s) in the encoder log", all_problems
+        ) from None
+    return _build_frame(tables, merged, resolutions, paths, column_map)
+
+
+def _apply_column_map(raw: RawTable, cmap: ColumnMap, problems: Problems) -> None:
+    names = list(raw.names)
+    for foreign in [*cmap.columns, *cmap.ignore]:
+        if foreign not in names:
+            problems.add(
+                f"the column map names '{foreign}' but the file has no such column", raw.header_line
+            )
+    keep = [j for j, n in enumerate(names) if n not in cmap.ignore]
+    new_names = []
+    for j in keep:
+        name = names[j]
+        if name in cmap.columns:
+            target, factor = cmap.resolve(name)
+            if factor != 1.0 and raw.values:
+                raw.values[j] = raw.values[j] * factor
+            name = target
+        new_names.append(name)
+    raw.names = new_names
+    if raw.values:
+        raw.values = [raw.values[j] for j in keep]
+        raw.empty = [raw.empty[j] for j in keep]
+
+
+def _check_max_gap(t, lines, column, max_gap_s, problems) -> None:
+    dt = np.diff(t)
+    idx = np.flatnonzero(dt > max_gap_s) + 1
+    problems.add_cells(
+        f"time gap longer than max_gap_s = {max_gap_s:g} s (e.g. {dt[idx[0] - 1]:.6g} s)"
+        if idx.size
+        else "",
+        lines[idx],
+        (column, TIME_COLUMN),
+    )
+
+
+def _check_join(tables, problems: list[str]) -> None:
+    """Files joined column-wise must share their time stamps exactly and no other column."""
+    first, _ = tables[0]
+    t0 = first.values[first.names.index(TIME_COLUMN)]
+    owner = {n: first.path for n in first.names if n != TIME_COLUMN}
+    for raw, _ in tables[1:]:
+        t = raw.values[raw.names.index(TIME_COLUMN)]
+        if t.size != t0.size:
+            problems.append(
+                f"{raw.path}: {t.size} rows but {first.path} has {t0.size}; joined files must "
+                "share their time stamps"
+            )
+        else:
+            diff = np.flatnonzero(t != t0)
+            if diff.size:
+                i = diff[0]
+                problems.append(
+                    f"{raw.path}, line {raw.lines[i]}: t = {t[i]!r} s differs from {t0[i]!r} s "
+                    f"in {first.path} ({diff.size} differing time stamps)"
+                )
+        for n in raw.names:
+            if n == TIME_COLUMN:
+                continue
+            if n in owner:
+                problems.append(f"{raw.path}: column '{n}' is also in {owner[n]}")
+            owner[n] = raw.path
+
+
+def _build_frame(tables, merged, resolutions, paths, column_map) -> pd.DataFrame:
+    first, _ = tables[0]
+    t = first.values[first.names.index(TIME_COLUMN)]
+    columns: dict[str, np.ndarray] = {}
+    derived: list[str] = []
+    notes: list[str] = []
+    file_names = {n for raw, _ in tables for n in raw.names}
+    for raw, specs in tables:
+        for spec, values in zip(specs, raw.values, strict=True):
+            if spec.name == TIME_COLUMN:
+                continue
+            if spec.unit == "counts":
+                columns[spec.name] = values.astype(np.int64)
+                res = resolutions[spec.joint]
+                q_name = column_name("q", spec.joint, res.si_unit, spec.tag)
+                if q_name in file_names:
+                    notes.append(
+                        f"{raw.path}: '{q_name}' is in the file and also follows from "
+                        f"'{spec.name}'; kept the file's '{q_name}', did not convert the counts"
+                    )
+                else:
+                    columns[q_name] = res.to_si(values)
+                    derived.append(q_name)
+            else:
+                columns[spec.name] = values
+    frame = pd.DataFrame(columns, index=pd.Index(t, name=TIME_COLUMN), copy=False)
+    for raw, _ in tables:
+        notes.extend(sampling_warnings(t, raw.lines, str(raw.path)))
+        break  # joined files share t: one report
+    for text in notes:
+        warnings.warn(text, DataFormatWarning, stacklevel=3)
+    attrs = dict(merged)
+    attrs[RPLIK_ATTR] = {
+        "source": [str(p) for p in paths] if len(paths) > 1 else str(paths[0]),
+        "derived_columns": derived,
+        "column_map": column_map.describe() if column_map is not None else None,
+        "warnings": notes,
+    }
+    frame.attrs = attrs
+    return frame
