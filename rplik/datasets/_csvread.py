@@ -62,6 +62,7 @@ class RawTable:
     names: list[str]
     header_line: int
     values: list[NDArray[np.float64]] = field(default_factory=list)
+    # Per column: cells already reported (empty or not a number), so NaN checks skip them.
     empty: list[NDArray[np.bool_]] = field(default_factory=list)
     lines: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
     problems: Problems | None = None
@@ -231,11 +232,12 @@ def _read_body(body: bytes, table: RawTable, problems: Problems) -> None:
             arr = col.to_numpy(zero_copy_only=False)
             empty = col.is_null().to_numpy(zero_copy_only=False)
         else:
-            arr, empty = _strings_to_float(col, lines, (j + 1, table.names[j]), problems)
+            arr, reported = _strings_to_float(col, lines, (j + 1, table.names[j]), problems)
+            empty = col.is_null().to_numpy(zero_copy_only=False)
         if empty.any():
             problems.add_cells("empty cell", lines[empty], (j + 1, table.names[j]))
         values.append(np.asarray(arr, dtype=np.float64))
-        empties.append(np.asarray(empty, dtype=bool))
+        empties.append(np.asarray(empty if typed else reported, dtype=bool))
     table.values = values
     table.empty = empties
 
@@ -255,4 +257,4 @@ def _strings_to_float(
         idx = np.flatnonzero(bad)
         examples = ", ".join(repr(strings.iloc[i]) for i in idx[:3])
         problems.add_cells(f"not a number (e.g. {examples})", lines[idx], column)
-    return values, empty
+    return values, empty | bad

@@ -109,6 +109,7 @@ def load_encoder_log(
     all_problems: list[str] = []
     tables: list[tuple[RawTable, list[ColumnSpec | None]]] = []
     meta_sources: list[tuple[str, Mapping[str, Any]]] = []
+    found: set[str] = set()
 
     for p in paths:
         raw = read_raw(p)
@@ -124,10 +125,12 @@ def load_encoder_log(
                 problems.items.append(str(exc))
         if raw.names:
             if column_map is not None:
-                _apply_column_map(raw, column_map, problems)
+                found.update(n for n in raw.names if n in column_map.columns)
+                found.update(n for n in raw.names if n in column_map.ignore)
+                _apply_column_map(raw, column_map)
             specs = check_columns(raw.names, problems, raw.header_line, ())
             if raw.values:
-                check_values(specs, raw.values, raw.empty, raw.lines, problems)
+                check_values(raw.names, specs, raw.values, raw.empty, raw.lines, problems)
                 if TIME_COLUMN in raw.names:
                     k = raw.names.index(TIME_COLUMN)
                     check_time(raw.values[k], raw.lines, k + 1, problems)
@@ -136,6 +139,12 @@ def load_encoder_log(
             tables.append((raw, specs))
         all_problems.extend(problems.items)
 
+    if column_map is not None:
+        for foreign in [*column_map.columns, *column_map.ignore]:
+            if foreign not in found:
+                all_problems.append(
+                    f"{label}: the column map names '{foreign}' but no file has such a column"
+                )
     if column_map is not None and column_map.metadata:
         meta_sources.append(("the column map", normalise_metadata(column_map.metadata)))
     if metadata:
@@ -167,13 +176,8 @@ def load_encoder_log(
     return _build_frame(tables, merged, resolutions, paths, column_map)
 
 
-def _apply_column_map(raw: RawTable, cmap: ColumnMap, problems: Problems) -> None:
+def _apply_column_map(raw: RawTable, cmap: ColumnMap) -> None:
     names = list(raw.names)
-    for foreign in [*cmap.columns, *cmap.ignore]:
-        if foreign not in names:
-            problems.add(
-                f"the column map names '{foreign}' but the file has no such column", raw.header_line
-            )
     keep = [j for j, n in enumerate(names) if n not in cmap.ignore]
     new_names = []
     for j in keep:
@@ -219,7 +223,7 @@ def _check_join(tables, problems: list[str]) -> None:
             if diff.size:
                 i = diff[0]
                 problems.append(
-                    f"{raw.path}, line {raw.lines[i]}: t = {t[i]!r} s differs from {t0[i]!r} s "
+                    f"{raw.path}, line {raw.lines[i]}: t = {float(t[i])!r} s differs from {float(t0[i])!r} s "
                     f"in {first.path} ({diff.size} differing time stamps)"
                 )
         for n in raw.names:

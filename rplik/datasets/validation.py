@@ -84,6 +84,7 @@ def check_columns(
 
 
 def check_values(
+    names: Sequence[str],
     specs: Sequence[ColumnSpec | None],
     values: Sequence[NDArray[np.float64]],
     empty: Sequence[NDArray[np.bool_]],
@@ -91,8 +92,8 @@ def check_values(
     problems: Problems,
 ) -> None:
     """Report NaN / infinite cells, and encoder counts that are not integers."""
-    for j, (spec, col, blank) in enumerate(zip(specs, values, empty, strict=True), start=1):
-        name = spec.name if spec is not None else "?"
+    columns = zip(names, specs, values, empty, strict=True)
+    for j, (name, spec, col, blank) in enumerate(columns, start=1):
         finite = np.isfinite(col)
         nan = np.isnan(col) & ~blank
         inf = ~finite & ~np.isnan(col)
@@ -116,14 +117,16 @@ def check_time(
     if dup.any():
         idx = np.flatnonzero(dup) + 1
         problems.add_cells(
-            f"duplicate time stamp (e.g. t = {t[idx[0]]!r} s also on line {lines[idx[0] - 1]})",
+            f"duplicate time stamp (e.g. t = {float(t[idx[0]])!r} s "
+            f"also on line {lines[idx[0] - 1]})",
             lines[idx],
             (column, TIME_COLUMN),
         )
     if back.any():
         idx = np.flatnonzero(back) + 1
         problems.add_cells(
-            f"time not strictly increasing (e.g. t = {t[idx[0]]!r} s after {t[idx[0] - 1]!r} s)",
+            f"time not strictly increasing (e.g. t = {float(t[idx[0]])!r} s "
+            f"after {float(t[idx[0] - 1])!r} s)",
             lines[idx],
             (column, TIME_COLUMN),
         )
