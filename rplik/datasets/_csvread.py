@@ -80,8 +80,12 @@ def _decode(raw: bytes, path: Path, problems: Problems, line: int) -> str | None
         return None
 
 
-def read_raw(path: str | Path) -> RawTable:
-    """Read one CSV log into float64 columns with the physical line number of each row."""
+def read_raw(path: str | Path, skip: frozenset[str] = frozenset()) -> RawTable:
+    """Read one CSV log into float64 columns with the physical line number of each row.
+
+    Columns named in ``skip`` (ignored by a column map) are read as text and not checked; their
+    entry in ``values`` is an empty array.
+    """
     path = Path(path)
     problems = Problems(path)
     try:
@@ -140,7 +144,7 @@ def read_raw(path: str | Path) -> RawTable:
     if not body.strip():
         problems.add("no data rows after the column header", header_line)
         return table
-    _read_body(body, table, problems)
+    _read_body(body, table, problems, skip)
     return table
 
 
@@ -161,7 +165,7 @@ def _line_map(body: bytes, first_line: int) -> tuple[NDArray[np.int64], NDArray[
     return numbers[~blank], numbers[blank]
 
 
-def _read_body(body: bytes, table: RawTable, problems: Problems) -> None:
+def _read_body(body: bytes, table: RawTable, problems: Problems, skip: frozenset[str]) -> None:
     n_cols = len(table.names)
     first_line = table.header_line + 1
     keys = [f"c{j}" for j in range(n_cols)]
@@ -180,7 +184,10 @@ def _read_body(body: bytes, table: RawTable, problems: Problems) -> None:
             read_options=pacsv.ReadOptions(use_threads=threads, column_names=keys),
             parse_options=pacsv.ParseOptions(invalid_row_handler=handler),
             convert_options=pacsv.ConvertOptions(
-                column_types=dict.fromkeys(keys, types),
+                column_types={
+                    k: pa.string() if n in skip else types
+                    for k, n in zip(keys, table.names, strict=True)
+                },
                 null_values=[""],
                 strings_can_be_null=True,
                 quoted_strings_can_be_null=True,
@@ -228,6 +235,10 @@ def _read_body(body: bytes, table: RawTable, problems: Problems) -> None:
     empties: list[NDArray[np.bool_]] = []
     for j, key in enumerate(keys):
         col = tab.column(key)
+        if table.names[j] in skip:
+            values.append(np.zeros(0))
+            empties.append(np.zeros(0, dtype=bool))
+            continue
         if typed:
             arr = col.to_numpy(zero_copy_only=False)
             empty = col.is_null().to_numpy(zero_copy_only=False)

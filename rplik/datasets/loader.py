@@ -112,7 +112,7 @@ def load_encoder_log(
     found: set[str] = set()
 
     for p in paths:
-        raw = read_raw(p)
+        raw = read_raw(p, frozenset(column_map.ignore) if column_map is not None else frozenset())
         problems = raw.problems or Problems(p)
         meta_sources.append((f"the header of {p}", raw.metadata))
         sidecars = sidecar_paths(p)

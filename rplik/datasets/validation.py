@@ -110,7 +110,8 @@ def check_time(
     """Report time stamps that repeat or go backwards (t must increase strictly)."""
     if t.size < 2:
         return
-    dt = np.diff(t)
+    with np.errstate(over="ignore", invalid="ignore"):
+        dt = np.diff(t)
     ok = np.isfinite(dt)
     dup = ok & (dt == 0)
     back = ok & (dt < 0)
@@ -174,7 +175,8 @@ def sampling_warnings(t: NDArray[np.float64], lines: NDArray[np.int64], path: st
     """Texts of warnings about irregular sampling and gaps (nothing is changed)."""
     if t.size < 3:
         return []
-    dt = np.diff(t)
+    with np.errstate(over="ignore", invalid="ignore"):
+        dt = np.diff(t)
     median = float(np.median(dt))
     if not median > 0:
         return []
