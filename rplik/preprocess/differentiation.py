@@ -1,0 +1,284 @@
+"""Velocities and accelerations from sampled positions, as identification practice does it.
+
+Two recipes, both built on :mod:`scipy.signal`:
+
+* IDIM-LS (Gautier): a zero-phase Butterworth low-pass (``butter`` + ``sosfiltfilt``, so no
+  delay) on the positions, then central differences (``numpy.gradient``, second-order accurate
+  also at the ends) for ``qd`` and, once more, for ``qdd``. The cut-off is usually chosen well
+  above the bandwidth of the motion (e.g. 5-10x) and well below the noise.
+* Savitzky-Golay: local least-squares polynomial fits (``savgol_filter`` with ``deriv=0, 1, 2``).
+
+Both need uniform sampling; resample irregular logs first
+(:func:`~rplik.preprocess.resample`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from numpy.typing import ArrayLike, NDArray
+from scipy import signal
+
+from rplik._validation import as_finite_array, check_positive
+from rplik.datasets.schema import TIME_COLUMN, SchemaProblem, column_name, parse_column
+from rplik.exceptions import ParameterError
+from rplik.preprocess.resampling import uniform_step
+
+__all__ = [
+    "butterworth_derivatives",
+    "central_difference",
+    "joint_derivatives",
+    "lowpass",
+    "savgol_derivatives",
+]
+
+
+def _signal(x: ArrayLike, name: str, owner: str) -> NDArray[np.float64]:
+    arr = as_finite_array(x, name, owner=owner)
+    if arr.ndim not in (1, 2):
+        raise ParameterError(f"The '{name}' argument of {owner} must be (n,) or (n, k).")
+    return arr
+
+
+def lowpass(x: ArrayLike, dt_s: float, cutoff_hz: float, order: int = 4) -> NDArray[np.float64]:
+    """Zero-phase Butterworth low-pass along time (axis 0).
+
+    Parameters
+    ----------
+    x : array_like, shape (n,) or (n, k)
+        Uniformly sampled signal(s), time first.
+    dt_s : float
+        Sampling interval [s].
+    cutoff_hz : float
+        -3 dB frequency of the single pass [Hz], below the Nyquist frequency ``1 / (2 dt)``.
+        The forward-backward pass squares the magnitude response (-6 dB at the cut-off).
+    order : int, optional
+        Butterworth order of the single pass (the zero-phase result has twice that slope).
+
+    Returns
+    -------
+    numpy.ndarray
+        Same shape as ``x``.
+
+    Examples
+    --------
+    >>> t = np.arange(1000) * 1e-3
+    >>> y = lowpass(np.sin(2 * np.pi * t) + np.sin(2 * np.pi * 200 * t), 1e-3, 20.0)
+    >>> bool(np.max(np.abs(y - np.sin(2 * np.pi * t))[100:-100]) < 1e-3)
+    True
+    """
+    owner = "lowpass"
+    arr = _signal(x, "x", owner)
+    dt = check_positive(dt_s, "dt_s", owner)
+    fc = check_positive(cutoff_hz, "cutoff_hz", owner)
+    nyquist = 0.5 / dt
+    if fc >= nyquist:
+        raise ParameterError(
+            f"The 'cutoff_hz' parameter of {owner} must be below the Nyquist frequency "
+            f"{nyquist:g} Hz. Got {cutoff_hz!r} instead."
+        )
+    if int(order) != order or order < 1:
+        raise ParameterError(f"The 'order' parameter of {owner} must be a positive integer.")
+    sos = signal.butter(int(order), fc, btype="low", fs=1.0 / dt, output="sos")
+    padlen = 3 * (2 * len(sos) + 1)
+    if arr.shape[0] <= padlen:
+        raise ParameterError(f"{owner} needs more than {padlen} samples, got {arr.shape[0]}.")
+    return signal.sosfiltfilt(sos, arr, axis=0)
+
+
+def central_difference(x: ArrayLike, dt_s: float) -> NDArray[np.float64]:
+    """Time derivative by central differences (``numpy.gradient``, edge order 2).
+
+    Parameters
+    ----------
+    x : array_like, shape (n,) or (n, k)
+        Uniformly sampled signal(s), time first, n >= 3.
+    dt_s : float
+        Sampling interval [s].
+
+    Returns
+    -------
+    numpy.ndarray
+        ``dx/dt``, same shape; exact for polynomials of degree 2.
+
+    Examples
+    --------
+    >>> central_difference(np.array([0.0, 1.0, 4.0, 9.0]), 1.0).tolist()
+    [0.0, 2.0, 4.0, 6.0]
+    """
+    arr = _signal(x, "x", "central_difference")
+    dt = check_positive(dt_s, "dt_s", "central_difference")
+    if arr.shape[0] < 3:
+        raise ParameterError("central_difference needs at least 3 samples.")
+    return np.gradient(arr, dt, axis=0, edge_order=2)
+
+
+def butterworth_derivatives(
+    q: ArrayLike, dt_s: float, cutoff_hz: float, order: int = 4
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The IDIM-LS recipe: zero-phase Butterworth low-pass, then central differences.
+
+    Parameters
+    ----------
+    q : array_like, shape (n,) or (n, k)
+        Positions [rad or m], uniformly sampled, time first.
+    dt_s : float
+        Sampling interval [s].
+    cutoff_hz : float
+        Low-pass cut-off [Hz].
+    order : int, optional
+        Butterworth order.
+
+    Returns
+    -------
+    q_f, qd, qdd : numpy.ndarray
+        Filtered positions and their first and second derivatives [unit/s, unit/s²].
+
+    Examples
+    --------
+    >>> t = np.arange(2000) * 1e-3
+    >>> _, qd, _ = butterworth_derivatives(np.sin(t), 1e-3, 20.0)
+    >>> bool(np.max(np.abs(qd - np.cos(t))[200:-200]) < 1e-4)
+    True
+    """
+    q_f = lowpass(q, dt_s, cutoff_hz, order)
+    qd = central_difference(q_f, dt_s)
+    return q_f, qd, central_difference(qd, dt_s)
+
+
+def savgol_derivatives(
+    q: ArrayLike, dt_s: float, window: int, polyorder: int = 3
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Savitzky-Golay smoothing and derivatives (``scipy.signal.savgol_filter``).
+
+    Parameters
+    ----------
+    q : array_like, shape (n,) or (n, k)
+        Positions [rad or m], uniformly sampled, time first.
+    dt_s : float
+        Sampling interval [s].
+    window : int
+        Odd window length [samples], > ``polyorder``.
+    polyorder : int, optional
+        Degree of the local polynomial, >= 2 for an acceleration.
+
+    Returns
+    -------
+    q_f, qd, qdd : numpy.ndarray
+        Smoothed positions and their first and second derivatives.
+
+    Examples
+    --------
+    >>> t = np.arange(1000) * 1e-3
+    >>> _, _, qdd = savgol_derivatives(t**2, 1e-3, window=11, polyorder=3)
+    >>> bool(np.allclose(qdd, 2.0))
+    True
+    """
+    owner = "savgol_derivatives"
+    arr = _signal(q, "q", owner)
+    dt = check_positive(dt_s, "dt_s", owner)
+    if int(window) != window or window % 2 == 0 or window <= polyorder or polyorder < 2:
+        raise ParameterError(
+            f"{owner} needs an odd integer 'window' > 'polyorder' >= 2. "
+            f"Got window={window!r}, polyorder={polyorder!r}."
+        )
+    if arr.shape[0] < window:
+        raise ParameterError(f"{owner} needs at least window={window} samples.")
+    w, p = int(window), int(polyorder)
+    out = [
+        signal.savgol_filter(arr, w, p, deriv=d, delta=dt, axis=0, mode="interp") for d in range(3)
+    ]
+    return out[0], out[1], out[2]
+
+
+def joint_derivatives(
+    df: pd.DataFrame,
+    *,
+    method: str = "butterworth",
+    cutoff_hz: float | None = None,
+    order: int = 4,
+    window: int | None = None,
+    polyorder: int = 3,
+) -> pd.DataFrame:
+    """Filtered joint positions, velocities and accelerations of a log.
+
+    Takes every measured joint position column ``q{j}_rad`` / ``q{j}_m`` (no tag) of ``df``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Uniformly sampled log indexed by ``t_s`` [s].
+    method : {"butterworth", "savgol"}, optional
+        :func:`butterworth_derivatives` (needs ``cutoff_hz``) or :func:`savgol_derivatives`
+        (needs ``window``).
+    cutoff_hz, order : optional
+        Butterworth settings.
+    window, polyorder : optional
+        Savitzky-Golay settings.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``q{j}_<u>``, ``qd{j}_<u>_s``, ``qdd{j}_<u>_s2`` for each joint (filtered
+        positions and their derivatives), same index; ``attrs["rplik"]["derivatives"]`` records
+        the method and its settings. Columns of ``df`` are not touched.
+
+    Raises
+    ------
+    ParameterError
+        If ``df`` has no joint position column, is not uniformly sampled, or the method's
+        settings are missing or invalid.
+
+    Examples
+    --------
+    >>> t = np.arange(1000) * 1e-3
+    >>> df = pd.DataFrame({"q1_rad": np.sin(t)}, index=pd.Index(t, name="t_s"))
+    >>> list(joint_derivatives(df, method="savgol", window=21).columns)
+    ['q1_rad', 'qd1_rad_s', 'qdd1_rad_s2']
+    """
+    owner = "joint_derivatives"
+    positions = []
+    for c in df.columns:
+        try:
+            spec = parse_column(str(c))
+        except SchemaProblem:
+            continue
+        if spec.quantity == "q" and spec.tag is None:
+            positions.append(spec)
+    if not positions:
+        raise ParameterError(f"{owner} found no joint position column (q{{j}}_rad / q{{j}}_m).")
+    positions.sort(key=lambda s: s.joint)
+    dt = uniform_step(np.asarray(df.index, dtype=np.float64), owner)
+    q = df[[s.name for s in positions]].to_numpy(dtype=np.float64)
+    if method == "butterworth":
+        if cutoff_hz is None:
+            raise ParameterError(f"{owner} with method='butterworth' needs 'cutoff_hz'.")
+        q_f, qd, qdd = butterworth_derivatives(q, dt, cutoff_hz, order)
+        settings = {"method": method, "cutoff_hz": float(cutoff_hz), "order": int(order)}
+    elif method == "savgol":
+        if window is None:
+            raise ParameterError(f"{owner} with method='savgol' needs 'window' (samples).")
+        q_f, qd, qdd = savgol_derivatives(q, dt, window, polyorder)
+        settings = {"method": method, "window": int(window), "polyorder": int(polyorder)}
+    else:
+        raise ParameterError(
+            f"The 'method' parameter of {owner} must be 'butterworth' or 'savgol'. "
+            f"Got {method!r} instead."
+        )
+    cols: dict[str, NDArray[np.float64]] = {}
+    for k, s in enumerate(positions):
+        cols[s.name] = q_f[:, k]
+        cols[column_name("qd", s.joint, f"{s.unit}_s")] = qd[:, k]
+        cols[column_name("qdd", s.joint, f"{s.unit}_s2")] = qdd[:, k]
+    order_ = (
+        [n for s in positions for n in (s.name,)]
+        + [column_name("qd", s.joint, f"{s.unit}_s") for s in positions]
+        + [column_name("qdd", s.joint, f"{s.unit}_s2") for s in positions]
+    )
+    out = pd.DataFrame({n: cols[n] for n in order_}, index=pd.Index(df.index, name=TIME_COLUMN))
+    attrs = dict(df.attrs)
+    record = dict(attrs.get("rplik") or {})
+    record["derivatives"] = {**settings, "dt_s": dt}
+    attrs["rplik"] = record
+    out.attrs = attrs
+    return out

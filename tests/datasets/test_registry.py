@@ -1,0 +1,154 @@
+"""Shipped datasets: listing, loading, checksum verification, and loading from a built wheel."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+import tomllib
+
+from rplik.datasets import dataset_path, list_datasets, load_dataset, registry
+from rplik.datasets.build import BUILDERS, build
+from rplik.exceptions import DataFormatError, ParameterError
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize("name", list_datasets())
+def test_every_shipped_dataset_loads(name):
+    df = load_dataset(name)
+    assert len(df) > 0 and df.index.name == "t_s"
+    folder = dataset_path(name)
+    readme = folder.joinpath("README.md").read_text()
+    assert "python -m rplik.datasets.build" in readme or "python -m rplik" in readme
+    sums = registry.read_checksums(folder.joinpath("SHA256SUMS").read_text(), name)
+    assert f"{name}.csv" in sums
+    for fname, digest in sums.items():
+        assert digest in readme, f"README of {name} does not state the checksum of {fname}"
+
+
+def test_every_dataset_folder_is_complete():
+    root = REPO / "datasets"
+    folders = [p for p in root.iterdir() if p.is_dir() and not p.name.startswith((".", "_"))]
+    assert sorted(p.name for p in folders) == list_datasets()
+
+
+def test_sine_sweep_matches_its_formulas():
+    df = load_dataset("sine_sweep_example")
+    t = df.index.to_numpy()
+    q1 = 0.8 * np.sin(np.pi * t) + 0.3 * np.sin(3 * np.pi * t)
+    # q1 comes from encoder counts: within half a count of the formula.
+    half_count = 0.5 * 2 * np.pi / (4096 * 50)
+    assert np.max(np.abs(df["q1_rad"] - q1)) <= half_count * (1 + 1e-9)
+    np.testing.assert_allclose(df["q3_m"], 0.2 + 0.05 * np.cos(2.5 * np.pi * t), atol=1e-12)
+    np.testing.assert_allclose(
+        df["qdd2_m_s2"], -0.1 * (1.5 * np.pi) ** 2 * np.sin(1.5 * np.pi * t), atol=1e-11
+    )
+
+
+def test_regenerating_gives_the_shipped_bytes(tmp_path):
+    for name in BUILDERS:
+        folder = build(name, tmp_path)
+        shipped = REPO / "datasets" / name
+        for f in folder.iterdir():
+            assert f.read_bytes() == (shipped / f.name).read_bytes(), f"{name}/{f.name} differs"
+
+
+def _copy_dataset(tmp_path, monkeypatch, name="sine_sweep_example"):
+    root = tmp_path / "datasets"
+    shutil.copytree(REPO / "datasets" / name, root / name)
+    monkeypatch.setattr(registry, "datasets_root", lambda: root)
+    return root / name
+
+
+def test_checksum_mismatch_is_a_clear_error(tmp_path, monkeypatch):
+    folder = _copy_dataset(tmp_path, monkeypatch)
+    csv = folder / "sine_sweep_example.csv"
+    data = bytearray(csv.read_bytes())
+    data[-3] = ord("9") if data[-3] != ord("9") else ord("8")
+    csv.write_bytes(bytes(data))
+    digest = hashlib.sha256(bytes(data)).hexdigest()
+    with pytest.raises(DataFormatError, match="checksum verification failed") as info:
+        load_dataset("sine_sweep_example")
+    assert any("sine_sweep_example.csv: SHA-256 is " + digest in p for p in info.value.problems)
+    load_dataset("sine_sweep_example", verify=False)  # explicit opt-out still reads it
+
+
+def test_unlisted_or_missing_files_fail(tmp_path, monkeypatch):
+    folder = _copy_dataset(tmp_path, monkeypatch)
+    (folder / "extra.json").write_text("{}")
+    (folder / "sine_sweep_example.meta.yaml").unlink()
+    with pytest.raises(DataFormatError) as info:
+        load_dataset("sine_sweep_example")
+    text = str(info.value)
+    assert "extra.json: data file not listed" in text
+    assert "sine_sweep_example.meta.yaml: listed in SHA256SUMS but missing" in text
+
+
+def test_unknown_dataset_name():
+    with pytest.raises(ParameterError, match="'name' parameter of load_dataset must be one of"):
+        load_dataset("no_such_log")
+
+
+def test_pyproject_ships_every_package():
+    """The wheel needs an explicit package list (to map datasets/ to rplik._shipped)."""
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
+    listed = set(config["packages"])
+    found = {
+        ".".join(p.parent.relative_to(REPO).parts)
+        for p in (REPO / "rplik").rglob("__init__.py")
+        if "__pycache__" not in p.parts
+    }
+    assert found <= listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
+    assert config["package-dir"]["rplik._shipped"] == "datasets"
+
+
+@pytest.mark.slow
+def test_load_dataset_from_an_installed_wheel(tmp_path):
+    src = tmp_path / "src"
+    src.mkdir()
+    for item in ("pyproject.toml", "README.md"):
+        shutil.copy(REPO / item, src / item)
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
+    shutil.copytree(REPO / "rplik", src / "rplik", ignore=ignore)
+    shutil.copytree(REPO / "datasets", src / "datasets", ignore=ignore)
+    wheels = tmp_path / "wheels"
+    pip = [sys.executable, "-m", "pip"]
+    env = {**os.environ, "PIP_NO_INDEX": "1", "PIP_DISABLE_PIP_VERSION_CHECK": "1"}
+    subprocess.run(
+        [*pip, "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(wheels), str(src)],
+        check=True, capture_output=True, env=env,
+    )  # fmt: skip
+    (wheel,) = wheels.glob("rplik-*.whl")
+    site = tmp_path / "site"
+    subprocess.run(
+        [*pip, "install", "--no-deps", "-q", "--target", str(site), str(wheel)],
+        check=True, capture_output=True, env=env,
+    )  # fmt: skip
+    script = textwrap.dedent(
+        """
+        import rplik, rplik.datasets as d
+        from rplik.datasets.registry import datasets_root
+        print(rplik.__file__)
+        print(datasets_root())
+        print(d.list_datasets())
+        print(len(d.load_dataset("sine_sweep_example")))
+        """
+    )
+    run_dir = tmp_path / "elsewhere"
+    run_dir.mkdir()
+    out = subprocess.run(
+        [sys.executable, "-c", script], cwd=run_dir, capture_output=True, text=True,
+        env={**os.environ, "PYTHONPATH": str(site)}, check=True,
+    ).stdout.splitlines()  # fmt: skip
+    assert out[0].startswith(str(site))
+    assert str(site) in out[1] and "_shipped" in out[1]
+    assert "sine_sweep_example" in out[2]
+    assert out[3] == "2001"
