@@ -212,7 +212,8 @@ def test_dynamic_regressors_recover_the_base_parameters(arm_and_log, decimation)
     # so least squares returns the model's base parameters (zero friction included).
     nonzero = np.abs(true) > 0
     np.testing.assert_allclose(beta[nonzero], true[nonzero], rtol=1e-3)
-    np.testing.assert_allclose(beta[~nonzero], 0.0, atol=1e-3)
+    # Coulomb friction of the slowly reversing prismatic joints is weakly excited by a helix.
+    np.testing.assert_allclose(beta[~nonzero], 0.0, atol=1e-4 * rms(rows.tau))
     assert rows.settings["decimation"] == decimation
 
 
