@@ -8,7 +8,7 @@ data rows are vectorised (numpy / pyarrow); only the rows pyarrow rejects are vi
 from __future__ import annotations
 
 import csv
-import io
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 from rplik.datasets.metadata import MetadataProblem, parse_header_block
 
 _MAX_LISTED = 8
+_NON_SPACE = re.compile(rb"\S")
 
 
 class Problems:
@@ -93,7 +94,7 @@ def read_raw(path: str | Path, skip: frozenset[str] = frozenset()) -> RawTable:
     except OSError as exc:
         problems.add(f"cannot read file: {exc.strerror or exc}")
         return RawTable(path, {}, [], 0, problems=problems)
-    if not data.strip():
+    if _NON_SPACE.search(data) is None:
         problems.add("the file is empty")
         return RawTable(path, {}, [], 0, problems=problems)
     if data.startswith(b"\xef\xbb\xbf"):
@@ -139,38 +140,29 @@ def read_raw(path: str | Path, skip: frozenset[str] = frozenset()) -> RawTable:
     for j, name in enumerate(names, start=1):
         if not name:
             problems.add("empty column name", header_line, (j, name))
-    body = data[end + 1 :]
+    body = memoryview(data)[end + 1 :]
     table = RawTable(path, metadata, names, header_line, problems=problems)
-    if not body.strip():
+    if _NON_SPACE.search(body) is None:
         problems.add("no data rows after the column header", header_line)
         return table
     _read_body(body, table, problems, skip)
     return table
 
 
-def _line_map(body: bytes, first_line: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Physical line numbers of the non-blank and of the blank lines of ``body``."""
-    arr = np.frombuffer(body, dtype=np.uint8)
-    nl = np.flatnonzero(arr == 10)
-    starts = np.concatenate(([0], nl + 1))
-    ends = np.concatenate((nl, [arr.size]))
-    if starts[-1] == arr.size:  # the body ends with a newline: no last line after it
-        starts, ends = starts[:-1], ends[:-1]
-    lengths = ends - starts
-    has_cr = np.zeros(lengths.shape, dtype=bool)
-    nz = lengths > 0
-    has_cr[nz] = arr[ends[nz] - 1] == 13
-    blank = (lengths - has_cr) == 0
-    numbers = np.arange(first_line, first_line + lengths.size, dtype=np.int64)
-    return numbers[~blank], numbers[blank]
+def _trailing_blank_lines(body: memoryview) -> int:
+    """Number of blank lines at the very end of ``body`` (they hold no data)."""
+    tail = bytes(body[-4096:])
+    stripped = tail.rstrip(b"\r\n")
+    newlines = tail[len(stripped) :].count(b"\n")
+    # The newline that ends the last data line does not start a blank line.
+    return max(newlines - 1, 0) if stripped else newlines
 
 
-def _read_body(body: bytes, table: RawTable, problems: Problems, skip: frozenset[str]) -> None:
+def _read_body(body: memoryview, table: RawTable, problems: Problems, skip: frozenset[str]) -> None:
     n_cols = len(table.names)
     first_line = table.header_line + 1
     keys = [f"c{j}" for j in range(n_cols)]
-    has_blank = b"\n\n" in body or b"\n\r\n" in body or body.startswith((b"\n", b"\r\n"))
-    ends_with_newline = body.endswith(b"\n")
+    ends_with_newline = bytes(body[-1:]) == b"\n"
 
     def parse(threads: bool, types: pa.DataType):
         invalid: list[tuple[int | None, int, str]] = []
@@ -179,10 +171,12 @@ def _read_body(body: bytes, table: RawTable, problems: Problems, skip: frozenset
             invalid.append((row.number, row.actual_columns, row.text))
             return "skip"
 
+        # Blank lines are kept as all-null rows (ignore_empty_lines=False), so every physical
+        # line is either a row or an invalid row and line numbers follow from row positions.
         tab = pacsv.read_csv(
-            io.BytesIO(body),
+            pa.BufferReader(pa.py_buffer(body)),
             read_options=pacsv.ReadOptions(use_threads=threads, column_names=keys),
-            parse_options=pacsv.ParseOptions(invalid_row_handler=handler),
+            parse_options=pacsv.ParseOptions(invalid_row_handler=handler, ignore_empty_lines=False),
             convert_options=pacsv.ConvertOptions(
                 column_types={
                     k: pa.string() if n in skip else types
@@ -198,7 +192,7 @@ def _read_body(body: bytes, table: RawTable, problems: Problems, skip: frozenset
     try:
         tab, invalid = parse(True, pa.float64())
         typed = True
-        if invalid:
+        if invalid:  # row numbers are only known single-threaded
             tab, invalid = parse(False, pa.float64())
     except pa.ArrowInvalid:
         typed = False
@@ -208,27 +202,41 @@ def _read_body(body: bytes, table: RawTable, problems: Problems, skip: frozenset
             problems.add(f"cannot be parsed as CSV: {exc}")
             return
 
-    if has_blank or invalid:
-        nonblank, blank = _line_map(body, first_line)
-        last_data = int(nonblank[-1]) if nonblank.size else 0
-        for line in blank[blank < last_data]:  # blank lines at the very end hold nothing
-            problems.add("blank line inside the data (remove it or fill it)", int(line))
-        bad_numbers = np.array([r[0] for r in invalid], dtype=np.int64)
-        bad_lines = nonblank[bad_numbers - 1] if bad_numbers.size else bad_numbers
-        last_line = int(nonblank[-1]) if nonblank.size else None
-        for (_, actual, text), line in zip(invalid, bad_lines, strict=True):
-            snippet = text if len(text) <= 60 else text[:57] + "..."
-            if int(line) == last_line and not ends_with_newline and actual < n_cols:
-                problems.add(
-                    f"truncated last line: {actual} of {n_cols} fields and no final newline "
-                    f"({snippet!r})",
-                    int(line),
-                )
-            else:
-                problems.add(f"expected {n_cols} fields, found {actual} ({snippet!r})", int(line))
-        lines = np.setdiff1d(nonblank, bad_lines, assume_unique=True)
+    n_lines = tab.num_rows + len(invalid)
+    bad_lines = np.array([r[0] for r in invalid], dtype=np.int64) + table.header_line
+    last_line = table.header_line + n_lines
+    for (_, actual, text), line in zip(invalid, bad_lines, strict=True):
+        snippet = text if len(text) <= 60 else text[:57] + "..."
+        if int(line) == last_line and not ends_with_newline and actual < n_cols:
+            problems.add(
+                f"truncated last line: {actual} of {n_cols} fields and no final newline "
+                f"({snippet!r})",
+                int(line),
+            )
+        else:
+            problems.add(f"expected {n_cols} fields, found {actual} ({snippet!r})", int(line))
+    if invalid:
+        lines = np.setdiff1d(
+            np.arange(first_line, first_line + n_lines, dtype=np.int64),
+            bad_lines,
+            assume_unique=True,
+        )
     else:
-        lines = np.arange(first_line, first_line + tab.num_rows, dtype=np.int64)
+        lines = np.arange(first_line, first_line + n_lines, dtype=np.int64)
+    trailing = _trailing_blank_lines(body)
+    if trailing:
+        tab = tab.slice(0, tab.num_rows - trailing)
+        lines = lines[: tab.num_rows]
+    if any(tab.column(k).null_count for k in keys):
+        all_null = np.ones(tab.num_rows, dtype=bool)
+        for k in keys:
+            all_null &= tab.column(k).is_null().to_numpy(zero_copy_only=False)
+        if all_null.any():
+            for line in lines[all_null]:
+                problems.add("blank line inside the data (remove it or fill it)", int(line))
+            keep = ~all_null
+            tab = tab.filter(pa.array(keep))
+            lines = lines[keep]
     table.lines = lines
 
     values: list[NDArray[np.float64]] = []
@@ -241,7 +249,11 @@ def _read_body(body: bytes, table: RawTable, problems: Problems, skip: frozenset
             continue
         if typed:
             arr = col.to_numpy(zero_copy_only=False)
-            empty = col.is_null().to_numpy(zero_copy_only=False)
+            empty = (
+                col.is_null().to_numpy(zero_copy_only=False)
+                if col.null_count
+                else np.zeros(len(arr), dtype=bool)
+            )
         else:
             arr, reported = _strings_to_float(col, lines, (j + 1, table.names[j]), problems)
             empty = col.is_null().to_numpy(zero_copy_only=False)

@@ -266,16 +266,13 @@ def joint_derivatives(
             f"Got {method!r} instead."
         )
     cols: dict[str, NDArray[np.float64]] = {}
-    for k, s in enumerate(positions):
+    for k, s in enumerate(positions):  # positions, then velocities, then accelerations
         cols[s.name] = q_f[:, k]
+    for k, s in enumerate(positions):
         cols[column_name("qd", s.joint, f"{s.unit}_s")] = qd[:, k]
+    for k, s in enumerate(positions):
         cols[column_name("qdd", s.joint, f"{s.unit}_s2")] = qdd[:, k]
-    order_ = (
-        [n for s in positions for n in (s.name,)]
-        + [column_name("qd", s.joint, f"{s.unit}_s") for s in positions]
-        + [column_name("qdd", s.joint, f"{s.unit}_s2") for s in positions]
-    )
-    out = pd.DataFrame({n: cols[n] for n in order_}, index=pd.Index(df.index, name=TIME_COLUMN))
+    out = pd.DataFrame(cols, index=pd.Index(df.index, name=TIME_COLUMN))
     attrs = dict(df.attrs)
     record = dict(attrs.get("rplik") or {})
     record["derivatives"] = {**settings, "dt_s": dt}
