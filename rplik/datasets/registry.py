@@ -24,10 +24,6 @@ from __future__ import annotations
 
 import hashlib
 import importlib.resources
-import shutil
-import tempfile
-from collections.abc import Iterator
-from contextlib import contextmanager
 from importlib.resources.abc import Traversable
 from pathlib import Path
 
@@ -143,21 +139,6 @@ def verify_checksums(folder: Traversable) -> None:
         )
 
 
-@contextmanager
-def _as_local_folder(folder: Traversable) -> Iterator[Path]:
-    if isinstance(folder, Path):
-        yield folder
-        return
-    with tempfile.TemporaryDirectory() as tmp:  # zipped install: extract the few files
-        local = Path(tmp) / folder.name
-        local.mkdir()
-        for f in folder.iterdir():
-            if f.is_file():
-                (local / f.name).write_bytes(f.read_bytes())
-        yield local
-        shutil.rmtree(local, ignore_errors=True)
-
-
 def load_dataset(name: str, *, verify: bool = True) -> pd.DataFrame:
     """Load a shipped dataset after verifying its checksums.
 
@@ -189,7 +170,11 @@ def load_dataset(name: str, *, verify: bool = True) -> pd.DataFrame:
     folder = _folder(name)
     if verify:
         verify_checksums(folder)
-    with _as_local_folder(folder) as local:
-        df = load_encoder_log(local / f"{name}.csv")
+    if not isinstance(folder, Path):  # e.g. rplik imported from a zip file
+        raise DataFormatError(
+            f"dataset '{name}' is not a folder on disk ({folder!r}); install rplik unpacked "
+            "(pip does) to use the shipped datasets"
+        )
+    df = load_encoder_log(folder / f"{name}.csv")
     df.attrs["rplik"]["dataset"] = name
     return df
