@@ -101,9 +101,9 @@ def test_pyproject_ships_every_package():
     """The wheel needs an explicit package list (to map datasets/ to rplik._shipped)."""
     config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
     listed = set(config["packages"])
-    found = {
+    found = {  # every folder under rplik/ holding Python modules is a package
         ".".join(p.parent.relative_to(REPO).parts)
-        for p in (REPO / "rplik").rglob("__init__.py")
+        for p in (REPO / "rplik").rglob("*.py")
         if "__pycache__" not in p.parts
     }
     assert found <= listed, f"add to [tool.setuptools] packages: {sorted(found - listed)}"
