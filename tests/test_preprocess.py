@@ -197,6 +197,11 @@ def test_kinematic_regressors_are_px_py_pz_1(arm_and_log):
     np.testing.assert_array_equal(q, traj.q)
     phi2, _ = kinematic_regressors(df, regressor=lambda p: np.column_stack([p, p**2]))
     assert phi2.shape == (len(df), 6)
+    # With the arm's own IK features every joint is exactly linear in the rows.
+    arm = arm_and_log[0]
+    phi3, q3 = kinematic_regressors(df, regressor="cylindrical", arm=arm)
+    theta, *_ = np.linalg.lstsq(phi3, q3, rcond=None)
+    np.testing.assert_allclose(phi3 @ theta, q3, atol=1e-9)
     with pytest.raises(ParameterError, match="needs the columns"):
         kinematic_regressors(df.drop(columns=["pz_m"]))
 

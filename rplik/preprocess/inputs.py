@@ -2,7 +2,8 @@
 
 * :func:`kinematic_regressors` -- the reproduction's identification of the inverse kinematics:
   each joint value is fitted as a linear function of regressor rows built from the Cartesian tip
-  position, by default ``[Px, Py, Pz, 1]`` (``q_j ~= phi(p) theta_j``).
+  position (``q_j ~= phi(p) theta_j``), by default :func:`rplik.regressors.affine`
+  ``[Px, Py, Pz, 1]``, or any of :data:`rplik.regressors.REGRESSORS`.
 * :func:`dynamic_regressors` -- the IDIM-LS rows of ``tau = Y(q, qd, qdd) pi``: positions are
   low-pass filtered and differentiated (:func:`~rplik.preprocess.joint_derivatives`), the
   regressor ``Y`` is evaluated by the arm model, and then ``Y`` and the measured efforts are
@@ -26,19 +27,9 @@ from rplik.datasets.schema import SchemaProblem, parse_column
 from rplik.exceptions import ParameterError
 from rplik.preprocess.decimation import decimate_array
 from rplik.preprocess.differentiation import joint_derivatives
+from rplik.regressors import affine, get_regressor
 
-__all__ = ["DynamicRows", "affine_position_rows", "dynamic_regressors", "kinematic_regressors"]
-
-
-def affine_position_rows(p: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The default inverse-kinematics regressor ``[Px, Py, Pz, 1]`` of tip positions ``(n, 3)``.
-
-    Examples
-    --------
-    >>> affine_position_rows(np.array([[0.1, 0.2, 0.3]])).tolist()
-    [[0.1, 0.2, 0.3, 1.0]]
-    """
-    return np.column_stack([p, np.ones(p.shape[0])])
+__all__ = ["DynamicRows", "dynamic_regressors", "kinematic_regressors"]
 
 
 def _joint_columns(df: pd.DataFrame, quantity: str, tag: str | None = None) -> dict[int, str]:
@@ -55,8 +46,9 @@ def _joint_columns(df: pd.DataFrame, quantity: str, tag: str | None = None) -> d
 
 def kinematic_regressors(
     df: pd.DataFrame,
-    regressor: Callable[[NDArray[np.float64]], NDArray[np.float64]] = affine_position_rows,
+    regressor: str | Callable[[NDArray[np.float64]], NDArray[np.float64]] = affine,
     joints: tuple[int, ...] = (1, 2, 3),
+    arm: Any = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Regressor rows of the tip position and the joint targets of an inverse-kinematics fit.
 
@@ -64,11 +56,14 @@ def kinematic_regressors(
     ----------
     df : pandas.DataFrame
         A log with ``px_m, py_m, pz_m`` [m] and the joint positions ``q{j}_rad`` / ``q{j}_m``.
-    regressor : callable, optional
-        ``phi(p)`` mapping positions ``(n, 3)`` [m] to rows ``(n, k)``; default
-        :func:`affine_position_rows` (``[Px, Py, Pz, 1]``).
+    regressor : str or callable, optional
+        ``phi(p)`` mapping positions ``(n, 3)`` [m] to rows ``(n, k)``, or a name of
+        :data:`rplik.regressors.REGRESSORS` (``"affine"``, ``"cylindrical"``); default
+        :func:`rplik.regressors.affine` (``[Px, Py, Pz, 1]``).
     joints : tuple of int, optional
         Joints whose positions are the targets, in this column order.
+    arm : CylindricalManipulator, optional
+        The arm a named regressor is built for (default arm when omitted).
 
     Returns
     -------
@@ -97,6 +92,8 @@ def kinematic_regressors(
     if missing:
         raise ParameterError(f"kinematic_regressors needs the columns {missing}.")
     p = df[["px_m", "py_m", "pz_m"]].to_numpy(dtype=np.float64)
+    if isinstance(regressor, str):
+        regressor = get_regressor(regressor, arm)
     phi = np.asarray(regressor(p), dtype=np.float64)
     if phi.ndim != 2 or phi.shape[0] != p.shape[0]:
         raise ParameterError(
