@@ -31,6 +31,8 @@ from typing import Any
 
 import yaml
 
+from rplik.exceptions import DataFormatError
+
 __all__ = [
     "dump_header_block",
     "merge_metadata",
@@ -41,8 +43,8 @@ __all__ = [
 ]
 
 
-class MetadataProblem(ValueError):
-    """A metadata problem with a location (internal; collected into DataFormatError)."""
+class MetadataProblem(DataFormatError):
+    """A metadata problem with a location (the loader collects these into one error)."""
 
 
 def parse_header_block(lines: Sequence[str], path: str | Path) -> tuple[dict[str, Any], int]:

@@ -49,6 +49,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from rplik.exceptions import DataFormatError
+
 __all__ = [
     "QUANTITIES",
     "TAGS",
@@ -124,8 +126,8 @@ _NAME_RE = re.compile(
 )
 
 
-class SchemaProblem(ValueError):
-    """A column name that does not follow the schema (internal; collected into DataFormatError)."""
+class SchemaProblem(DataFormatError):
+    """A column name that does not follow the schema (the loader collects these into one error)."""
 
 
 @dataclass(frozen=True)
