@@ -40,8 +40,11 @@ def main() -> None:
         for name, res in case.methods.items():
             timings[f"cost_{label}_{name}_s"] = res.cost_s
     record = {
-        "machine": {"cpus": os.cpu_count(), "python": platform.python_version(),
-                    "processor": platform.processor() or platform.machine()},  # fmt: skip
+        "machine": {
+            "cpus": os.cpu_count(),
+            "python": platform.python_version(),
+            "processor": platform.processor() or platform.machine(),
+        },
         "samples": len(result.trajectory),
         "timings": timings,
     }

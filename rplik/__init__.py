@@ -7,15 +7,36 @@ induction-motor joint drives, encoder-log datasets and the paper's experiment.
 
 from __future__ import annotations
 
-from rplik import exceptions
+from rplik import exceptions, metrics
+from rplik.filters import (
+    PSO_PRESETS,
+    BatchLeastSquares,
+    FilterResult,
+    PSOResult,
+    PSOSettings,
+    PSOTunedRLS,
+    RecursiveLeastSquares,
+    ScalarP0Search,
+    search_scalar_p0,
+)
 from rplik.manipulator import CylindricalManipulator, Link, default_links
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "PSO_PRESETS",
+    "BatchLeastSquares",
     "CylindricalManipulator",
+    "FilterResult",
     "Link",
+    "PSOResult",
+    "PSOSettings",
+    "PSOTunedRLS",
+    "RecursiveLeastSquares",
+    "ScalarP0Search",
     "__version__",
     "default_links",
     "exceptions",
+    "metrics",
+    "search_scalar_p0",
 ]

@@ -63,8 +63,9 @@ class NoiseSpec:
             )
         check_positive(self.sigma, "sigma", "NoiseSpec", strict=False)
         as_finite_array(self.snr_db, "snr_db", (), "NoiseSpec")
-        check_in_interval(self.outlier_fraction, "outlier_fraction", 0.0, 1.0, "NoiseSpec",
-                          closed="left")  # fmt: skip
+        check_in_interval(
+            self.outlier_fraction, "outlier_fraction", 0.0, 1.0, "NoiseSpec", closed="left"
+        )
         check_positive(self.outlier_scale, "outlier_scale", "NoiseSpec", strict=False)
 
     def describe(self) -> str:
@@ -81,9 +82,7 @@ class NoiseSpec:
         )
 
 
-def add_noise(
-    signal: ArrayLike, spec: NoiseSpec, rng: np.random.Generator
-) -> NDArray[np.float64]:
+def add_noise(signal: ArrayLike, spec: NoiseSpec, rng: np.random.Generator) -> NDArray[np.float64]:
     """Return ``signal`` plus noise drawn from ``rng`` (the input is not modified).
 
     Parameters

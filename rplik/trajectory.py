@@ -79,7 +79,7 @@ class HelixSpec:
     @property
     def n_samples(self) -> int:
         """Number of samples, ``round(duration * rate_hz) + 1``."""
-        return int(round(self.duration * self.rate_hz)) + 1
+        return round(self.duration * self.rate_hz) + 1
 
 
 @dataclass(frozen=True)
@@ -117,12 +117,19 @@ class Trajectory:
         import pandas as pd
 
         columns = {
-            "px_m": self.p[:, 0], "py_m": self.p[:, 1], "pz_m": self.p[:, 2],
-            "q1_rad": self.q[:, 0], "q2_m": self.q[:, 1], "q3_m": self.q[:, 2],
-            "qd1_rad_s": self.qd[:, 0], "qd2_m_s": self.qd[:, 1], "qd3_m_s": self.qd[:, 2],
-            "qdd1_rad_s2": self.qdd[:, 0], "qdd2_m_s2": self.qdd[:, 1],
+            "px_m": self.p[:, 0],
+            "py_m": self.p[:, 1],
+            "pz_m": self.p[:, 2],
+            "q1_rad": self.q[:, 0],
+            "q2_m": self.q[:, 1],
+            "q3_m": self.q[:, 2],
+            "qd1_rad_s": self.qd[:, 0],
+            "qd2_m_s": self.qd[:, 1],
+            "qd3_m_s": self.qd[:, 2],
+            "qdd1_rad_s2": self.qdd[:, 0],
+            "qdd2_m_s2": self.qdd[:, 1],
             "qdd3_m_s2": self.qdd[:, 2],
-        }  # fmt: skip
+        }
         return pd.DataFrame(columns, index=pd.Index(self.t, name="t_s"))
 
 

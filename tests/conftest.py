@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-SHARED = REPO_ROOT.parent / "shared"
+# ../shared beside the checkout; RPLIK_SHARED points elsewhere (e.g. from a git worktree).
+SHARED = Path(os.environ.get("RPLIK_SHARED", REPO_ROOT.parent / "shared"))
 REALDATA = SHARED / "realdata"
 
 

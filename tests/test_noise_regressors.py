@@ -40,8 +40,11 @@ def test_outliers_hit_the_stated_fraction(rng: np.random.Generator) -> None:
 
 @pytest.mark.parametrize(
     ("kwargs", "fragment"),
-    [({"kind": "pink"}, "'kind'"), ({"sigma": -1.0}, "'sigma'"),
-     ({"outlier_fraction": 1.0}, "'outlier_fraction'")],  # fmt: skip
+    [
+        ({"kind": "pink"}, "'kind'"),
+        ({"sigma": -1.0}, "'sigma'"),
+        ({"outlier_fraction": 1.0}, "'outlier_fraction'"),
+    ],
 )
 def test_bad_noise_specs(kwargs: dict, fragment: str) -> None:
     with pytest.raises(ParameterError, match=fragment):

@@ -42,11 +42,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise and the swarm")
-    parser.add_argument("--quick", action="store_true",
-                        help="a small run (100 Hz, a small swarm) for smoke tests")  # fmt: skip
+    parser.add_argument(
+        "--quick", action="store_true", help="a small run (100 Hz, a small swarm) for smoke tests"
+    )
     helix = parser.add_argument_group("helix (the paper gives none of these)")
-    helix.add_argument("--centre", type=float, nargs=3, metavar=("X", "Y", "Z"),
-                       help="helix axis at the start height, m (default 0 0.7 0.4)")  # fmt: skip
+    helix.add_argument(
+        "--centre",
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="helix axis at the start height, m (default 0 0.7 0.4)",
+    )
     helix.add_argument("--radius", type=_positive_float, help="m (default 0.2)")
     helix.add_argument("--pitch", type=float, help="rise per turn, m (default 0.1)")
     helix.add_argument("--turns", type=_positive_float, help="default 3")
@@ -56,8 +62,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     method.add_argument("--geometry", choices=("paper", "table2"), default="paper")
     method.add_argument("--regressor", choices=("affine", "cylindrical"), default="affine")
     method.add_argument("--noise-on", choices=("inputs", "outputs", "both"), default="both")
-    method.add_argument("--sigma", type=_positive_float, default=0.05,
-                        help="white-noise standard deviation of the noisy case (default 0.05)")  # fmt: skip
+    method.add_argument(
+        "--sigma",
+        type=_positive_float,
+        default=0.05,
+        help="white-noise standard deviation of the noisy case (default 0.05)",
+    )
     method.add_argument("--pso-preset", choices=("paper", "stable"), default="paper")
     method.add_argument("--particles", type=_positive_int, help="override the preset")
     method.add_argument("--iterations", type=_positive_int, help="override the preset")
@@ -75,21 +85,33 @@ def _config(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         name: value
         for name, value in (
             ("centre", tuple(args.centre) if args.centre else None),
-            ("radius", args.radius), ("pitch", args.pitch), ("turns", args.turns),
-            ("duration", args.duration), ("rate_hz", args.rate),
+            ("radius", args.radius),
+            ("pitch", args.pitch),
+            ("turns", args.turns),
+            ("duration", args.duration),
+            ("rate_hz", args.rate),
         )
         if value is not None
-    }  # fmt: skip
+    }
     spec = HelixSpec(**{**base.helix.__dict__, **helix_changes})
     cases = tuple(
-        (label, NoiseSpec(noise.kind, sigma=args.sigma, snr_db=noise.snr_db,
-                          outlier_fraction=noise.outlier_fraction,
-                          outlier_scale=noise.outlier_scale))
+        (
+            label,
+            NoiseSpec(
+                noise.kind,
+                sigma=args.sigma,
+                snr_db=noise.snr_db,
+                outlier_fraction=noise.outlier_fraction,
+                outlier_scale=noise.outlier_scale,
+            ),
+        )
         for label, noise in base.cases
-    )  # fmt: skip
+    )
     overrides = {
-        "pso_particles": args.particles, "pso_iterations": args.iterations, "pso_runs": args.runs,
-    }  # fmt: skip
+        "pso_particles": args.particles,
+        "pso_iterations": args.iterations,
+        "pso_runs": args.runs,
+    }
     return ExperimentConfig(
         helix=spec,
         geometry=args.geometry,
@@ -117,8 +139,9 @@ def run(args: argparse.Namespace) -> int:
     def progress(stage: str, done: int, total: int) -> None:
         bar = bars.get(stage)
         if bar is None:
-            bar = bars[stage] = tqdm(total=total, desc=stage, unit="iter", file=sys.stderr,
-                                     leave=False)  # fmt: skip
+            bar = bars[stage] = tqdm(
+                total=total, desc=stage, unit="iter", file=sys.stderr, leave=False
+            )
         bar.update(done - bar.n)
         if done >= total:
             bar.close()
@@ -136,7 +159,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"\n{title}")
         print("  ".join(f"{c:>10}" for c in TABLE_COLUMNS))
         for row in result.table(label):
-            print("  ".join(f"{row[c]:>10.4f}" if c != "method" else f"{row[c]:>10}"
-                            for c in TABLE_COLUMNS))  # fmt: skip
+            print(
+                "  ".join(
+                    f"{row[c]:>10.4f}" if c != "method" else f"{row[c]:>10}" for c in TABLE_COLUMNS
+                )
+            )
     print(f"\nWrote tables, figures and report.md to {out} in {result.wall_s:.1f} s.")
     return 0

@@ -66,21 +66,33 @@ _I = {name: i for i, name in enumerate(PARAMETER_NAMES)}
 
 #: Names of the 11 base parameters: 5 rigid-body combinations and the 6 friction terms.
 BASE_PARAMETER_NAMES: tuple[str, ...] = (
-    "ZZR", "MX3R", "MZ3", "M2", "M3", "FV1", "FV2", "FV3", "FC1", "FC2", "FC3",
-)  # fmt: skip
+    "ZZR",
+    "MX3R",
+    "MZ3",
+    "M2",
+    "M3",
+    "FV1",
+    "FV2",
+    "FV3",
+    "FC1",
+    "FC2",
+    "FC3",
+)
 
 
 def _unpack(pi: NDArray[np.float64], geo: Geometry) -> dict[str, float]:
     a = geo.a2
     return {
-        "zzr": pi[_I["ZZ1"]] + pi[_I["YY2"]] + pi[_I["YY3"]]
+        "zzr": pi[_I["ZZ1"]]
+        + pi[_I["YY2"]]
+        + pi[_I["YY3"]]
         + 2 * a * (pi[_I["MX2"]] + pi[_I["MX3"]])
         + a**2 * (pi[_I["M2"]] + pi[_I["M3"]]),
         "mx3r": pi[_I["MX3"]] + a * pi[_I["M3"]],
         "mz3": pi[_I["MZ3"]],
         "m2": pi[_I["M2"]],
         "m3": pi[_I["M3"]],
-    }  # fmt: skip
+    }
 
 
 def inertia(q: NDArray[np.float64], pi: NDArray[np.float64], geo: Geometry) -> NDArray[np.float64]:

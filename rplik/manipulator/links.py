@@ -34,8 +34,17 @@ TABLE1_LENGTHS: tuple[float, float, float] = (0.050, 0.790, 0.900)
 #: The ten standard inertial parameters of one link, in the order rplik uses:
 #: inertia about the link frame's origin (kg·m²), first moments m·c (kg·m), mass (kg).
 STANDARD_PARAMETER_NAMES: tuple[str, ...] = (
-    "XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M",
-)  # fmt: skip
+    "XX",
+    "XY",
+    "XZ",
+    "YY",
+    "YZ",
+    "ZZ",
+    "MX",
+    "MY",
+    "MZ",
+    "M",
+)
 
 
 def _readonly(arr: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -219,11 +228,13 @@ def default_links(
             f"Got lengths={length.tolist()}, radii={r.tolist()}."
         )
     # DH frame 1: origin on the vertical axis at base_height, z1 vertical.
-    base = Link(m[0], [0.0, 0.0, length[0] / 2 - base_height], _cylinder(m[0], r[0], length[0], 2),
-                "base")  # fmt: skip
+    base = Link(
+        m[0], [0.0, 0.0, length[0] / 2 - base_height], _cylinder(m[0], r[0], length[0], 2), "base"
+    )
     # DH frame 2: y2 = -z0 points down; the carriage hangs below the frame origin.
-    carriage = Link(m[1], [0.0, length[1] / 2, 0.0], _cylinder(m[1], r[1], length[1], 1),
-                    "carriage")  # fmt: skip
+    carriage = Link(
+        m[1], [0.0, length[1] / 2, 0.0], _cylinder(m[1], r[1], length[1], 1), "carriage"
+    )
     # DH frame 3: origin at the tip, z3 radial outwards; the arm lies behind the tip.
     arm = Link(m[2], [0.0, 0.0, -length[2] / 2], _cylinder(m[2], r[2], length[2], 2), "arm")
     return base, carriage, arm

@@ -236,8 +236,14 @@ def dynamic_regressors(
     tau_d = dec[:, k : k + n_joints].reshape(-1)
     rest = dec[:, k + n_joints :]
     settings = dict(deriv.attrs["rplik"]["derivatives"])
-    settings.update({"decimation": int(decimation), "trim": int(trim), "base": bool(base),
-                     "effort_columns": effort_cols})  # fmt: skip
+    settings.update(
+        {
+            "decimation": int(decimation),
+            "trim": int(trim),
+            "base": bool(base),
+            "effort_columns": effort_cols,
+        }
+    )
     return DynamicRows(
         Y=y_d,
         tau=tau_d,

@@ -123,8 +123,9 @@ def resample(df: pd.DataFrame, dt_s: float | None = None, *, method: str = "cubi
         out = make_interp_spline(t, values, k=3, axis=0)(grid)
     else:
         out = np.column_stack([np.interp(grid, t, values[:, j]) for j in range(values.shape[1])])
-    res = pd.DataFrame(out.reshape(n, len(keep)), index=pd.Index(grid, name=TIME_COLUMN),
-                       columns=keep)  # fmt: skip
+    res = pd.DataFrame(
+        out.reshape(n, len(keep)), index=pd.Index(grid, name=TIME_COLUMN), columns=keep
+    )
     attrs = {k: v for k, v in df.attrs.items()}
     record = dict(attrs.get("rplik") or {})
     record["resampled"] = {"dt_s": step, "method": method, "n_in": int(t.size), "dropped": dropped}

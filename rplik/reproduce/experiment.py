@@ -165,7 +165,7 @@ class ExperimentResult:
 
 def _differentiate(q: NDArray[np.float64], dt: float, window_s: float) -> tuple[NDArray, NDArray]:
     """Speeds and accelerations of a sampled trajectory by Savitzky-Golay (cubic) filtering."""
-    window = max(5, int(round(window_s / dt)) | 1)
+    window = max(5, round(window_s / dt) | 1)
     window = min(window, (len(q) - 1) | 1 if len(q) % 2 == 0 else len(q))
     qd = savgol_filter(q, window, 3, deriv=1, delta=dt, axis=0, mode="interp")
     qdd = savgol_filter(q, window, 3, deriv=2, delta=dt, axis=0, mode="interp")
@@ -204,15 +204,26 @@ def _identify(
     if "RLSPSO" in methods:
         start = time.perf_counter()
         tuner = PSOTunedRLS(
-            dim_x, 3, shared_regressor=True, preset=config.pso_preset,
-            n_particles=config.pso_particles, iters=config.pso_iterations,
-            n_runs=config.pso_runs, seed=int(seed.generate_state(1)[0]),
-        )  # fmt: skip
+            dim_x,
+            3,
+            shared_regressor=True,
+            preset=config.pso_preset,
+            n_particles=config.pso_particles,
+            iters=config.pso_iterations,
+            n_runs=config.pso_runs,
+            seed=int(seed.generate_state(1)[0]),
+        )
         tuning = tuner.tune(zs, hs, progress=progress)
         res = tuner.batch_filter(zs, hs)
         cost = time.perf_counter() - start
-        finish("RLSPSO", tuner.x.copy(), res.z_pred, cost, p0=tuning.P0_diag.copy(),
-               pso_history=np.asarray(tuning.cost_history))  # fmt: skip
+        finish(
+            "RLSPSO",
+            tuner.x.copy(),
+            res.z_pred,
+            cost,
+            p0=tuning.P0_diag.copy(),
+            pso_history=np.asarray(tuning.cost_history),
+        )
     return out
 
 
@@ -266,16 +277,20 @@ def run_experiment(
             res.qd_hat, res.qdd_hat = _differentiate(res.q_hat, dt, config.savgol_window)
             res.tau = arm.inverse_dynamics(res.q_hat, res.qd_hat, res.qdd_hat)
             res.tau_paper = arm.paper_torques(res.q_hat, res.qd_hat, res.qdd_hat)
-        informed_methods = _identify(z_meas, informed(p_meas), traj.q, config, ("LS", "RLS"),
-                                     pso_seed, None)  # fmt: skip
+        informed_methods = _identify(
+            z_meas, informed(p_meas), traj.q, config, ("LS", "RLS"), pso_seed, None
+        )
         cases[label] = CaseResult(label, noise, z_meas, p_meas, methods, informed_methods)
         log.info("case %s done", label)
     return ExperimentResult(
-        config, arm, traj,
+        config,
+        arm,
+        traj,
         arm.inverse_dynamics(traj.q, traj.qd, traj.qdd),
         arm.paper_torques(traj.q, traj.qd, traj.qdd),
-        cases, time.perf_counter() - started,
-    )  # fmt: skip
+        cases,
+        time.perf_counter() - started,
+    )
 
 
 def _warm_up() -> None:

@@ -105,8 +105,11 @@ def _convergence(plt, result: ExperimentResult, label: str, path: Path) -> Path:
     history = result.cases[label].methods["RLSPSO"].pso_history
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(np.arange(1, len(history) + 1), history, "o-")
-    ax.set(xlabel="iteration", ylabel="best cost J = 1 - mean(R²)",
-           title=f"PSO convergence, {label} (Figs. 16, 32)")  # fmt: skip
+    ax.set(
+        xlabel="iteration",
+        ylabel="best cost J = 1 - mean(R²)",
+        title=f"PSO convergence, {label} (Figs. 16, 32)",
+    )
     ax.grid(True, alpha=0.3)
     return _save(plt, fig, path)
 

@@ -22,7 +22,9 @@ def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...]) -> Path:
         writer = csv.DictWriter(handle, fieldnames=list(columns), lineterminator="\n")
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: (f"{v:.6f}" if isinstance(v, float) else v) for k, v in row.items()})
+            writer.writerow(
+                {k: (f"{v:.6f}" if isinstance(v, float) else v) for k, v in row.items()}
+            )
     return path
 
 
@@ -105,8 +107,14 @@ def _fmt_vector(v: np.ndarray | tuple | None) -> str:
 
 def _snr_db(result: ExperimentResult, sigma: float) -> str:
     traj = result.trajectory
-    signals = {"Px": traj.p[:, 0], "Py": traj.p[:, 1], "Pz": traj.p[:, 2],
-               "θ1": traj.q[:, 0], "d2": traj.q[:, 1], "d3": traj.q[:, 2]}  # fmt: skip
+    signals = {
+        "Px": traj.p[:, 0],
+        "Py": traj.p[:, 1],
+        "Pz": traj.p[:, 2],
+        "θ1": traj.q[:, 0],
+        "d2": traj.q[:, 1],
+        "d3": traj.q[:, 2],
+    }
     return ", ".join(f"{k} {10 * np.log10(v.var() / sigma**2):.1f} dB" for k, v in signals.items())
 
 
@@ -143,8 +151,9 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
         f"- RLSPSO: pyswarms global-best PSO, preset `{cfg.pso_preset}`"
         + (
             f" overridden to {cfg.pso_particles} particles, {cfg.pso_iterations} iterations, "
-            f"{cfg.pso_runs} runs" if cfg.pso_particles else
-            " (paper: 60 particles, c1 = 3.1, c2 = 3.9, w = 1.0, 10 iterations, 10 runs, "
+            f"{cfg.pso_runs} runs"
+            if cfg.pso_particles
+            else " (paper: 60 particles, c1 = 3.1, c2 = 3.9, w = 1.0, 10 iterations, 10 runs, "
             "bounds [0.01, 50])"
         )
         + ".",
@@ -159,7 +168,9 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
         "",
         "## Table 3 — noise-free",
         "",
-        _r2_table(result, "noise-free", paper_values.TABLE3) if "noise-free" in result.cases else "",
+        _r2_table(result, "noise-free", paper_values.TABLE3)
+        if "noise-free" in result.cases
+        else "",
         "",
         "## Table 4 — noisy (σ = 0.05)",
         "",
@@ -190,20 +201,37 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
         _markdown_table(
             ["case", "method", "P0 (rplik)", "P0 (paper)"],
             [
-                [label, name, _fmt_vector(res.p0),
-                 _fmt_vector(paper_values.P_MATRICES.get((name, label)))]
+                [
+                    label,
+                    name,
+                    _fmt_vector(res.p0),
+                    _fmt_vector(paper_values.P_MATRICES.get((name, label))),
+                ]
                 for label, case in result.cases.items()
-                for name, res in case.methods.items() if res.p0 is not None
-            ],  # fmt: skip
+                for name, res in case.methods.items()
+                if res.p0 is not None
+            ],
         ),
         "",
         "## Table 5 — operations per sample",
         "",
         _markdown_table(
-            ["method", "M", "adds (paper)", "mults (paper)", "divs (paper)",
-             "adds (rplik)", "mults (rplik)", "divs (rplik)"],  # fmt: skip
-            [[str(v) for v in row.values()] for row in table5_rows(
-                next(iter(result.cases.values())).methods["LS"].theta.shape[0])],  # fmt: skip
+            [
+                "method",
+                "M",
+                "adds (paper)",
+                "mults (paper)",
+                "divs (paper)",
+                "adds (rplik)",
+                "mults (rplik)",
+                "divs (rplik)",
+            ],
+            [
+                [str(v) for v in row.values()]
+                for row in table5_rows(
+                    next(iter(result.cases.values())).methods["LS"].theta.shape[0]
+                )
+            ],
         ),
         "",
         "rplik counts its own per-sample RLS update with the three joints sharing one P "

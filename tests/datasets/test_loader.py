@@ -82,8 +82,9 @@ def test_gap_warns_and_names_the_line(tmp_path):
         warnings.simplefilter("always")
         df = load_encoder_log(p)
     texts = [str(w.message) for w in caught if issubclass(w.category, DataFormatWarning)]
-    assert any("1 gap(s)" in t and "before line 5" in t and "nothing was filled in" in t
-               for t in texts)  # fmt: skip
+    assert any(
+        "1 gap(s)" in t and "before line 5" in t and "nothing was filled in" in t for t in texts
+    )
     assert len(df) == 5
 
 
@@ -98,10 +99,14 @@ def test_regular_log_gives_no_warning(tmp_path):
 def test_column_map_converts_units_and_ignores(tmp_path):
     p = write(tmp_path, "time,pos,vel,torque_raw,status\n0,90,180,2,ok\n1,180,0,4,ok\n")
     cmap = ColumnMap(
-        {"time": "t_s", "pos": ("q1_rad", "deg"), "vel": ("qd1_rad_s", "deg/s"),
-         "torque_raw": ("tau1_Nm", 0.5)},
+        {
+            "time": "t_s",
+            "pos": ("q1_rad", "deg"),
+            "vel": ("qd1_rad_s", "deg/s"),
+            "torque_raw": ("tau1_Nm", 0.5),
+        },
         ignore=["status"],
-    )  # fmt: skip
+    )
     df = load_encoder_log(p, column_map=cmap)
     np.testing.assert_allclose(df["q1_rad"], [np.pi / 2, np.pi])
     np.testing.assert_allclose(df["qd1_rad_s"], [np.pi, 0.0])

@@ -124,14 +124,18 @@ def test_load_dataset_from_an_installed_wheel(tmp_path):
     env = {**os.environ, "PIP_NO_INDEX": "1", "PIP_DISABLE_PIP_VERSION_CHECK": "1"}
     subprocess.run(
         [*pip, "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(wheels), str(src)],
-        check=True, capture_output=True, env=env,
-    )  # fmt: skip
+        check=True,
+        capture_output=True,
+        env=env,
+    )
     (wheel,) = wheels.glob("rplik-*.whl")
     site = tmp_path / "site"
     subprocess.run(
         [*pip, "install", "--no-deps", "-q", "--target", str(site), str(wheel)],
-        check=True, capture_output=True, env=env,
-    )  # fmt: skip
+        check=True,
+        capture_output=True,
+        env=env,
+    )
     script = textwrap.dedent(
         """
         import rplik, rplik.datasets as d
@@ -145,9 +149,13 @@ def test_load_dataset_from_an_installed_wheel(tmp_path):
     run_dir = tmp_path / "elsewhere"
     run_dir.mkdir()
     out = subprocess.run(
-        [sys.executable, "-c", script], cwd=run_dir, capture_output=True, text=True,
-        env={**os.environ, "PYTHONPATH": str(site)}, check=True,
-    ).stdout.splitlines()  # fmt: skip
+        [sys.executable, "-c", script],
+        cwd=run_dir,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": str(site)},
+        check=True,
+    ).stdout.splitlines()
     assert out[0].startswith(str(site))
     assert str(site) in out[1] and "_shipped" in out[1]
     assert "sine_sweep_example" in out[2]

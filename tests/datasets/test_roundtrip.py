@@ -11,8 +11,20 @@ from hypothesis.extra import numpy as hnp
 
 from rplik.datasets import load_encoder_log, save_encoder_log
 
-FLOAT_COLUMNS = ["q1_rad", "q2_m", "qd1_rad_s", "qdd2_m_s2", "tau1_Nm", "f2_N", "i3_A",
-                 "q1_ref_rad", "px_m", "tau_m3_Nm", "w3_rad_s", "u3_V"]  # fmt: skip
+FLOAT_COLUMNS = [
+    "q1_rad",
+    "q2_m",
+    "qd1_rad_s",
+    "qdd2_m_s2",
+    "tau1_Nm",
+    "f2_N",
+    "i3_A",
+    "q1_ref_rad",
+    "px_m",
+    "tau_m3_Nm",
+    "w3_rad_s",
+    "u3_V",
+]
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 text = st.text(st.characters(categories=["L", "N", "P", "Zs"]), max_size=12)
 leaf = st.one_of(st.none(), st.booleans(), st.integers(-(2**62), 2**62), finite, text)
@@ -35,11 +47,18 @@ def logs(draw):
     if draw(st.booleans()):
         cols["enc1_counts"] = draw(hnp.arrays(np.int64, n, elements=st.integers(-(2**53), 2**53)))
     df = pd.DataFrame(cols, index=pd.Index(t, name="t_s"))
-    meta = draw(st.dictionaries(text.filter(lambda k: k not in ("rplik", "joints")), meta_values,
-                                max_size=4))  # fmt: skip
+    meta = draw(
+        st.dictionaries(
+            text.filter(lambda k: k not in ("rplik", "joints")), meta_values, max_size=4
+        )
+    )
     if "enc1_counts" in cols:
-        meta["joints"] = {1: {"counts_per_rev": draw(st.integers(1, 10**6)),
-                              "gear_ratio": draw(st.floats(0.1, 500))}}  # fmt: skip
+        meta["joints"] = {
+            1: {
+                "counts_per_rev": draw(st.integers(1, 10**6)),
+                "gear_ratio": draw(st.floats(0.1, 500)),
+            }
+        }
     df.attrs = meta
     return df
 
@@ -80,8 +99,9 @@ def _listed(v):
 
 
 def test_derived_position_that_was_edited_is_written(tmp_path):
-    df = pd.DataFrame({"enc1_counts": np.array([0, 10], dtype=np.int64)},
-                      index=pd.Index([0.0, 0.1], name="t_s"))  # fmt: skip
+    df = pd.DataFrame(
+        {"enc1_counts": np.array([0, 10], dtype=np.int64)}, index=pd.Index([0.0, 0.1], name="t_s")
+    )
     df.attrs = {"joints": {1: {"counts_per_rev": 100, "gear_ratio": 1}}}
     p = save_encoder_log(df, tmp_path / "a.csv")
     loaded = load_encoder_log(p)
@@ -99,11 +119,13 @@ def test_derived_position_that_was_edited_is_written(tmp_path):
         (pd.DataFrame({"q1_rad": [0.0]}, index=pd.Index([0.0], name="time")), "index must be"),
         (pd.DataFrame({"q1_deg": [0.0]}, index=pd.Index([0.0], name="t_s")), "unknown unit"),
         (pd.DataFrame({"q1_rad": [np.nan]}, index=pd.Index([0.0], name="t_s")), "NaN"),
-        (pd.DataFrame({"q1_rad": [0.0, 1.0]}, index=pd.Index([1.0, 0.0], name="t_s")),
-         "increase strictly"),
+        (
+            pd.DataFrame({"q1_rad": [0.0, 1.0]}, index=pd.Index([1.0, 0.0], name="t_s")),
+            "increase strictly",
+        ),
         (pd.DataFrame({"enc1_counts": [0.5]}, index=pd.Index([0.0], name="t_s")), "integer dtype"),
     ],
-)  # fmt: skip
+)
 def test_save_rejects_invalid_frames(tmp_path, frame, match):
     from rplik.exceptions import DataFormatError
 

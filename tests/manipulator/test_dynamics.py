@@ -94,8 +94,16 @@ def test_energy_is_conserved_without_gravity_friction_or_torque(
         return np.concatenate([x[3:], arm.forward_dynamics(x[:3], x[3:], np.zeros(3))])
 
     x0 = np.array([0.1, 0.3, 0.4, 1.5, 0.05, 0.3])
-    sol = solve_ivp(rhs, (0.0, 2.0), x0, method="DOP853", rtol=1e-11, atol=1e-12,
-                    dense_output=False, t_eval=np.linspace(0, 2, 200))  # fmt: skip
+    sol = solve_ivp(
+        rhs,
+        (0.0, 2.0),
+        x0,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-12,
+        dense_output=False,
+        t_eval=np.linspace(0, 2, 200),
+    )
     energy = arm.energy(sol.y[:3].T, sol.y[3:].T)
     assert np.ptp(energy) / energy[0] < 1e-8
     # the motion is not trivial: the arm slid and turned
@@ -109,8 +117,15 @@ def test_gravity_does_work_consistently(rng: np.random.Generator) -> None:
     def rhs(_t: float, x: np.ndarray) -> np.ndarray:
         return np.concatenate([x[3:], arm.forward_dynamics(x[:3], x[3:], np.zeros(3))])
 
-    sol = solve_ivp(rhs, (0.0, 0.3), [0.0, 0.6, 0.3, 1.0, 0.0, 0.2], method="DOP853",
-                    rtol=1e-11, atol=1e-12, t_eval=np.linspace(0, 0.3, 50))  # fmt: skip
+    sol = solve_ivp(
+        rhs,
+        (0.0, 0.3),
+        [0.0, 0.6, 0.3, 1.0, 0.0, 0.2],
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-12,
+        t_eval=np.linspace(0, 0.3, 50),
+    )
     energy = arm.energy(sol.y[:3].T, sol.y[3:].T)
     assert np.ptp(energy) < 1e-7 * np.abs(energy).max()
 
@@ -201,8 +216,10 @@ def test_paper_torques_differ_from_the_correct_ones(rng: np.random.Generator) ->
     assert np.abs(wrong - right).max() > 10.0
     # Only gravity on joint 2 agrees (at zero acceleration of d2).
     still = np.zeros((1, 3))
-    np.testing.assert_allclose(arm.paper_torques(q[:1], still, still)[:, 1],
-                               arm.inverse_dynamics(q[:1], still, still)[:, 1])  # fmt: skip
+    np.testing.assert_allclose(
+        arm.paper_torques(q[:1], still, still)[:, 1],
+        arm.inverse_dynamics(q[:1], still, still)[:, 1],
+    )
 
 
 def test_single_and_trajectory_calls_agree(rng: np.random.Generator) -> None:
@@ -212,8 +229,9 @@ def test_single_and_trajectory_calls_agree(rng: np.random.Generator) -> None:
     for k in range(4):
         np.testing.assert_array_equal(arm.inverse_dynamics(q[k], qd[k], qdd[k]), batch[k])
         np.testing.assert_array_equal(arm.inertia(q[k]), arm.inertia(q)[k])
-        np.testing.assert_array_equal(arm.regressor(q[k], qd[k], qdd[k]),
-                                      arm.regressor(q, qd, qdd)[k])  # fmt: skip
+        np.testing.assert_array_equal(
+            arm.regressor(q[k], qd[k], qdd[k]), arm.regressor(q, qd, qdd)[k]
+        )
 
 
 def test_mismatched_shapes_are_refused() -> None:

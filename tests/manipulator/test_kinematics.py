@@ -96,8 +96,9 @@ def test_geometric_jacobian_angular_part(geometry: str, rng: np.random.Generator
     jac = arm.geometric_jacobian(qs)
     assert jac.shape == (5, 6, 3)
     np.testing.assert_array_equal(jac[:, :3], arm.jacobian(qs))
-    np.testing.assert_array_equal(jac[:, 3:], np.broadcast_to([[0, 0, 0], [0, 0, 0], [1, 0, 0]],
-                                                               (5, 3, 3)))  # fmt: skip
+    np.testing.assert_array_equal(
+        jac[:, 3:], np.broadcast_to([[0, 0, 0], [0, 0, 0], [1, 0, 0]], (5, 3, 3))
+    )
 
 
 def test_trajectories_vectorise_like_single_configurations(rng: np.random.Generator) -> None:
@@ -163,7 +164,9 @@ def test_bad_joint_input_is_refused(args: tuple, error: type, fragment: str) -> 
 def test_ikine_motion_matches_differentiated_fkine(geometry: str) -> None:
     arm = ARMS[geometry]
     t = np.linspace(0, 2, 2001)
-    q_true = np.column_stack([0.5 * np.sin(1.3 * t), 0.4 + 0.2 * np.sin(t), 0.5 + 0.3 * np.cos(2 * t)])
+    q_true = np.column_stack(
+        [0.5 * np.sin(1.3 * t), 0.4 + 0.2 * np.sin(t), 0.5 + 0.3 * np.cos(2 * t)]
+    )
     qd_true = np.column_stack([0.65 * np.cos(1.3 * t), 0.2 * np.cos(t), -0.6 * np.sin(2 * t)])
     qdd_true = np.column_stack([-0.845 * np.sin(1.3 * t), -0.2 * np.sin(t), -1.2 * np.cos(2 * t)])
     p = arm.fkine(q_true)

@@ -35,15 +35,17 @@ def to_pinocchio(arm: CylindricalManipulator):  # type: ignore[no-untyped-def]
     link1, link2, link3 = arm.links
     # Joint 1 rotates about z0; DH frame 1 sits h above the joint frame.
     j1 = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "theta1")
-    model.appendBodyToJoint(j1, inertia(link1, pin.SE3(np.eye(3), np.array([0, 0, h]))),
-                            pin.SE3.Identity())  # fmt: skip
+    model.appendBodyToJoint(
+        j1, inertia(link1, pin.SE3(np.eye(3), np.array([0, 0, h]))), pin.SE3.Identity()
+    )
     # Joint 2 slides along z1; DH frame 2 = joint frame * Tx(a2) Rx(-pi/2).
     j2 = model.addJoint(j1, pin.JointModelPZ(), pin.SE3(np.eye(3), np.array([0, 0, h])), "d2")
     frame2 = pin.SE3(rx(-np.pi / 2), np.array([a, 0, 0]))
     model.appendBodyToJoint(j2, inertia(link2, frame2), pin.SE3.Identity())
     # Joint 3 slides along z2, offset b; its joint frame is DH frame 3.
-    j3 = model.addJoint(j2, pin.JointModelPZ(), frame2 * pin.SE3(np.eye(3), np.array([0, 0, b])),
-                        "d3")  # fmt: skip
+    j3 = model.addJoint(
+        j2, pin.JointModelPZ(), frame2 * pin.SE3(np.eye(3), np.array([0, 0, b])), "d3"
+    )
     model.appendBodyToJoint(j3, inertia(link3, pin.SE3.Identity()), pin.SE3.Identity())
     return model, model.createData()
 
@@ -62,13 +64,16 @@ def test_dynamics_match_pinocchio(geometry: str, seed: int) -> None:
         g_ref = pin.computeGeneralizedGravity(model, data, q[k]).copy()
         cqd_ref = pin.rnea(model, data, q[k], qd[k], np.zeros(3)) - g_ref
         scale = max(1.0, np.abs(tau_ref).max())
-        np.testing.assert_allclose(arm.inverse_dynamics(q[k], qd[k], qdd[k]), tau_ref,
-                                   rtol=1e-9, atol=1e-9 * scale)  # fmt: skip
-        np.testing.assert_allclose(arm.inertia(q[k]), m_ref, rtol=1e-9,
-                                   atol=1e-9 * np.abs(m_ref).max())  # fmt: skip
+        np.testing.assert_allclose(
+            arm.inverse_dynamics(q[k], qd[k], qdd[k]), tau_ref, rtol=1e-9, atol=1e-9 * scale
+        )
+        np.testing.assert_allclose(
+            arm.inertia(q[k]), m_ref, rtol=1e-9, atol=1e-9 * np.abs(m_ref).max()
+        )
         np.testing.assert_allclose(arm.gravity(q[k]), g_ref, rtol=1e-9, atol=1e-9 * scale)
-        np.testing.assert_allclose(arm.coriolis(q[k], qd[k]) @ qd[k], cqd_ref, rtol=1e-9,
-                                   atol=1e-9 * scale)  # fmt: skip
+        np.testing.assert_allclose(
+            arm.coriolis(q[k], qd[k]) @ qd[k], cqd_ref, rtol=1e-9, atol=1e-9 * scale
+        )
 
 
 def test_default_arm_matches_pinocchio_forward_dynamics(rng: np.random.Generator) -> None:
