@@ -122,6 +122,7 @@ class MethodResult:
     cost_s: float
     p0: NDArray[np.float64] | None = None  # diagonal of P0 (RLS methods)
     pso_history: NDArray[np.float64] | None = None  # best cost per iteration, best run
+    p0_search: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None  # grid, costs
     qd_hat: NDArray[np.float64] | None = None
     qdd_hat: NDArray[np.float64] | None = None
     tau: NDArray[np.float64] | None = None  # correct dynamics
@@ -200,7 +201,14 @@ def _identify(
         rls = RecursiveLeastSquares(dim_x, 3, P0=search.best_p0, shared_regressor=True)
         res = rls.batch_filter(zs, hs)
         cost = time.perf_counter() - start
-        finish("RLS", rls.x.copy(), res.z_pred, cost, p0=np.full(dim_x, search.best_p0))
+        finish(
+            "RLS",
+            rls.x.copy(),
+            res.z_pred,
+            cost,
+            p0=np.full(dim_x, search.best_p0),
+            p0_search=(search.grid, search.costs),
+        )
     if "RLSPSO" in methods:
         start = time.perf_counter()
         tuner = PSOTunedRLS(

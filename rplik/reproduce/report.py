@@ -157,7 +157,13 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
             "bounds [0.01, 50])"
         )
         + ".",
-        f"- Noise on the {cfg.noise_on} (tip positions and/or joint values). Cases: "
+        "- Noise on "
+        + {
+            "both": "both the tip positions (inputs) and the joint values (outputs)",
+            "inputs": "the tip positions (inputs) only",
+            "outputs": "the joint values (outputs) only",
+        }[cfg.noise_on]
+        + ". Cases: "
         + "; ".join(f"**{label}**: {case.noise.describe()}" for label, case in result.cases.items())
         + ".",
         f"- σ = 0.05 on the default helix is an SNR of {_snr_db(result, 0.05)} — not the paper's "
@@ -212,6 +218,8 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
                 if res.p0 is not None
             ],
         ),
+        "",
+        _search_note(result),
         "",
         "## Table 5 — operations per sample",
         "",
@@ -283,16 +291,61 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
     return path
 
 
+def _search_note(result: ExperimentResult) -> str:
+    """What the cost landscape of the scalar search says about the P0 values found."""
+    notes = []
+    for label, case in result.cases.items():
+        rls = case.methods.get("RLS")
+        if rls is None or rls.p0_search is None:
+            continue
+        grid, costs = rls.p0_search
+        monotone = bool(np.all(np.diff(costs) <= 0))
+        notes.append(
+            f"{label}: J({grid[0]:g}) = {costs[0]:.5f}, J({grid[-1]:g}) = {costs[-1]:.5f}"
+            + (", decreasing over the whole grid" if monotone else "")
+        )
+    return (
+        "The cost J = 1 - mean(R²) of one-step-ahead predictions rewards a weak prior: the "
+        "larger P0, the faster the filter forgets x0 = 0. Where J decreases over the whole "
+        "search range, the exhaustive search and the swarm both end at the upper bound (50) "
+        "and give the same filter, so RLS and RLSPSO agree to the digits shown. The paper's "
+        "values in the middle of the range are what a swarm that diverges (see point 6 below) "
+        "holds after 10 iterations, not an optimum. Scalar search: " + "; ".join(notes) + "."
+    )
+
+
 def _torque_table(result: ExperimentResult) -> str:
     true = result.tau_true
-    paper_err = np.sqrt(np.mean((result.tau_paper_true - true) ** 2, axis=0))
-    rows = [["true trajectory", "paper Eq. 17-19", *(f"{v:.3g}" for v in paper_err)]]
+    rate = result.config.helix.rate_hz
+    settled = slice(round(rate), None)  # after the first second
+
+    def rms(err: np.ndarray) -> list[str]:
+        return [f"{v:.3g}" for v in np.sqrt(np.mean(err**2, axis=0))]
+
+    paper = result.tau_paper_true - true
+    rows = [["true trajectory", "paper Eq. 17-19", *rms(paper), *rms(paper[settled])]]
     for label, case in result.cases.items():
         for name, res in case.methods.items():
-            err = np.sqrt(np.mean((res.tau - true) ** 2, axis=0))
-            rows.append([label, f"{name} (correct model)", *(f"{v:.3g}" for v in err)])
+            err = res.tau - true
+            rows.append([label, f"{name} (correct model)", *rms(err), *rms(err[settled])])
     return (
-        "RMS difference from the correct torques of the true trajectory "
-        "(τ1 in N·m, f2 and f3 in N):\n\n"
-        + _markdown_table(["trajectory", "torques from", "τ1", "f2", "f3"], rows)
+        "RMS difference from the correct torques of the true trajectory (τ1 in N·m, f2 and "
+        "f3 in N), over all samples and after the first second. The one-step-ahead "
+        "predictions of RLS and RLSPSO start from x0 = 0, and differentiating that start-up "
+        "transient twice gives large accelerations; noise is amplified the same way "
+        "(Savitzky-Golay differentiation, window "
+        f"{result.config.savgol_window:g} s).\n\n"
+        + _markdown_table(
+            [
+                "trajectory",
+                "torques from",
+                "τ1",
+                "f2",
+                "f3",
+                "τ1 (t > 1 s)",
+                "f2 (t > 1 s)",
+                "f3 (t > 1 s)",
+            ],
+            rows,
+        )
     )
