@@ -1,0 +1,41 @@
+"""Dynamic parameter identification from encoder logs: the RPP arm, single axes, excitation.
+
+* :func:`identify_rpp` -- base parameters, friction and offsets of the RPP arm by LS, RLS
+  (with forgetting) or PSO-tuned RLS; the result carries Gautier's standard deviations, the
+  condition number, relative torque errors and the identified :class:`RPPModel`
+  (``model.manipulator()`` is a :class:`~rplik.manipulator.CylindricalManipulator`).
+* :func:`identify_axis` -- one prismatic or revolute axis (:class:`AxisModel`).
+* :func:`design_excitation` -- Fourier excitation optimised for the regressor's condition number.
+* :func:`rpp_signals`, :func:`axis_signals` -- the signals of a log loaded with
+  :func:`rplik.datasets.load_encoder_log`.
+"""
+
+from __future__ import annotations
+
+from rplik.identification._linear import METHODS, IdentifiabilityError
+from rplik.identification.axis import AXIS_KINDS, AxisModel, identify_axis
+from rplik.identification.excitation import ExcitationDesign, FourierTrajectory, design_excitation
+from rplik.identification.logs import axis_signals, rpp_signals
+from rplik.identification.results import IdentificationResult, ValidationResult
+from rplik.identification.rigid import RPPModel, identify_rpp, rpp_parameter_names, rpp_regressor
+from rplik.identification.simulate import simulate_rpp_log
+
+__all__ = [
+    "AXIS_KINDS",
+    "METHODS",
+    "AxisModel",
+    "ExcitationDesign",
+    "FourierTrajectory",
+    "IdentifiabilityError",
+    "IdentificationResult",
+    "RPPModel",
+    "ValidationResult",
+    "axis_signals",
+    "design_excitation",
+    "identify_axis",
+    "identify_rpp",
+    "rpp_parameter_names",
+    "rpp_regressor",
+    "rpp_signals",
+    "simulate_rpp_log",
+]

@@ -1,0 +1,192 @@
+"""Signals for identification from an encoder-log DataFrame (:func:`rplik.datasets.load_encoder_log`).
+
+Where each signal comes from, in order of preference (the choice is recorded in ``notes``):
+
+* position ``q{j}_rad`` / ``q{j}_m``;
+* velocity ``qd{j}_*`` if logged, else the derivative of the position;
+* acceleration ``qdd{j}_*`` if logged, else the derivative of the velocity;
+* effort ``tau{j}_Nm`` / ``f{j}_N``; else the motor-side torque ``tau_m{j}_Nm`` times the
+  joint's ``gear_ratio`` (``df.attrs["joints"][j]``); else the motor current ``i{j}_A`` times
+  ``torque_constant_Nm_A`` and ``gear_ratio`` (both from the metadata; a missing one is an
+  error, never assumed). Gear efficiency is not modelled (it ends up in the friction).
+
+Derivatives are central differences on the logged time stamps (:func:`numpy.gradient`, so
+irregular sampling is handled). With ``cutoff_hz`` every signal entering the regression — the
+positions before differentiation, logged velocities and the efforts — first goes through the same
+zero-phase 4th-order Butterworth low-pass (Gautier's parallel filtering keeps the effort and
+the regressor consistent). The filter assumes the mean sampling interval; it is refused when the
+intervals vary by more than 5 %.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from rplik._validation import check_positive
+from rplik.exceptions import DataFormatError, ParameterError
+
+__all__ = ["axis_signals", "rpp_signals"]
+
+_RPP_UNITS = (("rad", "Nm"), ("m", "N"), ("m", "N"))
+
+
+def _lowpass(
+    t: NDArray[np.float64], x: NDArray[np.float64], cutoff_hz: float
+) -> NDArray[np.float64]:
+    from scipy.signal import butter, sosfiltfilt
+
+    dt = np.diff(t)
+    mean = float(np.mean(dt))
+    if np.max(np.abs(dt - mean)) > 0.05 * mean:
+        raise DataFormatError(
+            f"The log is sampled irregularly (steps {dt.min():.6g}..{dt.max():.6g} s); the "
+            "low-pass filter needs regular sampling. Resample the log or pass cutoff_hz=None."
+        )
+    nyq = 0.5 / mean
+    if not cutoff_hz < nyq:
+        raise ParameterError(
+            f"The 'cutoff_hz' parameter must be below the Nyquist frequency {nyq:g} Hz. "
+            f"Got {cutoff_hz!r} instead."
+        )
+    sos = butter(4, cutoff_hz / nyq, output="sos")
+    return sosfiltfilt(sos, x, axis=0)
+
+
+def _joint_meta(df: Any, j: int) -> dict[str, Any]:
+    joints = df.attrs.get("joints") or {}
+    return dict(joints.get(j) or joints.get(str(j)) or {})
+
+
+def _effort(df: Any, j: int, unit: str, source: str, notes: list[str]) -> NDArray[np.float64]:
+    direct = f"tau{j}_Nm" if unit == "Nm" else f"f{j}_N"
+    if direct in df.columns:
+        notes.append(f"joint {j} effort: {direct}")
+        return df[direct].to_numpy(dtype=float)
+    meta = _joint_meta(df, j)
+    if f"tau_m{j}_Nm" in df.columns:
+        if "gear_ratio" not in meta:
+            raise DataFormatError(
+                f"{source}: joint {j} has a motor-side torque 'tau_m{j}_Nm' but no gear_ratio "
+                f"in the metadata (joints: {{{j}: {{gear_ratio: ...}}}})."
+            )
+        notes.append(f"joint {j} effort: tau_m{j}_Nm * gear_ratio {meta['gear_ratio']:g}")
+        return df[f"tau_m{j}_Nm"].to_numpy(dtype=float) * float(meta["gear_ratio"])
+    if f"i{j}_A" in df.columns:
+        missing = [k for k in ("torque_constant_Nm_A", "gear_ratio") if k not in meta]
+        if missing:
+            raise DataFormatError(
+                f"{source}: joint {j} has a motor current 'i{j}_A' but the metadata lacks "
+                f"{', '.join(missing)} (joints: {{{j}: {{torque_constant_Nm_A: ..., "
+                "gear_ratio: ...}})."
+            )
+        k = float(meta["torque_constant_Nm_A"]) * float(meta["gear_ratio"])
+        notes.append(f"joint {j} effort: i{j}_A * torque constant * gear ratio = {k:g} {unit}/A")
+        return df[f"i{j}_A"].to_numpy(dtype=float) * k
+    raise DataFormatError(
+        f"{source}: no effort for joint {j}: expected a column '{direct}', 'tau_m{j}_Nm' "
+        f"(with gear_ratio) or 'i{j}_A' (with torque_constant_Nm_A and gear_ratio)."
+    )
+
+
+def _joint(
+    df: Any, j: int, pos_unit: str, eff_unit: str, cutoff_hz: float | None, notes: list[str]
+) -> tuple[NDArray[np.float64], ...]:
+    source = df.attrs.get("rplik", {}).get("source", "the log")
+    if isinstance(source, list):
+        source = ", ".join(map(str, source))
+    t = np.asarray(df.index, dtype=float)
+    name = f"q{j}_{pos_unit}"
+    if name not in df.columns:
+        raise DataFormatError(f"{source}: missing position column '{name}' for joint {j}.")
+    q = df[name].to_numpy(dtype=float)
+    tau = _effort(df, j, eff_unit, source, notes)
+    vel, acc = f"qd{j}_{pos_unit}_s", f"qdd{j}_{pos_unit}_s2"
+    if cutoff_hz is not None:
+        q, tau = _lowpass(t, q, cutoff_hz), _lowpass(t, tau, cutoff_hz)
+    if vel in df.columns:
+        qd = df[vel].to_numpy(dtype=float)
+        if cutoff_hz is not None:
+            qd = _lowpass(t, qd, cutoff_hz)
+        notes.append(f"joint {j} velocity: {vel}")
+    else:
+        qd = np.gradient(q, t)
+        notes.append(f"joint {j} velocity: central differences of {name}")
+    if acc in df.columns:
+        qdd = df[acc].to_numpy(dtype=float)
+        if cutoff_hz is not None:
+            qdd = _lowpass(t, qdd, cutoff_hz)
+        notes.append(f"joint {j} acceleration: {acc}")
+    else:
+        qdd = np.gradient(qd, t)
+        notes.append(f"joint {j} acceleration: central differences of the velocity")
+    return t, q, qd, qdd, tau
+
+
+def rpp_signals(df: Any, *, cutoff_hz: float | None = None) -> tuple[NDArray[np.float64], ...]:
+    """``t, q, qd, qdd, tau, notes`` of the RPP arm from a log (arrays ``(n, 3)``).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A log with ``q1_rad``, ``q2_m``, ``q3_m`` and efforts (see the module notes).
+    cutoff_hz : float, optional
+        Low-pass cut-off applied to every signal before differentiation (Hz).
+
+    Returns
+    -------
+    t : numpy.ndarray (n,)
+    q, qd, qdd, tau : numpy.ndarray (n, 3)
+    notes : list of str
+        Where each signal came from.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> t = np.arange(5) * 0.01
+    >>> df = pd.DataFrame({"q1_rad": t, "q2_m": t, "q3_m": t, "tau1_Nm": t, "f2_N": t,
+    ...                    "f3_N": t}, index=pd.Index(t, name="t_s"))
+    >>> rpp_signals(df)[2][0].round(12).tolist()
+    [1.0, 1.0, 1.0]
+    """
+    if cutoff_hz is not None:
+        cutoff_hz = check_positive(cutoff_hz, "cutoff_hz", "rpp_signals")
+    notes: list[str] = []
+    cols = [_joint(df, j + 1, pu, eu, cutoff_hz, notes) for j, (pu, eu) in enumerate(_RPP_UNITS)]
+    t = cols[0][0]
+    q, qd, qdd, tau = (np.column_stack([c[k] for c in cols]) for k in range(1, 5))
+    return t, q, qd, qdd, tau, notes  # type: ignore[return-value]
+
+
+def axis_signals(
+    df: Any, joint: int, kind: str, *, cutoff_hz: float | None = None
+) -> tuple[Any, ...]:
+    """``t, q, qd, qdd, tau, notes`` of one joint of a log (arrays ``(n,)``).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A log (see the module notes).
+    joint : int
+        Joint number (from 1).
+    kind : {"prismatic", "revolute"}
+        Joint type: position column ``q{joint}_m`` or ``q{joint}_rad``.
+    cutoff_hz : float, optional
+        Low-pass cut-off (Hz).
+    """
+    if kind not in ("prismatic", "revolute"):
+        raise ParameterError(
+            f"The 'kind' parameter of axis_signals must be 'prismatic' or 'revolute'. Got {kind!r}."
+        )
+    if isinstance(joint, bool) or not isinstance(joint, (int, np.integer)) or joint < 1:
+        raise ParameterError(
+            f"The 'joint' parameter of axis_signals must be an int >= 1. Got {joint!r}."
+        )
+    if cutoff_hz is not None:
+        cutoff_hz = check_positive(cutoff_hz, "cutoff_hz", "axis_signals")
+    pu, eu = ("m", "N") if kind == "prismatic" else ("rad", "Nm")
+    notes: list[str] = []
+    t, q, qd, qdd, tau = _joint(df, int(joint), pu, eu, cutoff_hz, notes)
+    return t, q, qd, qdd, tau, notes
