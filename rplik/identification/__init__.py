@@ -6,6 +6,7 @@
   (``model.manipulator()`` is a :class:`~rplik.manipulator.CylindricalManipulator`).
 * :func:`identify_axis` -- one prismatic or revolute axis (:class:`AxisModel`).
 * :func:`design_excitation` -- Fourier excitation optimised for the regressor's condition number.
+* :func:`identify_kinematics` -- the paper's inverse-kinematics identification of a log.
 * :func:`rpp_signals`, :func:`axis_signals` -- the signals of a log loaded with
   :func:`rplik.datasets.load_encoder_log`.
 """
@@ -15,6 +16,7 @@ from __future__ import annotations
 from rplik.identification._linear import METHODS, IdentifiabilityError
 from rplik.identification.axis import AXIS_KINDS, AxisModel, identify_axis
 from rplik.identification.excitation import ExcitationDesign, FourierTrajectory, design_excitation
+from rplik.identification.kinematic import KinematicsResult, identify_kinematics
 from rplik.identification.logs import axis_signals, rpp_signals
 from rplik.identification.results import IdentificationResult, ValidationResult
 from rplik.identification.rigid import RPPModel, identify_rpp, rpp_parameter_names, rpp_regressor
@@ -28,11 +30,13 @@ __all__ = [
     "FourierTrajectory",
     "IdentifiabilityError",
     "IdentificationResult",
+    "KinematicsResult",
     "RPPModel",
     "ValidationResult",
     "axis_signals",
     "design_excitation",
     "identify_axis",
+    "identify_kinematics",
     "identify_rpp",
     "rpp_parameter_names",
     "rpp_regressor",

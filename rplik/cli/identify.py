@@ -1,0 +1,225 @@
+"""``rplik identify``: dynamic (or inverse-kinematic) parameters of a logged robot."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+__all__ = ["register"]
+
+MODELS = ("rpp", "prismatic-axis", "revolute-axis")
+COLUMN_MAPS = {
+    "kuka-kr300": "KUKA_KR300_WEIGAND2021",
+    "tiago": "TIAGO_FIGAROH",
+    "panda": "PANDA_GAZ2019",
+}
+
+
+def _nonneg_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative number, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = _nonneg_float(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``identify`` subcommand."""
+    parser = subparsers.add_parser(
+        "identify",
+        help="identify dynamic parameters (or the inverse kinematics) from an encoder log",
+        description=(
+            "Identify the RPP arm's base dynamic parameters, friction and offsets, or one joint "
+            "axis, from a log with joint positions and efforts (torques/forces, motor torques "
+            "or currents with gear ratio and torque constant in the metadata), by LS, RLS or "
+            "PSO-tuned RLS. Prints the parameters with standard deviations, the condition "
+            "number and the relative effort errors; writes parameters.csv, identification.json "
+            "and torques.png with --out."
+        ),
+    )
+    parser.add_argument("log", type=Path, nargs="+", metavar="LOG.csv",
+                        help="encoder log (several files are joined column-wise)")  # fmt: skip
+    parser.add_argument("--model", choices=MODELS, default="rpp")
+    parser.add_argument("--method", choices=("ls", "rls", "rlspso"), default="ls")
+    parser.add_argument("--target", choices=("dynamics", "kinematics"), default="dynamics",
+                        help="kinematics: the paper's inverse-kinematics identification "
+                             "(needs px_m, py_m, pz_m and the joint positions)")  # fmt: skip
+    parser.add_argument("--validate", type=Path, nargs="+", metavar="LOG2.csv",
+                        help="validation log")  # fmt: skip
+    parser.add_argument("--out", type=Path, metavar="DIR", help="output folder")
+    parser.add_argument("--column-map", choices=sorted(COLUMN_MAPS),
+                        help="read a known foreign log format")  # fmt: skip
+    axis = parser.add_argument_group("single axis")
+    axis.add_argument("--joint", type=int, default=1, help="joint number in the log (default 1)")
+    axis.add_argument("--gravity", action="store_true",
+                      help="vertical prismatic axis / revolute axis in a vertical plane")  # fmt: skip
+    est = parser.add_argument_group("estimation")
+    est.add_argument("--no-offsets", action="store_true", help="no constant effort offsets")
+    est.add_argument("--velocity-threshold", type=_nonneg_float, default=0.01,
+                     help="exclude samples with |qd| below this, rad/s or m/s (default 0.01)")  # fmt: skip
+    est.add_argument("--cutoff", type=_positive_float, metavar="HZ",
+                     help="zero-phase low-pass of all signals before differentiation")  # fmt: skip
+    est.add_argument("--weighting", choices=("joint", "none"), default="joint",
+                     help="RPP: per-joint noise weighting (Gautier) or none")  # fmt: skip
+    est.add_argument("--lam", type=_positive_float, default=1.0, help="RLS forgetting factor")
+    est.add_argument("--P0", type=_positive_float, default=1e8, help="RLS initial covariance")
+    est.add_argument("--regressor", choices=("affine", "cylindrical"), default="affine",
+                     help="kinematics target: regressor rows")  # fmt: skip
+    est.add_argument("--seed", type=int, default=0, help="seed of the swarm")
+    parser.set_defaults(func=run)
+
+
+def _load(paths: list[Path], column_map: str | None) -> Any:
+    import warnings
+
+    from rplik.datasets import load_encoder_log
+    from rplik.datasets import maps as known
+    from rplik.exceptions import DataFormatWarning
+
+    cmap = getattr(known, COLUMN_MAPS[column_map]) if column_map else None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", DataFormatWarning)
+        df = load_encoder_log(paths if len(paths) > 1 else paths[0], column_map=cmap)
+    for w in caught:
+        print(f"warning: {w.message}")
+    return df
+
+
+def _signals(df: Any, args: argparse.Namespace) -> tuple[Any, ...]:
+    from rplik.identification import axis_signals, rpp_signals
+
+    if args.model == "rpp":
+        return rpp_signals(df, cutoff_hz=args.cutoff)
+    kind = args.model.split("-")[0]
+    return axis_signals(df, args.joint, kind, cutoff_hz=args.cutoff)
+
+
+def _identify(sig: tuple[Any, ...], args: argparse.Namespace) -> Any:
+    from rplik.identification import identify_axis, identify_rpp
+
+    _, q, qd, qdd, tau, _ = sig
+    common = {"method": args.method, "velocity_threshold": args.velocity_threshold,
+              "lam": args.lam, "P0": args.P0, "seed": args.seed}  # fmt: skip
+    if args.model == "rpp":
+        return identify_rpp(q, qd, qdd, tau, offsets=not args.no_offsets,
+                            weighting=args.weighting, **common)  # fmt: skip
+    kind = args.model.split("-")[0]
+    return identify_axis(q, qd, qdd, tau, kind=kind, gravity=args.gravity,
+                         offset=not args.no_offsets, **common)  # fmt: skip
+
+
+def _print_table(res: Any, val: Any) -> None:
+    print(f"{'parameter':<10} {'unit':<10} {'estimate':>14} {'std':>12} {'rel std %':>10}")
+    for n, u, e, s, p in zip(res.names, res.units, res.estimate, res.std, res.rel_std_percent,
+                             strict=True):  # fmt: skip
+        print(f"{n:<10} {u:<10} {e:>14.6g} {s:>12.4g} {p:>10.3g}")
+    print(f"\ncondition number {res.condition_number:.4g} "
+          f"(column-normalised {res.condition_number_scaled:.4g}), {res.n_rows} rows used")  # fmt: skip
+    labels = res.model.joint_labels
+    head = "  ".join(f"{lab:>10}" for lab in labels)
+    print(f"\n{'rel. error':<16}{head}")
+    print(
+        f"{'identification':<16}" + "  ".join(f"{e:>10.4f}" for e in res.identification.rel_error)
+    )
+    if val is not None:
+        print(f"{'validation':<16}" + "  ".join(f"{e:>10.4f}" for e in val.rel_error))
+    print(f"{f'excluded (|qd|<{res.velocity_threshold[0]:g})':<16}"
+          + "  ".join(f"{n:>10d}" for n in res.identification.n_excluded))  # fmt: skip
+
+
+def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sets = [("identification", t, res.identification)]
+    if val is not None:
+        sets.append(("validation", tv, val))
+    r = len(res.model.joint_labels)
+    fig, axes = plt.subplots(r, len(sets), figsize=(6 * len(sets), 2.4 * r), squeeze=False)
+    for c, (title, tt, v) in enumerate(sets):
+        for j in range(r):
+            ax = axes[j, c]
+            ax.plot(tt, v.tau[:, j], lw=0.8, label="measured")
+            ax.plot(tt, v.tau_pred[:, j], lw=0.8, label="predicted")
+            ax.set_ylabel(res.model.joint_labels[j])
+            ax.set_title(f"{title}: rel. error {v.rel_error[j]:.3g}", fontsize=9)
+        axes[-1, c].set_xlabel("t [s]")
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _kinematics(df: Any, args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from rplik.exceptions import DataFormatError
+    from rplik.identification.kinematic import identify_kinematics
+
+    def arrays(frame: Any) -> tuple[Any, Any]:
+        need = ["px_m", "py_m", "pz_m", "q1_rad", "q2_m", "q3_m"]
+        missing = [c for c in need if c not in frame.columns]
+        if missing:
+            raise DataFormatError(f"--target kinematics needs the columns {missing}")
+        return frame[need[:3]].to_numpy(float), frame[need[3:]].to_numpy(float)
+
+    p, q = arrays(df)
+    res = identify_kinematics(p, q, regressor=args.regressor, method=args.method,
+                              lam=args.lam, seed=args.seed)  # fmt: skip
+    out: dict[str, Any] = {"theta": res.theta.tolist(), "r2": res.r2.tolist(),
+                           "rmse": res.rmse.tolist(), "settings": res.settings}  # fmt: skip
+    print("theta (rows: regressor features, columns: joints 1-3)")
+    for row in res.theta:
+        print("  ".join(f"{v:>12.6g}" for v in row))
+    print("R² " + "  ".join(f"{v:.6f}" for v in res.r2))
+    if args.validate:
+        vp, vq = arrays(_load(args.validate, args.column_map))
+        r2, rmse = res.validate(vp, vq)
+        out["validation"] = {"r2": r2.tolist(), "rmse": rmse.tolist()}
+        print("validation R² " + "  ".join(f"{v:.6f}" for v in r2))
+    if args.out:
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "kinematics.json").write_text(json.dumps(out, indent=2) + "\n")
+        np.savetxt(args.out / "theta.csv", res.theta, delimiter=",",
+                   header="joint1,joint2,joint3", comments="")  # fmt: skip
+        print(f"\nWrote kinematics.json and theta.csv to {args.out}")
+    return 0
+
+
+def run(args: argparse.Namespace) -> int:
+    """Identify, print the table, write the files."""
+    df = _load(args.log, args.column_map)
+    if args.target == "kinematics":
+        return _kinematics(df, args)
+    sig = _signals(df, args)
+    import dataclasses
+
+    res = _identify(sig, args)
+    res = dataclasses.replace(res, settings={**res.settings, "signals": sig[5],
+                                             "log": [str(p) for p in args.log]})  # fmt: skip
+    val, tv = None, None
+    if args.validate:
+        vsig = _signals(_load(args.validate, args.column_map), args)
+        tv = vsig[0]
+        val = res.validate(*vsig[1:5])
+    print("signals: " + "; ".join(sig[5]))
+    _print_table(res, val)
+    if args.out:
+        files = res.write(args.out, val)
+        fig = args.out / "torques.png"
+        _figure(res, sig[0], val, tv, fig)
+        print(f"\nWrote {', '.join(f.name for f in [*files, fig])} to {args.out}")
+    return 0
