@@ -86,7 +86,7 @@ def test_kuka_kr300_axis_1_identified_on_a_validated_on_b_and_c(realdata, record
     folder = realdata / KUKA
     if not folder.is_dir():
         pytest.skip(f"{folder} is absent")
-    sig = {}
+    sig, ff = {}, {}
     for name in "ABC":
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -94,28 +94,33 @@ def test_kuka_kr300_axis_1_identified_on_a_validated_on_b_and_c(realdata, record
                 folder / f"kr300_traj_{name}.csv", column_map=KUKA_KR300_WEIGAND2021
             )
         sig[name] = axis_signals(df, 1, "revolute", cutoff_hz=10.0)
-        if name != "A":
-            u = df.attrs["joints"][1]["gear_ratio"]
-            meas = df["tau_m1_Nm"].to_numpy() * u
-            ff = df["tau1_ff_Nm"].to_numpy() * u
-            record_property(
-                f"authors_ff_rel_error_{name}", np.linalg.norm(meas - ff) / np.linalg.norm(meas)
-            )
+        # the authors' own model feed-forward (motor side), for comparison
+        ff[name] = df["tau1_ff_Nm"].to_numpy() * df.attrs["joints"][1]["gear_ratio"]
     _, q, qd, qdd, tau, notes = sig["A"]
     assert "joint 1 effort: tau_m1_Nm * gear_ratio 256.857" in notes
     res = identify_axis(q, qd, qdd, tau, kind="revolute", velocity_threshold=0.01)
     errors = {"A": float(res.identification.rel_error[0])}
+    authors = {}
     for name in "BC":
-        errors[name] = float(res.validate(*sig[name][1:5]).rel_error[0])
+        val = res.validate(*sig[name][1:5])
+        errors[name] = float(val.rel_error[0])
+        used = val.used[:, 0]
+        meas = val.tau[used, 0]
+        authors[name] = float(np.linalg.norm(meas - ff[name][used]) / np.linalg.norm(meas))
     for name, value in errors.items():
         record_property(f"rel_error_{name}", value)
+    for name, value in authors.items():
+        record_property(f"authors_ff_rel_error_{name}", value)
     for k, v in res.params.items():
         record_property(f"param_{k}", v)
     record_property("excluded_A", int(res.identification.n_excluded[0]))
-    print(f"\nKR300 axis 1: {res.params}; rel std % {res.rel_std_percent.round(2).tolist()}; "
-          f"cond {res.condition_number:.1f}; relative torque error A {errors['A']:.3f}, "
-          f"B {errors['B']:.3f}, C {errors['C']:.3f}; "
-          f"excluded |qd|<0.01 rad/s: {int(res.identification.n_excluded[0])} of {q.size}")  # fmt: skip
+    print(
+        f"\nKR300 axis 1: {res.params}; rel std % {res.rel_std_percent.round(2).tolist()}; "
+        f"cond {res.condition_number:.1f}; relative torque error A {errors['A']:.3f}, "
+        f"B {errors['B']:.3f}, C {errors['C']:.3f} (authors' feed-forward B "
+        f"{authors['B']:.3f}, C {authors['C']:.3f}); "
+        f"excluded |qd|<0.01 rad/s: {int(res.identification.n_excluded[0])} of {q.size}"
+    )
     # physically plausible: positive inertia and friction, well determined
     assert res.estimate[0] > 0 and res.estimate[1] > 0 and res.estimate[2] > 0
     assert np.all(res.rel_std_percent[:3] < 5.0)
