@@ -13,9 +13,9 @@ Where each signal comes from, in order of preference (the choice is recorded in 
 Derivatives are central differences on the logged time stamps (:func:`numpy.gradient`, so
 irregular sampling is handled). With ``cutoff_hz`` every signal entering the regression — the
 positions before differentiation, logged velocities and the efforts — first goes through the same
-zero-phase 4th-order Butterworth low-pass (Gautier's parallel filtering keeps the effort and
-the regressor consistent). The filter assumes the mean sampling interval; it is refused when the
-intervals vary by more than 5 %.
+zero-phase 4th-order Butterworth low-pass (:func:`rplik.preprocess.lowpass`; filtering effort and
+regressor alike keeps them consistent). The filter needs uniform sampling
+(:func:`rplik.preprocess.resample` irregular logs first).
 """
 
 from __future__ import annotations
@@ -33,26 +33,26 @@ __all__ = ["axis_signals", "rpp_signals"]
 _RPP_UNITS = (("rad", "Nm"), ("m", "N"), ("m", "N"))
 
 
+#: Largest relative deviation of a time step from the mean step accepted by the low-pass.
+#: (Looser than :func:`rplik.preprocess.uniform_step`, which rejects the KR300 logs' time stamps:
+#: their steps jitter by 2.5e-6 relative from rounding in the recorder.)
+STEP_TOLERANCE = 1e-3
+
+
 def _lowpass(
     t: NDArray[np.float64], x: NDArray[np.float64], cutoff_hz: float
 ) -> NDArray[np.float64]:
-    from scipy.signal import butter, sosfiltfilt
+    from rplik.preprocess import lowpass
 
     dt = np.diff(t)
     mean = float(np.mean(dt))
-    if np.max(np.abs(dt - mean)) > 0.05 * mean:
+    if np.max(np.abs(dt - mean)) > STEP_TOLERANCE * mean:
         raise DataFormatError(
             f"The log is sampled irregularly (steps {dt.min():.6g}..{dt.max():.6g} s); the "
-            "low-pass filter needs regular sampling. Resample the log or pass cutoff_hz=None."
+            "low-pass filter needs uniform sampling. Resample the log first "
+            "(rplik.preprocess.resample) or identify without a cut-off."
         )
-    nyq = 0.5 / mean
-    if not cutoff_hz < nyq:
-        raise ParameterError(
-            f"The 'cutoff_hz' parameter must be below the Nyquist frequency {nyq:g} Hz. "
-            f"Got {cutoff_hz!r} instead."
-        )
-    sos = butter(4, cutoff_hz / nyq, output="sos")
-    return sosfiltfilt(sos, x, axis=0)
+    return lowpass(x, mean, cutoff_hz)
 
 
 def _joint_meta(df: Any, j: int) -> dict[str, Any]:
