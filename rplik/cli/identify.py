@@ -48,34 +48,64 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "and torques.png with --out."
         ),
     )
-    parser.add_argument("log", type=Path, nargs="+", metavar="LOG.csv",
-                        help="encoder log (several files are joined column-wise)")  # fmt: skip
+    parser.add_argument(
+        "log",
+        type=Path,
+        nargs="+",
+        metavar="LOG.csv",
+        help="encoder log (several files are joined column-wise)",
+    )
     parser.add_argument("--model", choices=MODELS, default="rpp")
     parser.add_argument("--method", choices=("ls", "rls", "rlspso"), default="ls")
-    parser.add_argument("--target", choices=("dynamics", "kinematics"), default="dynamics",
-                        help="kinematics: the paper's inverse-kinematics identification "
-                             "(needs px_m, py_m, pz_m and the joint positions)")  # fmt: skip
-    parser.add_argument("--validate", type=Path, nargs="+", metavar="LOG2.csv",
-                        help="validation log")  # fmt: skip
+    parser.add_argument(
+        "--target",
+        choices=("dynamics", "kinematics"),
+        default="dynamics",
+        help="kinematics: the paper's inverse-kinematics identification "
+        "(needs px_m, py_m, pz_m and the joint positions)",
+    )
+    parser.add_argument(
+        "--validate", type=Path, nargs="+", metavar="LOG2.csv", help="validation log"
+    )
     parser.add_argument("--out", type=Path, metavar="DIR", help="output folder")
-    parser.add_argument("--column-map", choices=sorted(COLUMN_MAPS),
-                        help="read a known foreign log format")  # fmt: skip
+    parser.add_argument(
+        "--column-map", choices=sorted(COLUMN_MAPS), help="read a known foreign log format"
+    )
     axis = parser.add_argument_group("single axis")
     axis.add_argument("--joint", type=int, default=1, help="joint number in the log (default 1)")
-    axis.add_argument("--gravity", action="store_true",
-                      help="vertical prismatic axis / revolute axis in a vertical plane")  # fmt: skip
+    axis.add_argument(
+        "--gravity",
+        action="store_true",
+        help="vertical prismatic axis / revolute axis in a vertical plane",
+    )
     est = parser.add_argument_group("estimation")
     est.add_argument("--no-offsets", action="store_true", help="no constant effort offsets")
-    est.add_argument("--velocity-threshold", type=_nonneg_float, default=0.01,
-                     help="exclude samples with |qd| below this, rad/s or m/s (default 0.01)")  # fmt: skip
-    est.add_argument("--cutoff", type=_positive_float, metavar="HZ",
-                     help="zero-phase low-pass of all signals before differentiation")  # fmt: skip
-    est.add_argument("--weighting", choices=("joint", "none"), default="joint",
-                     help="RPP: per-joint noise weighting (Gautier) or none")  # fmt: skip
+    est.add_argument(
+        "--velocity-threshold",
+        type=_nonneg_float,
+        default=0.01,
+        help="exclude samples with |qd| below this, rad/s or m/s (default 0.01)",
+    )
+    est.add_argument(
+        "--cutoff",
+        type=_positive_float,
+        metavar="HZ",
+        help="zero-phase low-pass of all signals before differentiation",
+    )
+    est.add_argument(
+        "--weighting",
+        choices=("joint", "none"),
+        default="joint",
+        help="RPP: per-joint noise weighting (Gautier) or none",
+    )
     est.add_argument("--lam", type=_positive_float, default=1.0, help="RLS forgetting factor")
     est.add_argument("--P0", type=_positive_float, default=1e8, help="RLS initial covariance")
-    est.add_argument("--regressor", choices=("affine", "cylindrical"), default="affine",
-                     help="kinematics target: regressor rows")  # fmt: skip
+    est.add_argument(
+        "--regressor",
+        choices=("affine", "cylindrical"),
+        default="affine",
+        help="kinematics target: regressor rows",
+    )
     est.add_argument("--seed", type=int, default=0, help="seed of the swarm")
     parser.set_defaults(func=run)
 
@@ -109,23 +139,33 @@ def _identify(sig: tuple[Any, ...], args: argparse.Namespace) -> Any:
     from rplik.identification import identify_axis, identify_rpp
 
     _, q, qd, qdd, tau, _ = sig
-    common = {"method": args.method, "velocity_threshold": args.velocity_threshold,
-              "lam": args.lam, "P0": args.P0, "seed": args.seed}  # fmt: skip
+    common = {
+        "method": args.method,
+        "velocity_threshold": args.velocity_threshold,
+        "lam": args.lam,
+        "P0": args.P0,
+        "seed": args.seed,
+    }
     if args.model == "rpp":
-        return identify_rpp(q, qd, qdd, tau, offsets=not args.no_offsets,
-                            weighting=args.weighting, **common)  # fmt: skip
+        return identify_rpp(
+            q, qd, qdd, tau, offsets=not args.no_offsets, weighting=args.weighting, **common
+        )
     kind = args.model.split("-")[0]
-    return identify_axis(q, qd, qdd, tau, kind=kind, gravity=args.gravity,
-                         offset=not args.no_offsets, **common)  # fmt: skip
+    return identify_axis(
+        q, qd, qdd, tau, kind=kind, gravity=args.gravity, offset=not args.no_offsets, **common
+    )
 
 
 def _print_table(res: Any, val: Any) -> None:
     print(f"{'parameter':<10} {'unit':<10} {'estimate':>14} {'std':>12} {'rel std %':>10}")
-    for n, u, e, s, p in zip(res.names, res.units, res.estimate, res.std, res.rel_std_percent,
-                             strict=True):  # fmt: skip
+    for n, u, e, s, p in zip(
+        res.names, res.units, res.estimate, res.std, res.rel_std_percent, strict=True
+    ):
         print(f"{n:<10} {u:<10} {e:>14.6g} {s:>12.4g} {p:>10.3g}")
-    print(f"\ncondition number {res.condition_number:.4g} "
-          f"(column-normalised {res.condition_number_scaled:.4g}), {res.n_rows} rows used")  # fmt: skip
+    print(
+        f"\ncondition number {res.condition_number:.4g} "
+        f"(column-normalised {res.condition_number_scaled:.4g}), {res.n_rows} rows used"
+    )
     labels = res.model.joint_labels
     head = "  ".join(f"{lab:>10}" for lab in labels)
     print(f"\n{'rel. error':<16}{head}")
@@ -134,8 +174,10 @@ def _print_table(res: Any, val: Any) -> None:
     )
     if val is not None:
         print(f"{'validation':<16}" + "  ".join(f"{e:>10.4f}" for e in val.rel_error))
-    print(f"{f'excluded (|qd|<{res.velocity_threshold[0]:g})':<16}"
-          + "  ".join(f"{n:>10d}" for n in res.identification.n_excluded))  # fmt: skip
+    print(
+        f"{f'excluded (|qd|<{res.velocity_threshold[0]:g})':<16}"
+        + "  ".join(f"{n:>10d}" for n in res.identification.n_excluded)
+    )
 
 
 def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path) -> None:
@@ -177,10 +219,15 @@ def _kinematics(df: Any, args: argparse.Namespace) -> int:
         return frame[need[:3]].to_numpy(float), frame[need[3:]].to_numpy(float)
 
     p, q = arrays(df)
-    res = identify_kinematics(p, q, regressor=args.regressor, method=args.method,
-                              lam=args.lam, seed=args.seed)  # fmt: skip
-    out: dict[str, Any] = {"theta": res.theta.tolist(), "r2": res.r2.tolist(),
-                           "rmse": res.rmse.tolist(), "settings": res.settings}  # fmt: skip
+    res = identify_kinematics(
+        p, q, regressor=args.regressor, method=args.method, lam=args.lam, seed=args.seed
+    )
+    out: dict[str, Any] = {
+        "theta": res.theta.tolist(),
+        "r2": res.r2.tolist(),
+        "rmse": res.rmse.tolist(),
+        "settings": res.settings,
+    }
     print("theta (rows: regressor features, columns: joints 1-3)")
     for row in res.theta:
         print("  ".join(f"{v:>12.6g}" for v in row))
@@ -193,8 +240,13 @@ def _kinematics(df: Any, args: argparse.Namespace) -> int:
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "kinematics.json").write_text(json.dumps(out, indent=2) + "\n")
-        np.savetxt(args.out / "theta.csv", res.theta, delimiter=",",
-                   header="joint1,joint2,joint3", comments="")  # fmt: skip
+        np.savetxt(
+            args.out / "theta.csv",
+            res.theta,
+            delimiter=",",
+            header="joint1,joint2,joint3",
+            comments="",
+        )
         print(f"\nWrote kinematics.json and theta.csv to {args.out}")
     return 0
 
@@ -208,8 +260,9 @@ def run(args: argparse.Namespace) -> int:
     import dataclasses
 
     res = _identify(sig, args)
-    res = dataclasses.replace(res, settings={**res.settings, "signals": sig[5],
-                                             "log": [str(p) for p in args.log]})  # fmt: skip
+    res = dataclasses.replace(
+        res, settings={**res.settings, "signals": sig[5], "log": [str(p) for p in args.log]}
+    )
     val, tv = None, None
     if args.validate:
         vsig = _signals(_load(args.validate, args.column_map), args)

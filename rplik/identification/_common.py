@@ -116,9 +116,16 @@ def run_identification(
         extra["noise_std"] = noise_std.tolist()
         extra["row_weights"] = w.tolist()
         fit = fit_linear(
-            W * w[None, :, None], tau * w, mask, names,
-            method=method, lam=lam, P0=P0, pso=pso, seed=seed,
-        )  # fmt: skip
+            W * w[None, :, None],
+            tau * w,
+            mask,
+            names,
+            method=method,
+            lam=lam,
+            P0=P0,
+            pso=pso,
+            seed=seed,
+        )
     else:
         fit = fit_linear(W, tau, mask, names, method=method, lam=lam, P0=P0, pso=pso, seed=seed)
     model = make_model(fit.estimate)

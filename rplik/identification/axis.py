@@ -35,9 +35,15 @@ AXIS_KINDS: tuple[str, ...] = ("prismatic", "revolute")
 
 _UNITS = {
     "prismatic": {"M": "kg", "FV": "N s/m", "FC": "N", "OFF": "N"},
-    "revolute": {"M": "kg m^2", "FV": "N m s/rad", "FC": "N m", "OFF": "N m",
-                 "GC": "N m", "GS": "N m"},
-}  # fmt: skip
+    "revolute": {
+        "M": "kg m^2",
+        "FV": "N m s/rad",
+        "FC": "N m",
+        "OFF": "N m",
+        "GC": "N m",
+        "GS": "N m",
+    },
+}
 
 
 def _names(kind: str, gravity: bool, offset: bool) -> tuple[str, ...]:
@@ -183,8 +189,19 @@ def identify_axis(
         return AxisModel(kind, beta, gravity, offset, g)
 
     return run_identification(
-        template.regressor, make_model, template.names, template.units,
-        q, qd, qdd, tau, threshold,
-        method=method, lam=lam, P0=P0, pso=pso, seed=seed,
+        template.regressor,
+        make_model,
+        template.names,
+        template.units,
+        q,
+        qd,
+        qdd,
+        tau,
+        threshold,
+        method=method,
+        lam=lam,
+        P0=P0,
+        pso=pso,
+        seed=seed,
         settings={"model": f"{kind}-axis", "gravity": gravity, "offset": offset},
-    )  # fmt: skip
+    )

@@ -37,9 +37,18 @@ __all__ = ["RPP_OFFSET_NAMES", "RPPModel", "identify_rpp", "rpp_parameter_names"
 RPP_OFFSET_NAMES: tuple[str, ...] = ("OFF1", "OFF2", "OFF3")
 
 _BASE_UNITS = (
-    "kg m^2", "kg m", "kg m", "kg", "kg",
-    "N m s/rad", "N s/m", "N s/m", "N m", "N", "N",
-)  # fmt: skip
+    "kg m^2",
+    "kg m",
+    "kg m",
+    "kg",
+    "kg",
+    "N m s/rad",
+    "N s/m",
+    "N s/m",
+    "N m",
+    "N",
+    "N",
+)
 _OFFSET_UNITS = ("N m", "N", "N")
 
 
@@ -222,8 +231,20 @@ def identify_rpp(
         return RPPModel(arm, beta[:11], beta[11:] if offsets else np.zeros(3))
 
     return run_identification(
-        regressor, make_model, names, units, q, qd, qdd, tau, threshold,
-        method=method, lam=lam, P0=P0, pso=pso, seed=seed,
+        regressor,
+        make_model,
+        names,
+        units,
+        q,
+        qd,
+        qdd,
+        tau,
+        threshold,
+        method=method,
+        lam=lam,
+        P0=P0,
+        pso=pso,
+        seed=seed,
         settings={"model": "rpp", "offsets": offsets, "geometry": arm.geometry},
         weighting=weighting,
-    )  # fmt: skip
+    )

@@ -53,8 +53,12 @@ def test_pso_tuned_rls_runs_and_is_seeded(rng):  # type: ignore[no-untyped-def]
     q, qd, qdd = (a[:, 0] for a in _motion(n=600))
     truth = np.array([0.8, 1.5, 0.6, 0.2])
     tau = AxisModel("revolute", truth).predict(q, qd, qdd)[:, 0] + 0.05 * rng.normal(size=q.size)
-    kw = {"kind": "revolute", "method": "rlspso", "seed": 3,
-          "pso": {"n_particles": 6, "iters": 3, "n_runs": 1}}  # fmt: skip
+    kw = {
+        "kind": "revolute",
+        "method": "rlspso",
+        "seed": 3,
+        "pso": {"n_particles": 6, "iters": 3, "n_runs": 1},
+    }
     a, b = identify_axis(q, qd, qdd, tau, **kw), identify_axis(q, qd, qdd, tau, **kw)
     np.testing.assert_array_equal(a.estimate, b.estimate)
     assert a.pso is not None and a.settings["P0_diag"] == b.settings["P0_diag"]

@@ -16,10 +16,9 @@ from tests.identification.conftest import TRUE_BETA
 
 
 @pytest.fixture
-def main(monkeypatch):  # type: ignore[no-untyped-def]
-    """``rplik.cli.main`` with the identify subcommand registered."""
-    if "identify" not in rplik.cli.SUBCOMMANDS:
-        monkeypatch.setattr(rplik.cli, "SUBCOMMANDS", (*rplik.cli.SUBCOMMANDS, "identify"))
+def main():  # type: ignore[no-untyped-def]
+    """``rplik.cli.main``, which registers the identify subcommand."""
+    assert "identify" in rplik.cli.SUBCOMMANDS
     return rplik.cli.main
 
 
@@ -28,8 +27,9 @@ def logs(tmp_path, true_arm, excitation):  # type: ignore[no-untyped-def]
     from rplik.identification import design_excitation
 
     noise = (0.2, 1.0, 0.5)
-    a = simulate_rpp_log(true_arm, excitation.trajectory, duration=20.0, effort_noise_std=noise,
-                         seed=1)  # fmt: skip
+    a = simulate_rpp_log(
+        true_arm, excitation.trajectory, duration=20.0, effort_noise_std=noise, seed=1
+    )
     other = design_excitation(true_arm, seed=5, maxiter=5).trajectory
     b = simulate_rpp_log(true_arm, other, duration=10.0, effort_noise_std=noise, seed=2)
     # an accelerometer-free log: rplik differentiates the velocities
@@ -39,8 +39,20 @@ def logs(tmp_path, true_arm, excitation):  # type: ignore[no-untyped-def]
 
 def test_identify_rpp_prints_and_writes_table_json_csv_and_figure(main, logs, tmp_path, capsys):  # type: ignore[no-untyped-def]
     out = tmp_path / "out"
-    rc = main(["identify", str(logs[0]), "--model", "rpp", "--method", "ls",
-               "--validate", str(logs[1]), "--out", str(out)])  # fmt: skip
+    rc = main(
+        [
+            "identify",
+            str(logs[0]),
+            "--model",
+            "rpp",
+            "--method",
+            "ls",
+            "--validate",
+            str(logs[1]),
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 0
     text = capsys.readouterr().out
     assert "condition number" in text and "validation" in text and "ZZR" in text
@@ -77,11 +89,30 @@ def test_identify_kinematics_target(main, tmp_path, capsys):  # type: ignore[no-
     t = np.linspace(0, 10, 500)
     q = np.column_stack([0.5 * np.sin(t), 0.3 + 0.1 * np.cos(t), 0.4 + 0.2 * np.sin(0.5 * t)])
     p = arm.fkine(q)
-    df = pd.DataFrame({"q1_rad": q[:, 0], "q2_m": q[:, 1], "q3_m": q[:, 2], "px_m": p[:, 0],
-                       "py_m": p[:, 1], "pz_m": p[:, 2]}, index=pd.Index(t, name="t_s"))  # fmt: skip
+    df = pd.DataFrame(
+        {
+            "q1_rad": q[:, 0],
+            "q2_m": q[:, 1],
+            "q3_m": q[:, 2],
+            "px_m": p[:, 0],
+            "py_m": p[:, 1],
+            "pz_m": p[:, 2],
+        },
+        index=pd.Index(t, name="t_s"),
+    )
     path = save_encoder_log(df, tmp_path / "ik.csv")
-    rc = main(["identify", str(path), "--target", "kinematics", "--regressor", "cylindrical",
-               "--out", str(tmp_path / "k")])  # fmt: skip
+    rc = main(
+        [
+            "identify",
+            str(path),
+            "--target",
+            "kinematics",
+            "--regressor",
+            "cylindrical",
+            "--out",
+            str(tmp_path / "k"),
+        ]
+    )
     assert rc == 0
     info = json.loads((tmp_path / "k" / "kinematics.json").read_text())
     assert min(info["r2"]) > 1 - 1e-9

@@ -30,8 +30,12 @@ def test_derivatives_match_finite_differences(f, coef, t):  # type: ignore[no-un
 
 def test_design_respects_limits_is_deterministic_and_improves_conditioning():  # type: ignore[no-untyped-def]
     arm = CylindricalManipulator()
-    kw = {"seed": 7, "maxiter": 30, "velocity_limits": (0.8, 0.3, 0.3),
-          "acceleration_limits": (1.5, 0.8, 0.8)}  # fmt: skip
+    kw = {
+        "seed": 7,
+        "maxiter": 30,
+        "velocity_limits": (0.8, 0.3, 0.3),
+        "acceleration_limits": (1.5, 0.8, 0.8),
+    }
     a, b = design_excitation(arm, **kw), design_excitation(arm, **kw)
     np.testing.assert_array_equal(a.trajectory.a, b.trajectory.a)
     assert a.condition_number < a.initial_condition_number

@@ -51,15 +51,23 @@ def test_noise_free_log_recovers_every_base_parameter_to_1e_6(
     np.testing.assert_allclose(
         arm.inverse_dynamics(q, qd, qdd) + res.model.offsets,
         true_arm.inverse_dynamics(q, qd, qdd) + TRUE_OFFSETS,
-        rtol=1e-6, atol=1e-6,
-    )  # fmt: skip
+        rtol=1e-6,
+        atol=1e-6,
+    )
 
 
 def test_noisy_log_estimates_lie_within_the_reported_standard_deviations(
     tmp_path, true_arm, excitation
 ):  # type: ignore[no-untyped-def]
-    df = _log(tmp_path, true_arm, excitation.trajectory, offsets=TRUE_OFFSETS,
-              effort_noise_std=NOISE, seed=11, duration=40.0)  # fmt: skip
+    df = _log(
+        tmp_path,
+        true_arm,
+        excitation.trajectory,
+        offsets=TRUE_OFFSETS,
+        effort_noise_std=NOISE,
+        seed=11,
+        duration=40.0,
+    )
     _, q, qd, qdd, tau, _ = rpp_signals(df)
     res = identify_rpp(q, qd, qdd, tau, arm=CylindricalManipulator())
     true = np.concatenate([TRUE_BETA, TRUE_OFFSETS])
@@ -89,8 +97,10 @@ def test_reported_standard_deviations_match_the_monte_carlo_spread(
     q, qd, qdd = excitation.trajectory.evaluate(np.arange(0, 10, 0.01))
     clean = true_arm.inverse_dynamics(q, qd, qdd)
     rng = np.random.default_rng(4)
-    runs = [identify_rpp(q, qd, qdd, clean + rng.normal(size=clean.shape) * noise,
-                         weighting=weighting) for _ in range(60)]  # fmt: skip
+    runs = [
+        identify_rpp(q, qd, qdd, clean + rng.normal(size=clean.shape) * noise, weighting=weighting)
+        for _ in range(60)
+    ]
     est = np.array([r.estimate for r in runs])
     reported = np.mean([r.std for r in runs], axis=0)
     ratio = est.std(axis=0, ddof=1) / reported
@@ -109,8 +119,16 @@ def test_ls_and_rls_without_forgetting_agree(tmp_path, true_arm, excitation):  #
 
 def test_rls_with_forgetting_tracks_a_payload_step(tmp_path, true_arm, excitation):  # type: ignore[no-untyped-def]
     heavier = true_arm.with_base_parameters(TRUE_BETA + np.eye(11)[4] * 5.0)  # M3 + 5 kg
-    df = _log(tmp_path, true_arm, excitation.trajectory, duration=60.0,
-              arm_after=heavier, switch_time=30.0, effort_noise_std=NOISE, seed=2)  # fmt: skip
+    df = _log(
+        tmp_path,
+        true_arm,
+        excitation.trajectory,
+        duration=60.0,
+        arm_after=heavier,
+        switch_time=30.0,
+        effort_noise_std=NOISE,
+        seed=2,
+    )
     t, q, qd, qdd, tau, _ = rpp_signals(df)
     i_m3 = 4
     m3_after = TRUE_BETA[i_m3] + 5.0
@@ -144,16 +162,24 @@ def test_identified_model_predicts_a_validation_log_better_than_a_wrong_nominal(
     val = res.validate(vq, vqd, vqdd, vtau)
     from rplik.identification import RPPModel
 
-    nom = evaluate(RPPModel(nominal, nominal.base_parameters, np.zeros(3)), vq, vqd, vqdd,
-                   vtau, res.velocity_threshold)  # fmt: skip
+    nom = evaluate(
+        RPPModel(nominal, nominal.base_parameters, np.zeros(3)),
+        vq,
+        vqd,
+        vqdd,
+        vtau,
+        res.velocity_threshold,
+    )
     assert np.all(val.rel_error < 0.5 * nom.rel_error)
     # what is left is the measurement noise of the validation log
     assert np.all(val.rmse < 1.1 * NOISE), val.rmse
     # the feedforward arm gives the same prediction as the result's model
     np.testing.assert_allclose(
         res.model.manipulator().inverse_dynamics(vq, vqd, vqdd) + res.model.offsets,
-        val.tau_pred, rtol=1e-9, atol=1e-9,
-    )  # fmt: skip
+        val.tau_pred,
+        rtol=1e-9,
+        atol=1e-9,
+    )
 
 
 def test_low_velocity_rows_are_excluded_and_counted(true_arm, excitation):  # type: ignore[no-untyped-def]
