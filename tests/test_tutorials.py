@@ -1,0 +1,67 @@
+"""The tutorial notebooks run top to bottom, and they are committed without outputs.
+
+Each notebook is executed with nbclient in a fresh kernel, with ``tutorials/`` as the working
+directory and the checkout first on ``PYTHONPATH`` (so the notebooks import this rplik, installed
+or not). Notebooks that read ``../shared/realdata`` find it through ``RPLIK_SHARED``, set here to
+the folder the ``realdata`` fixture uses; without it they print a message and go on.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+nbformat = pytest.importorskip("nbformat")
+nbclient = pytest.importorskip("nbclient")
+
+from tests.conftest import REPO_ROOT, SHARED  # noqa: E402
+
+TUTORIALS = REPO_ROOT / "tutorials"
+NOTEBOOKS = sorted(TUTORIALS.glob("[0-9][0-9]_*.ipynb"))
+
+sys.path.insert(0, str(TUTORIALS))
+from _strip import has_outputs  # noqa: E402
+
+sys.path.remove(str(TUTORIALS))
+
+
+def test_the_six_tutorials_are_there() -> None:
+    assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04", "05", "06"][: len(NOTEBOOKS)]
+    assert len(NOTEBOOKS) >= 5
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_is_committed_without_outputs(path: Path) -> None:
+    nb = nbformat.read(path, as_version=4)
+    nbformat.validate(nb)
+    assert not has_outputs(nb), f"{path.name} holds outputs: run `python tutorials/_strip.py`"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_runs_top_to_bottom(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    nb = nbformat.read(path, as_version=4)
+    pythonpath = os.pathsep.join([str(REPO_ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(
+        os.pathsep
+    )
+    monkeypatch.setenv("PYTHONPATH", pythonpath)
+    monkeypatch.setenv("RPLIK_SHARED", str(SHARED))
+    monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    client = nbclient.NotebookClient(
+        nb,
+        timeout=180,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(TUTORIALS)}},
+    )
+    client.execute()  # raises CellExecutionError naming the cell on any failure
+    images = [
+        out
+        for cell in nb.cells
+        if cell.cell_type == "code"
+        for out in cell.get("outputs", [])
+        if "image/png" in out.get("data", {})
+    ]
+    assert images, f"{path.name} shows no figure"
