@@ -26,23 +26,70 @@ __all__ = [
 
 
 class RplikError(Exception):
-    """Base class of every error raised by rplik."""
+    """Base class of every error raised by rplik.
+
+    Examples
+    --------
+    >>> from rplik.exceptions import ParameterError
+    >>> issubclass(ParameterError, RplikError)  # catch RplikError to catch every rplik error
+    True
+    """
 
 
 class ParameterError(RplikError, ValueError):
-    """A parameter has a wrong value (out of range, negative mass, non-physical inertia, ...)."""
+    """A parameter has a wrong value (out of range, negative mass, non-physical inertia, ...).
+
+    Examples
+    --------
+    >>> from rplik.filters import RecursiveLeastSquares
+    >>> try:
+    ...     RecursiveLeastSquares(dim_x=2, lam=1.2)
+    ... except ParameterError as exc:
+    ...     print(isinstance(exc, ValueError), "'lam'" in str(exc))
+    True True
+    """
 
 
 class ShapeError(RplikError, ValueError):
-    """An array argument has the wrong shape."""
+    """An array argument has the wrong shape.
+
+    Examples
+    --------
+    >>> from rplik.filters import RecursiveLeastSquares
+    >>> try:
+    ...     RecursiveLeastSquares(dim_x=2).update(1.0, [1.0, 2.0, 3.0])
+    ... except ShapeError as exc:
+    ...     print(exc)
+    The 'H' argument of RecursiveLeastSquares.update must have shape (2,). Got shape (3,) instead.
+    """
 
 
 class NonFiniteError(RplikError, ValueError):
-    """An array argument holds NaN or infinity where finite numbers are required."""
+    """An array argument holds NaN or infinity where finite numbers are required.
+
+    Examples
+    --------
+    >>> from rplik.filters import RecursiveLeastSquares
+    >>> try:
+    ...     RecursiveLeastSquares(dim_x=2).update(float("nan"), [1.0, 2.0])
+    ... except NonFiniteError as exc:
+    ...     print(exc)
+    The 'z' argument of RecursiveLeastSquares.update must be finite; the state was left unchanged.
+    """
 
 
 class WorkspaceError(RplikError, ValueError):
-    """A Cartesian target or joint value lies outside the manipulator's workspace or joint limits."""
+    """A Cartesian target or joint value lies outside the manipulator's workspace or joint limits.
+
+    Examples
+    --------
+    >>> from rplik.manipulator import CylindricalManipulator
+    >>> try:
+    ...     CylindricalManipulator().ikine([0.0, 2.0, 0.5])  # 2 m from the axis, m
+    ... except WorkspaceError as exc:
+    ...     print(str(exc).split(":")[0])
+    Target row 0 (px, py = [0.0, 2.0]) is outside the workspace
+    """
 
 
 class DataFormatError(RplikError, ValueError):
@@ -54,6 +101,15 @@ class DataFormatError(RplikError, ValueError):
         Summary of the failure.
     problems : list of str, optional
         Every problem found, each naming the file, line and column.
+
+    Examples
+    --------
+    >>> err = DataFormatError("log.csv is malformed", ["log.csv, line 3, column 2: not a number"])
+    >>> err.problems
+    ['log.csv, line 3, column 2: not a number']
+    >>> print(err)
+    log.csv is malformed
+      - log.csv, line 3, column 2: not a number
     """
 
     def __init__(self, message: str, problems: list[str] | None = None) -> None:
@@ -65,20 +121,65 @@ class DataFormatError(RplikError, ValueError):
 
 
 class NotFittedError(RplikError, AttributeError):
-    """A result was requested from an estimator before it saw any data."""
+    """A result was requested from an estimator before it saw any data.
+
+    Examples
+    --------
+    >>> issubclass(NotFittedError, AttributeError)
+    True
+    """
 
 
 class ConvergenceError(RplikError, RuntimeError):
-    """An iterative computation did not converge."""
+    """An iterative computation did not converge.
+
+    Examples
+    --------
+    Covariance wind-up: ``P`` doubles per step (λ = 0.5) in an unexcited direction and overflows.
+
+    >>> import numpy as np
+    >>> from rplik.filters import RecursiveLeastSquares
+    >>> rls = RecursiveLeastSquares(dim_x=2, lam=0.5, P0=1e300)
+    >>> try:
+    ...     rls.batch_filter(np.ones(40), [[1.0, 0.0]] * 40)
+    ... except ConvergenceError as exc:
+    ...     print(str(exc).split(" (")[0])
+    The covariance P of RecursiveLeastSquares overflowed at sample 27
+    """
 
 
 class SimulationError(RplikError, RuntimeError):
-    """A numerical simulation failed (solver error, diverging state)."""
+    """A numerical simulation failed (solver error, diverging state).
+
+    Examples
+    --------
+    >>> issubclass(SimulationError, RuntimeError)
+    True
+    """
 
 
 class RplikWarning(UserWarning):
-    """Base class of every warning issued by rplik."""
+    """Base class of every warning issued by rplik.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("error", RplikWarning)  # turn rplik's warnings into errors
+    ...     issubclass(DataFormatWarning, RplikWarning)
+    True
+    """
 
 
 class DataFormatWarning(RplikWarning):
-    """A data file has a recoverable oddity (irregular sampling, small gaps); the message says what was done."""
+    """A data file has a recoverable oddity (irregular sampling, small gaps); the message says what was done.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     warnings.warn("irregular sampling: rows kept as recorded", DataFormatWarning)
+    >>> caught[0].category.__name__
+    'DataFormatWarning'
+    """
