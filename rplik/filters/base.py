@@ -199,6 +199,19 @@ class FilterResult:
         The measurements ``(n, dim_z)``.
     log_likelihood : numpy.ndarray
         Log-likelihood of each innovation under the unit-noise model ``(n,)``.
+    meta : dict
+        Provenance, e.g. ``{"estimator": repr(estimator)}``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.filters import RecursiveLeastSquares
+    >>> Hs = np.column_stack([np.ones(50), np.linspace(0.0, 1.0, 50)])
+    >>> res = RecursiveLeastSquares(dim_x=2, P0=1e6).batch_filter(Hs @ [2.0, -1.0], Hs)
+    >>> res.n_steps, res.x.shape, res.P.shape
+    (50, (50, 2), (50, 2, 2))
+    >>> bool(np.allclose(res.z_pred[-1], res.zs[-1] - res.y[-1]))
+    True
     """
 
     x: NDArray[np.float64]

@@ -45,6 +45,13 @@ class PSOSettings:
         ``intermediate``, ``periodic``.
     velocity_clamp : (float, float) or None
         pyswarms velocity clamp (None: unclamped).
+
+    Examples
+    --------
+    >>> from rplik.filters import PSO_PRESETS
+    >>> s = PSO_PRESETS["stable"]
+    >>> s.n_particles, s.iters, s.w, s.bounds
+    (40, 30, 0.7298, (0.01, 50.0))
     """
 
     n_particles: int
@@ -98,6 +105,19 @@ class PSOResult:
         The settings used.
     n_evaluations : int
         Number of filters run.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.filters import PSOTunedRLS
+    >>> rng = np.random.default_rng(0)
+    >>> Hs = rng.normal(size=(200, 2))
+    >>> zs = Hs @ np.array([1.0, 2.0]) + 0.1 * rng.normal(size=200)
+    >>> res = PSOTunedRLS(dim_x=2, n_particles=8, iters=3, n_runs=2, seed=0).tune(zs, Hs)
+    >>> res.P0_diag.shape, res.cost_history.shape, res.run_costs.shape
+    ((2,), (3,), (2,))
+    >>> bool(res.best_cost == res.run_costs.min())
+    True
     """
 
     best_cost: float

@@ -47,6 +47,17 @@ class PredictionCost:
     ``R²_j = 1 - Σ_k (z_kj - ẑ_kj)² / Σ_k (z_kj - mean_j)²`` (Eq. 29) with ``ẑ_k = H_k x_{k-1}``
     the one-step-ahead prediction, so ``J = mean_j SSE_j / SST_j`` (Eq. 28). A filter whose
     recursion overflows costs ``inf``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> Hs = rng.normal(size=(100, 2))
+    >>> zs = Hs @ np.array([1.0, -1.0])
+    >>> cost = PredictionCost(zs, Hs, dim_x=2, dim_z=1, shared_regressor=False)
+    >>> J = cost(np.array([[0.1, 0.1], [1e3, 1e3]]), 1.0)  # two filters: P0 = diag(row)
+    >>> J.shape, bool(J[1] < J[0])  # the weaker prior predicts better early on
+    ((2,), True)
     """
 
     def __init__(
@@ -109,6 +120,17 @@ class ScalarP0Search:
         Cost of each, shape ``(G,)``.
     r2 : numpy.ndarray
         R² per grid value and output, shape ``(G, dim_z)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> rng = np.random.default_rng(0)
+    >>> Hs = rng.normal(size=(100, 2))
+    >>> res = search_scalar_p0(Hs @ np.array([1.0, -1.0]), Hs, grid=[0.1, 1.0, 10.0])
+    >>> res.grid.tolist(), res.costs.shape, res.r2.shape
+    ([0.1, 1.0, 10.0], (3,), (3, 1))
+    >>> bool(res.best_p0 == res.grid[np.argmin(res.costs)])
+    True
     """
 
     best_p0: float
