@@ -66,6 +66,17 @@ def r2_score(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64
         On mismatched shapes or NaN/inf.
     ParameterError
         If an output of ``y_true`` is constant (R² undefined).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> y = np.array([0.0, 1.0, 2.0, 3.0])
+    >>> r2_score(y, y)
+    1.0
+    >>> r2_score(y, np.full(4, y.mean()))  # predicting the mean scores 0
+    0.0
+    >>> r2_score(np.column_stack([y, 2 * y]), np.column_stack([y, 2 * y + 1])).round(3).tolist()
+    [1.0, 0.8]
     """
     a, b = _pair(y_true, y_pred, "r2_score")
     sst = np.sum((a - a.mean(axis=0)) ** 2, axis=0)
@@ -81,11 +92,17 @@ def rmse(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64]:
     Parameters
     ----------
     y_true, y_pred : array_like, shape (n,) or (n, n_outputs)
+        Observed and predicted values, in the same unit.
 
     Returns
     -------
     float or numpy.ndarray
-        A float for 1-D input, an array ``(n_outputs,)`` otherwise.
+        A float for 1-D input, an array ``(n_outputs,)`` otherwise, in the unit of ``y_true``.
+
+    Examples
+    --------
+    >>> rmse([0.0, 0.0, 0.0, 0.0], [1.0, -1.0, 1.0, -1.0])  # e.g. rad
+    1.0
     """
     a, b = _pair(y_true, y_pred, "rmse")
     e = np.sqrt(np.mean((a - b) ** 2, axis=0))
@@ -100,6 +117,11 @@ class OperationCount:
     ----------
     additions, multiplications, divisions : int
         Subtractions count as additions.
+
+    Examples
+    --------
+    >>> OperationCount(additions=38, multiplications=52, divisions=2).total
+    92
     """
 
     additions: int
@@ -157,6 +179,16 @@ def rls_operation_counts(M: int, n_outputs: int = 1) -> OperationCount:
 def paper_operation_counts(M: int) -> dict[str, OperationCount]:
     """Table 5 of the RLSPSO paper, as printed, for ``M`` regressors.
 
+    Parameters
+    ----------
+    M : int
+        Number of regressors (length of one regressor row), >= 1.
+
+    Returns
+    -------
+    dict of str to OperationCount
+        Per-sample counts of ``"LS"``, ``"RLS"`` and ``"RLSPSO"``.
+
     Examples
     --------
     >>> from rplik.metrics import paper_operation_counts
@@ -177,6 +209,13 @@ def operation_counts(M: int, n_outputs: int = 1) -> dict[str, dict[str, Operatio
     ``PSOTunedRLS`` runs the same update as ``RecursiveLeastSquares`` once tuned (the swarm
     only chooses ``P0``), so both have the same per-sample count; tuning costs
     ``n_particles × iters × n_runs`` filter passes on top.
+
+    Parameters
+    ----------
+    M : int
+        Number of regressors, >= 1.
+    n_outputs : int, default 1
+        Outputs sharing the regressor row.
 
     Returns
     -------

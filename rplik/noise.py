@@ -47,6 +47,13 @@ class NoiseSpec:
         Fraction of samples hit by an outlier, in [0, 1).
     outlier_scale : float
         Outlier size in multiples of ``sigma``.
+
+    Examples
+    --------
+    >>> NoiseSpec("gaussian", sigma=0.05).describe()
+    'white Gaussian noise, σ = 0.05'
+    >>> NoiseSpec("snr", snr_db=10.0).describe()
+    'white Gaussian noise at SNR = 10 dB per channel'
     """
 
     kind: str = "gaussian"
@@ -93,6 +100,11 @@ def add_noise(signal: ArrayLike, spec: NoiseSpec, rng: np.random.Generator) -> N
         The noise model.
     rng : numpy.random.Generator
         The source of randomness: the same generator state gives the same noise.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, channels)
+        The noisy signals, in the units of ``signal``.
 
     Examples
     --------

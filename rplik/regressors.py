@@ -31,6 +31,16 @@ Regressor = Callable[[ArrayLike], NDArray[np.float64]]
 def affine(p: ArrayLike) -> NDArray[np.float64]:
     """The paper-style affine regressor rows ``[Px, Py, Pz, 1]`` ``(n, 4)``.
 
+    Parameters
+    ----------
+    p : array_like, shape (3,) or (n, 3)
+        Tip positions, m.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 4)
+        Rows ``[Px, Py, Pz, 1]`` (m, m, m, dimensionless).
+
     Examples
     --------
     >>> affine([[0.1, 0.2, 0.3]]).tolist()
@@ -45,6 +55,17 @@ def cylindrical(arm: CylindricalManipulator | None = None) -> Regressor:
 
     ``r = sqrt(Px² + Py² - a2²)`` and ``theta1 = atan2(Py, Px) - atan2(r, a2)``
     (no joint limits are applied, so noisy positions are fine).
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator, optional
+        The arm whose geometry (``a2``) the features use. Default: the paper's.
+
+    Returns
+    -------
+    callable
+        ``rows(p)``: tip positions ``(n, 3)`` in m to rows ``(n, 4)``
+        ``[theta1 (rad), Pz (m), r (m), 1]``.
 
     Examples
     --------
@@ -76,7 +97,30 @@ REGRESSORS: dict[str, Callable[[CylindricalManipulator], Regressor]] = {
 
 
 def get_regressor(name: str, arm: CylindricalManipulator | None = None) -> Regressor:
-    """The regressor called ``name`` (one of :data:`REGRESSORS`) for ``arm``."""
+    """The regressor called ``name`` (one of :data:`REGRESSORS`) for ``arm``.
+
+    Parameters
+    ----------
+    name : {"affine", "cylindrical"}
+        The regressor.
+    arm : CylindricalManipulator, optional
+        The arm (its geometry matters for ``"cylindrical"``). Default: the paper's.
+
+    Returns
+    -------
+    callable
+        ``rows(p)``: tip positions ``(n, 3)`` in m to regressor rows ``(n, 4)``.
+
+    Raises
+    ------
+    ParameterError
+        If ``name`` is not a known regressor.
+
+    Examples
+    --------
+    >>> get_regressor("affine")([[0.1, 0.2, 0.3]]).tolist()
+    [[0.1, 0.2, 0.3, 1.0]]
+    """
     try:
         factory = REGRESSORS[name]
     except KeyError:

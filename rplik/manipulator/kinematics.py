@@ -52,6 +52,12 @@ class Geometry(NamedTuple):
         Constant offset added to the joint-3 displacement, m.
     base_height : float
         DH offset d1 of link 1, m.
+
+    Examples
+    --------
+    >>> from rplik.manipulator import GEOMETRIES
+    >>> GEOMETRIES["paper"]
+    Geometry(a2=0.0, d3_offset=0.35, base_height=0.245)
     """
 
     a2: float
