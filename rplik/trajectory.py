@@ -45,6 +45,12 @@ class HelixSpec:
     ramp : float
         Duration of each of the start and stop ramps of the phase rate, s
         (0 starts and stops abruptly).
+
+    Examples
+    --------
+    >>> spec = HelixSpec(duration=10.0, rate_hz=100.0)
+    >>> spec.n_samples, spec.radius, spec.centre
+    (1001, 0.2, (0.0, 0.7, 0.4))
     """
 
     centre: tuple[float, float, float] = (0.0, 0.7, 0.4)
@@ -94,6 +100,14 @@ class Trajectory:
         Tip position (m), velocity (m/s), acceleration (m/s²).
     q, qd, qdd : numpy.ndarray, shape (n, 3)
         Joint values ``[theta1, d2, d3]`` (rad, m, m) and derivatives.
+
+    Examples
+    --------
+    >>> traj = helix(duration=4.0, rate_hz=50.0, ramp=0.5)
+    >>> len(traj), traj.q.shape
+    (201, (201, 3))
+    >>> list(traj.to_frame().columns[:6])
+    ['px_m', 'py_m', 'pz_m', 'q1_rad', 'q2_m', 'q3_m']
     """
 
     t: NDArray[np.float64]

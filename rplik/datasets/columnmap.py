@@ -54,6 +54,17 @@ class ColumnMap:
         If a target is not a schema column name, a unit is unknown or does not match the
         target's unit suffix, a scale is not a finite non-zero number, or two foreign columns map
         to the same target.
+
+    Examples
+    --------
+    >>> cmap = ColumnMap(
+    ...     {"time_ms": ("t_s", "ms"), "theta_deg": ("q1_rad", "deg"), "lift": "q2_m"},
+    ...     ignore=["status"],
+    ... )
+    >>> cmap.resolve("time_ms")  # schema name and factor to SI
+    ('t_s', 0.001)
+    >>> cmap.describe()["status"]
+    '(ignored)'
     """
 
     columns: Mapping[str, Entry]

@@ -87,6 +87,16 @@ def _folder(name: str) -> Traversable:
 def dataset_path(name: str) -> Traversable:
     """Folder of a shipped dataset (a ``Path`` unless rplik is installed zipped).
 
+    Parameters
+    ----------
+    name : str
+        A name from :func:`list_datasets`.
+
+    Returns
+    -------
+    importlib.resources.abc.Traversable
+        The folder holding the dataset's CSV, sidecar, ``README.md`` and ``SHA256SUMS``.
+
     Examples
     --------
     >>> dataset_path("sine_sweep_example").joinpath("README.md").is_file()

@@ -146,6 +146,12 @@ class ColumnSpec:
         Key of :data:`TAGS` or ``None``.
     unit : str
         Key of :data:`UNITS`.
+
+    Examples
+    --------
+    >>> spec = parse_column("qd2_ref_m_s")
+    >>> spec.quantity, spec.joint, spec.tag, spec.unit, spec.joint_type
+    ('qd', 2, 'ref', 'm_s', 'prismatic')
     """
 
     name: str

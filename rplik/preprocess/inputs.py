@@ -120,6 +120,18 @@ class DynamicRows:
         The filtered, decimated joint motion the rows were evaluated on.
     settings : dict
         Derivative and decimation settings used.
+
+    Examples
+    --------
+    >>> from rplik.manipulator import CylindricalManipulator
+    >>> from rplik.trajectory import helix
+    >>> arm = CylindricalManipulator()
+    >>> traj = helix(arm, duration=4.0, ramp=0.5, rate_hz=200.0)
+    >>> tau = arm.inverse_dynamics(traj.q, traj.qd, traj.qdd)  # N m, N, N
+    >>> df = traj.to_frame().assign(tau1_Nm=tau[:, 0], f2_N=tau[:, 1], f3_N=tau[:, 2])
+    >>> rows = dynamic_regressors(df, arm, cutoff_hz=20.0, decimation=2, trim=10)
+    >>> rows.Y.shape[0] == rows.tau.shape[0] == 3 * len(rows.t), rows.Y.shape[1]
+    (True, 11)
     """
 
     Y: NDArray[np.float64]
