@@ -36,6 +36,20 @@ class IdentifiabilityError(RplikError, ValueError):
     """The log does not excite every parameter: the stacked regressor is rank deficient.
 
     The message names the parameter combination that the data cannot distinguish.
+
+    Examples
+    --------
+    A joint that never reverses makes its Coulomb friction and its offset collinear:
+
+    >>> import numpy as np
+    >>> from rplik.identification import identify_axis
+    >>> t = np.arange(0, 10, 0.01)  # s
+    >>> q, qd, qdd = 2.0 * t + np.sin(t), 2.0 + np.cos(t), -np.sin(t)  # qd > 0 throughout
+    >>> try:
+    ...     identify_axis(q, qd, qdd, 3.0 * qdd + 2.0 * qd + 0.5, kind="revolute")
+    ... except IdentifiabilityError as exc:
+    ...     print(isinstance(exc, ValueError))
+    True
     """
 
 

@@ -107,6 +107,16 @@ class ExcitationDesign:
         SLSQP's message.
     n_iterations : int
         SLSQP iterations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> design = design_excitation(seed=0, maxiter=5)
+    >>> bool(design.condition_number <= design.initial_condition_number)
+    True
+    >>> q, qd, qdd = design.trajectory.evaluate(np.arange(0.0, 10.0, 0.01))  # rad, m, m ...
+    >>> q.shape
+    (1000, 3)
     """
 
     trajectory: FourierTrajectory

@@ -38,6 +38,20 @@ class KinematicsResult:
         R² and RMSE (rad, m, m) per joint on the identification log.
     settings : dict
         Estimator settings.
+    arm : CylindricalManipulator
+        The arm whose geometry the regressor uses.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.manipulator import CylindricalManipulator
+    >>> from rplik.identification import identify_kinematics
+    >>> arm = CylindricalManipulator()
+    >>> q = np.column_stack([np.linspace(-1, 1, 50), np.linspace(0.1, 0.5, 50),
+    ...                      np.linspace(0.1, 0.6, 50) ** 2])  # rad, m, m
+    >>> res = identify_kinematics(arm.fkine(q), q, regressor="cylindrical", arm=arm)
+    >>> res.theta.shape, bool(np.allclose(res.predict(arm.fkine(q)), q))
+    ((4, 3), True)
     """
 
     theta: NDArray[np.float64]

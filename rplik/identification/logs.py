@@ -175,6 +175,24 @@ def axis_signals(
         Joint type: position column ``q{joint}_m`` or ``q{joint}_rad``.
     cutoff_hz : float, optional
         Low-pass cut-off (Hz).
+
+    Returns
+    -------
+    t : numpy.ndarray (n,)
+        Time, s.
+    q, qd, qdd, tau : numpy.ndarray (n,)
+        Position (rad or m), velocity, acceleration and effort (N·m or N).
+    notes : list of str
+        Where each signal came from.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> t = np.arange(5) * 0.01
+    >>> df = pd.DataFrame({"q2_m": t, "f2_N": 2 * t}, index=pd.Index(t, name="t_s"))
+    >>> t, q, qd, qdd, f, notes = axis_signals(df, 2, "prismatic")
+    >>> qd.round(12).tolist(), notes[0]
+    ([1.0, 1.0, 1.0, 1.0, 1.0], 'joint 2 effort: f2_N')
     """
     if kind not in ("prismatic", "revolute"):
         raise ParameterError(

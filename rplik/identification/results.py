@@ -47,6 +47,18 @@ class ValidationResult:
         Measured and predicted efforts ``(n, r)`` (all samples).
     used : numpy.ndarray of bool
         Mask ``(n, r)`` of the used samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.identification import identify_axis
+    >>> t = np.arange(0, 10, 0.01)  # s
+    >>> q, qd, qdd = np.sin(t), np.cos(t), -np.sin(t)  # rad, rad/s, rad/s²
+    >>> tau = 3.0 * qdd + 2.0 * qd + 0.5 * np.sign(qd) + 0.1  # N m
+    >>> res = identify_axis(q, qd, qdd, tau, kind="revolute")
+    >>> val = res.validate(q, qd, qdd, tau)  # here on the identification log itself
+    >>> val.rel_error.shape, bool(val.rel_error[0] < 1e-9), int(val.n_used[0] + val.n_excluded[0])
+    ((1,), True, 1000)
     """
 
     rel_error: NDArray[np.float64]
@@ -132,6 +144,21 @@ class IdentificationResult:
         Estimator and preprocessing settings, and where each signal came from.
     pso : object or None
         :class:`rplik.filters.PSOResult` for ``rlspso``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.identification import identify_axis
+    >>> t = np.arange(0, 10, 0.01)  # s
+    >>> q, qd, qdd = np.sin(t), np.cos(t), -np.sin(t)  # rad, rad/s, rad/s²
+    >>> tau = 3.0 * qdd + 2.0 * qd + 0.5 * np.sign(qd) + 0.1  # N m
+    >>> res = identify_axis(q, qd, qdd, tau, kind="revolute")
+    >>> res.names, res.units
+    (('M', 'FV', 'FC', 'OFF'), ('kg m^2', 'N m s/rad', 'N m', 'N m'))
+    >>> {k: round(v, 9) for k, v in res.params.items()}
+    {'M': 3.0, 'FV': 2.0, 'FC': 0.5, 'OFF': 0.1}
+    >>> list(res.to_frame().columns)
+    ['unit', 'estimate', 'std', 'rel_std_percent']
     """
 
     model: Any

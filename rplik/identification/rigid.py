@@ -53,7 +53,26 @@ _OFFSET_UNITS = ("N m", "N", "N")
 
 
 def rpp_parameter_names(arm: CylindricalManipulator, offsets: bool = True) -> tuple[str, ...]:
-    """Names of the identified parameters: the 11 base parameters, then the offsets."""
+    """Names of the identified parameters: the 11 base parameters, then the offsets.
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator
+        The arm (its base parameter names).
+    offsets : bool, default True
+        Append the per-joint offsets ``OFF1-3`` (N·m, N, N).
+
+    Returns
+    -------
+    tuple of str
+        11 or 14 names, in the order of the regressor's columns.
+
+    Examples
+    --------
+    >>> from rplik.manipulator import CylindricalManipulator
+    >>> rpp_parameter_names(CylindricalManipulator())[-4:]
+    ('FC3', 'OFF1', 'OFF2', 'OFF3')
+    """
     return tuple(arm.base_parameter_names) + (RPP_OFFSET_NAMES if offsets else ())
 
 
@@ -61,6 +80,22 @@ def rpp_regressor(
     arm: CylindricalManipulator, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, offsets: bool = True
 ) -> NDArray[np.float64]:
     """Identification regressor ``(n, 3, 11)`` or, with offsets, ``(n, 3, 14)``.
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator
+        The nominal arm (geometry, g).
+    q, qd, qdd : array_like, shape (3,) or (n, 3)
+        Joint positions (rad, m, m), velocities (rad/s, m/s, m/s) and accelerations
+        (rad/s², m/s², m/s²).
+    offsets : bool, default True
+        Append one identity column per joint for the constant offsets.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 3, 11) or (n, 3, 14)
+        Rows of ``tau = Y beta`` (efforts in N·m, N, N), columns in the order of
+        :func:`rpp_parameter_names`.
 
     Examples
     --------
