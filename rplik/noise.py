@@ -17,6 +17,7 @@ non-Gaussian case with outliers (the paper's "non-Gaussian noise ... outliers"):
 
 from __future__ import annotations
 
+import zlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,9 +26,19 @@ from numpy.typing import ArrayLike, NDArray
 from rplik._validation import as_finite_array, check_in_interval, check_positive
 from rplik.exceptions import ParameterError
 
-__all__ = ["NOISE_KINDS", "NoiseSpec", "add_noise"]
+__all__ = [
+    "NOISE_KINDS",
+    "NOISE_TARGETS",
+    "PAPER_NOISE_CASES",
+    "NoiseSpec",
+    "add_noise",
+    "case_seed",
+    "measure",
+]
 
 NOISE_KINDS = ("none", "gaussian", "snr", "outliers")
+#: Which measurements noise corrupts: tip positions, joint values, or both.
+NOISE_TARGETS = ("inputs", "outputs", "both")
 
 
 @dataclass(frozen=True)
@@ -115,3 +126,72 @@ def add_noise(signal: ArrayLike, spec: NoiseSpec, rng: np.random.Generator) -> N
         signs = rng.choice([-1.0, 1.0], size=x.shape)
         noisy = noisy + hit * signs * spec.outlier_scale * spec.sigma
     return noisy
+
+
+#: The noise cases of the reproduction: ``"noise-free"`` feeds the paper's Table 3,
+#: ``"noisy"`` (σ = 0.05) its Table 4; the SNR and outlier cases are rplik's additions.
+PAPER_NOISE_CASES: tuple[tuple[str, NoiseSpec], ...] = (
+    ("noise-free", NoiseSpec("none")),
+    ("noisy", NoiseSpec("gaussian", sigma=0.05)),
+    ("snr-10db", NoiseSpec("snr", snr_db=10.0)),
+    ("outliers", NoiseSpec("outliers", sigma=0.05)),
+)
+
+
+def case_seed(seed: int, label: str) -> np.random.SeedSequence:
+    """The seed sequence of one named case: independent of the other cases and their order.
+
+    Examples
+    --------
+    >>> a = case_seed(0, "noisy").generate_state(1)
+    >>> b = case_seed(0, "noisy").generate_state(1)
+    >>> bool((a == b).all()), bool((a != case_seed(0, "outliers").generate_state(1)).all())
+    (True, True)
+    """
+    return np.random.SeedSequence(int(seed), spawn_key=(zlib.crc32(label.encode("utf-8")),))
+
+
+def measure(
+    p: ArrayLike,
+    q: ArrayLike,
+    spec: NoiseSpec,
+    noise_on: str,
+    rng: np.random.Generator,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Measured tip positions and joint values: the true ones plus noise where ``noise_on`` says.
+
+    Positions are corrupted first, then joint values, each from ``rng``.
+
+    Parameters
+    ----------
+    p, q : array_like, shape (n, 3)
+        True tip positions (m) and joint values (rad, m, m).
+    spec : NoiseSpec
+        The noise model.
+    noise_on : {"inputs", "outputs", "both"}
+        Corrupt the positions (the regressors' inputs), the joint values (the
+        identified outputs), or both.
+    rng : numpy.random.Generator
+        The source of randomness.
+
+    Returns
+    -------
+    p_measured, q_measured : numpy.ndarray
+        New arrays; the inputs are not modified.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> p, q = np.zeros((5, 3)), np.ones((5, 3))
+    >>> pm, qm = measure(p, q, NoiseSpec(sigma=0.1), "outputs", np.random.default_rng(0))
+    >>> bool((pm == p).all()), bool((qm != q).any())
+    (True, True)
+    """
+    if noise_on not in NOISE_TARGETS:
+        raise ParameterError(
+            f"The 'noise_on' parameter must be one of {list(NOISE_TARGETS)}. "
+            f"Got {noise_on!r} instead."
+        )
+    p_meas = add_noise(p, spec, rng) if noise_on in ("inputs", "both") else np.array(p, float)
+    q_meas = add_noise(q, spec, rng) if noise_on in ("outputs", "both") else np.array(q, float)
+    return p_meas, q_meas

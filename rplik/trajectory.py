@@ -23,6 +23,11 @@ from rplik.manipulator import CylindricalManipulator
 
 __all__ = ["HelixSpec", "Trajectory", "helix"]
 
+_P_COLUMNS = ("px_m", "py_m", "pz_m")
+_Q_COLUMNS = ("q1_rad", "q2_m", "q3_m")
+_QD_COLUMNS = ("qd1_rad_s", "qd2_m_s", "qd3_m_s")
+_QDD_COLUMNS = ("qdd1_rad_s2", "qdd2_m_s2", "qdd3_m_s2")
+
 
 @dataclass(frozen=True)
 class HelixSpec:
@@ -106,6 +111,37 @@ class Trajectory:
 
     def __len__(self) -> int:
         return len(self.t)
+
+    @classmethod
+    def from_frame(cls, frame, arm: CylindricalManipulator | None = None) -> Trajectory:  # type: ignore[no-untyped-def]
+        """Rebuild a trajectory from a log with ``px_m..pz_m``, ``q``, ``qd`` and ``qdd`` columns.
+
+        Tip velocities and accelerations follow from the joint ones through the
+        arm's Jacobian (``pd = J qd``, ``pdd = J qdd + dJ/dt qd``).
+
+        Raises
+        ------
+        DataFormatError
+            If a needed column is missing.
+        """
+        from rplik.exceptions import DataFormatError
+
+        arm = arm if arm is not None else CylindricalManipulator()
+        needed = [*_P_COLUMNS, *_Q_COLUMNS, *_QD_COLUMNS, *_QDD_COLUMNS]
+        missing = [c for c in needed if c not in frame.columns]
+        if missing:
+            raise DataFormatError(
+                "The log lacks columns a trajectory needs: " + ", ".join(missing) + "."
+            )
+        t = frame.index.to_numpy(dtype=float)
+        p, q, qd, qdd = (
+            frame[list(cols)].to_numpy(dtype=float)
+            for cols in (_P_COLUMNS, _Q_COLUMNS, _QD_COLUMNS, _QDD_COLUMNS)
+        )
+        jac = arm.jacobian(q)
+        pd = np.einsum("nij,nj->ni", jac, qd)
+        pdd = np.einsum("nij,nj->ni", jac, qdd) + arm.jacobian_dot_qd(q, qd)
+        return cls(t, p, pd, pdd, q, qd, qdd)
 
     def to_frame(self):  # type: ignore[no-untyped-def]
         """The trajectory as a :class:`pandas.DataFrame` in the encoder-log schema.

@@ -103,3 +103,17 @@ def test_python_dash_m_works() -> None:
     )
     assert proc.returncode == 0
     assert "--quick" in proc.stdout
+
+
+def test_the_default_runs_on_the_shipped_helix() -> None:
+    config = ExperimentConfig.quick(trajectory="shipped", cases=ExperimentConfig().cases[:2])
+    result = run_experiment(config)
+    assert len(result.trajectory) == 20_001
+    assert np.all(result.cases["noise-free"].informed["LS"].r2 > 0.999999)
+    assert set(result.cases) == {"noise-free", "noisy"}
+
+
+def test_helix_options_need_a_generated_trajectory(capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(["reproduce", "--out", "x", "--trajectory", "shipped", "--radius", "0.1"])
+    assert code == 2
+    assert "--trajectory generated" in capsys.readouterr().err

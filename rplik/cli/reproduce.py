@@ -45,7 +45,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--quick", action="store_true", help="a small run (100 Hz, a small swarm) for smoke tests"
     )
-    helix = parser.add_argument_group("helix (the paper gives none of these)")
+    parser.add_argument(
+        "--trajectory",
+        choices=("shipped", "generated"),
+        default=None,
+        help="the noise-free helix: the shipped dataset 'helix' (default; paper geometry) or "
+        "generated from the helix options below (default with --quick)",
+    )
+    helix = parser.add_argument_group(
+        "helix (the paper gives none of these; they need --trajectory generated)"
+    )
     helix.add_argument(
         "--centre",
         type=float,
@@ -76,6 +85,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _config(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    from rplik.exceptions import ParameterError
     from rplik.noise import NoiseSpec
     from rplik.reproduce.experiment import ExperimentConfig
     from rplik.trajectory import HelixSpec
@@ -93,6 +103,14 @@ def _config(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         )
         if value is not None
     }
+    trajectory = args.trajectory or (
+        "generated" if helix_changes or args.geometry != "paper" else base.trajectory
+    )
+    if trajectory == "shipped" and (helix_changes or args.geometry != "paper"):
+        raise ParameterError(
+            "--trajectory shipped reads the shipped paper-geometry helix; the helix options "
+            "and --geometry table2 need --trajectory generated."
+        )
     spec = HelixSpec(**{**base.helix.__dict__, **helix_changes})
     cases = tuple(
         (
@@ -113,6 +131,7 @@ def _config(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         "pso_runs": args.runs,
     }
     return ExperimentConfig(
+        trajectory=trajectory,
         helix=spec,
         geometry=args.geometry,
         regressor=args.regressor,

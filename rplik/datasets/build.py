@@ -214,15 +214,23 @@ python -m rplik.datasets.build {name}
 
 def main(argv: list[str] | None = None) -> int:
     """Command line: ``python -m rplik.datasets.build NAME [NAME ...] [--out DIR]``."""
+    # Under ``python -m`` this file runs as __main__; the registered builders live in the
+    # imported module rplik.datasets.build.
+    from rplik.datasets import build as registry
+
     parser = argparse.ArgumentParser(prog="python -m rplik.datasets.build", description=__doc__)
-    parser.add_argument("names", nargs="+", choices=sorted(BUILDERS))
+    parser.add_argument("names", nargs="+", choices=sorted(registry.BUILDERS))
     parser.add_argument("--out", type=Path, default=None, help="parent folder (default datasets/)")
     args = parser.parse_args(argv)
     for name in args.names:
-        folder = build(name, args.out)
+        folder = registry.build(name, args.out)
         sys.stdout.write(f"wrote {folder}\n")
     return 0
 
+
+# The helix logs' builders need the trajectory and noise modules; registering them here keeps
+# BUILDERS complete for every user of this module.
+from rplik.datasets import helix_logs  # noqa: E402, F401
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -230,6 +230,11 @@ class CylindricalManipulator:
         qq, single = as_trajectory(q, "q", owner="CylindricalManipulator.jacobian")
         return _squeeze(kinematics.linear_jacobian(qq, self._geo), single)
 
+    def jacobian_dot_qd(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+        """The velocity-product term ``dJ/dt qd`` of ``p_ddot = J qdd + dJ/dt qd``, m/s²."""
+        (qq, qqd), single = _trajectories("jacobian_dot_qd", q=q, qd=qd)
+        return _squeeze(kinematics.jacobian_dot_qd(qq, qqd, self._geo), single)
+
     def geometric_jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
         """Geometric Jacobian(s) ``(6, 3)`` or ``(n, 6, 3)``: ``[v; omega] = J q_dot``."""
         qq, single = as_trajectory(q, "q", owner="CylindricalManipulator.geometric_jacobian")

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.signal import savgol_filter
 
+from rplik.exceptions import ParameterError
 from rplik.filters import (
     PAPER_P0_GRID,
     BatchLeastSquares,
@@ -29,7 +30,7 @@ from rplik.filters import (
 )
 from rplik.manipulator import CylindricalManipulator
 from rplik.metrics import r2_score
-from rplik.noise import NoiseSpec, add_noise
+from rplik.noise import NOISE_TARGETS, PAPER_NOISE_CASES, NoiseSpec, case_seed, measure
 from rplik.regressors import get_regressor
 from rplik.trajectory import HelixSpec, Trajectory, helix
 
@@ -44,7 +45,6 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 METHODS = ("LS", "RLS", "RLSPSO")
-NOISE_TARGETS = ("inputs", "outputs", "both")
 
 
 @dataclass(frozen=True)
@@ -53,8 +53,11 @@ class ExperimentConfig:
 
     Parameters
     ----------
+    trajectory : {"shipped", "generated"}
+        ``"shipped"`` reads the noise-free helix from the shipped dataset ``helix``
+        (paper geometry only); ``"generated"`` computes the helix of ``helix``.
     helix : HelixSpec
-        The Cartesian helix (the paper gives none of its dimensions).
+        The Cartesian helix when generated (the paper gives none of its dimensions).
     geometry : {"paper", "table2"}
         Kinematic geometry of the arm.
     regressor : str
@@ -77,16 +80,12 @@ class ExperimentConfig:
         Seed of every random choice (noise and swarm).
     """
 
+    trajectory: str = "shipped"
     helix: HelixSpec = field(default_factory=HelixSpec)
     geometry: str = "paper"
     regressor: str = "affine"
     informed_regressor: str = "cylindrical"
-    cases: tuple[tuple[str, NoiseSpec], ...] = (
-        ("noise-free", NoiseSpec("none")),
-        ("noisy", NoiseSpec("gaussian", sigma=0.05)),
-        ("snr-10db", NoiseSpec("snr", snr_db=10.0)),
-        ("outliers", NoiseSpec("outliers", sigma=0.05)),
-    )
+    cases: tuple[tuple[str, NoiseSpec], ...] = PAPER_NOISE_CASES
     noise_on: str = "both"
     p0_grid: tuple[float, ...] = tuple(PAPER_P0_GRID)
     pso_preset: str = "paper"
@@ -100,6 +99,7 @@ class ExperimentConfig:
     def quick(cls, **overrides: object) -> ExperimentConfig:
         """A small configuration for tests and smoke runs (about a second)."""
         settings: dict[str, object] = {
+            "trajectory": "generated",
             "helix": HelixSpec(rate_hz=100.0),
             "pso_particles": 12,
             "pso_iterations": 4,
@@ -257,26 +257,22 @@ def run_experiment(
     """
     config = config if config is not None else ExperimentConfig()
     if config.noise_on not in NOISE_TARGETS:
-        from rplik.exceptions import ParameterError
-
         raise ParameterError(
             f"The 'noise_on' parameter of ExperimentConfig must be one of {list(NOISE_TARGETS)}. "
             f"Got {config.noise_on!r} instead."
         )
     started = time.perf_counter()
     arm = CylindricalManipulator(geometry=config.geometry)
-    traj = helix(arm, config.helix)
+    traj = _trajectory(config, arm)
     regressor = get_regressor(config.regressor, arm)
     informed = get_regressor(config.informed_regressor, arm)
     dt = float(traj.t[1] - traj.t[0])
     _warm_up()
-    seeds = np.random.SeedSequence(config.seed).spawn(len(config.cases))
     cases: dict[str, CaseResult] = {}
-    for (label, noise), seed in zip(config.cases, seeds, strict=True):
-        noise_seed, pso_seed = seed.spawn(2)
+    for label, noise in config.cases:
+        noise_seed, pso_seed = case_seed(config.seed, label).spawn(2)
         rng = np.random.default_rng(noise_seed)
-        p_meas = traj.p if config.noise_on == "outputs" else add_noise(traj.p, noise, rng)
-        z_meas = traj.q if config.noise_on == "inputs" else add_noise(traj.q, noise, rng)
+        p_meas, z_meas = measure(traj.p, traj.q, noise, config.noise_on, rng)
         stage = progress and (
             lambda done, total, _best, _l=label: progress(f"RLSPSO {_l}", done, total)
         )
@@ -299,6 +295,25 @@ def run_experiment(
         cases,
         time.perf_counter() - started,
     )
+
+
+def _trajectory(config: ExperimentConfig, arm: CylindricalManipulator) -> Trajectory:
+    """The noise-free trajectory: the shipped helix log, or a generated helix."""
+    if config.trajectory == "generated":
+        return helix(arm, config.helix)
+    if config.trajectory != "shipped":
+        raise ParameterError(
+            "The 'trajectory' parameter of ExperimentConfig must be 'shipped' or 'generated'. "
+            f"Got {config.trajectory!r} instead."
+        )
+    if config.geometry != "paper":
+        raise ParameterError(
+            "The shipped helix log is for the paper geometry; use trajectory='generated' "
+            f"with geometry={config.geometry!r}."
+        )
+    from rplik.datasets import load_dataset
+
+    return Trajectory.from_frame(load_dataset("helix"), arm)
 
 
 def _warm_up() -> None:

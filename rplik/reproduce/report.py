@@ -124,6 +124,8 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
     spec = cfg.helix
     traj = result.trajectory
     speed = np.linalg.norm(traj.pd, axis=1)
+    if cfg.trajectory == "shipped":
+        spec = type(spec)()  # the shipped log is the default helix
     lines: list[str] = [
         "# Reproduction of the RLSPSO paper's Section 5",
         "",
@@ -134,10 +136,16 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
         "",
         f"- Arm: `CylindricalManipulator(geometry={cfg.geometry!r})`, Table 1 masses; "
         "correct dynamics (`docs/model.md`).",
+        (
+            "- Trajectory: the shipped dataset `helix` (`datasets/helix/`, made by "
+            "`python -m rplik.datasets.build helix` from the default helix below)."
+            if cfg.trajectory == "shipped"
+            else "- Trajectory: generated from the helix below."
+        ),
         f"- Helix (the paper gives none of these): centre {spec.centre} m, radius {spec.radius} m, "
         f"pitch {spec.pitch} m/turn, {spec.turns:g} turns in {spec.duration:g} s with "
         f"{spec.ramp:g} s smooth start/stop ramps, sampled at {spec.rate_hz:g} Hz "
-        f"({len(traj)} samples). Tip speed up to {speed.max():.3f} m/s, joint 1 up to "
+        f"({len(traj)} samples, {traj.t[-1]:g} s). Tip speed up to {speed.max():.3f} m/s, joint 1 up to "
         f"{np.degrees(np.abs(traj.qd[:, 0]).max()):.1f} deg/s (paper: 0.1-1 m/s, 5-50 deg/s).",
         f"- Regressor: `{cfg.regressor}` (M = "
         f"{next(iter(result.cases.values())).methods['LS'].theta.shape[0]}; `[Px, Py, Pz, 1]` "
