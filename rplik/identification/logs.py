@@ -33,26 +33,16 @@ __all__ = ["axis_signals", "rpp_signals"]
 _RPP_UNITS = (("rad", "Nm"), ("m", "N"), ("m", "N"))
 
 
-#: Largest relative deviation of a time step from the mean step accepted by the low-pass.
-#: (Looser than :func:`rplik.preprocess.uniform_step`, which rejects the KR300 logs' time stamps:
-#: their steps jitter by 2.5e-6 relative from rounding in the recorder.)
-STEP_TOLERANCE = 1e-3
-
-
 def _lowpass(
     t: NDArray[np.float64], x: NDArray[np.float64], cutoff_hz: float
 ) -> NDArray[np.float64]:
-    from rplik.preprocess import lowpass
+    from rplik.preprocess import lowpass, uniform_step
 
-    dt = np.diff(t)
-    mean = float(np.mean(dt))
-    if np.max(np.abs(dt - mean)) > STEP_TOLERANCE * mean:
-        raise DataFormatError(
-            f"The log is sampled irregularly (steps {dt.min():.6g}..{dt.max():.6g} s); the "
-            "low-pass filter needs uniform sampling. Resample the log first "
-            "(rplik.preprocess.resample) or identify without a cut-off."
-        )
-    return lowpass(x, mean, cutoff_hz)
+    try:
+        dt = uniform_step(t, "identification with a cut-off")
+    except ParameterError as exc:
+        raise DataFormatError(f"{exc} Or identify without a cut-off.") from None
+    return lowpass(x, dt, cutoff_hz)
 
 
 def _joint_meta(df: Any, j: int) -> dict[str, Any]:

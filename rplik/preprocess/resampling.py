@@ -18,7 +18,11 @@ __all__ = ["resample", "uniform_step"]
 logger = logging.getLogger(__name__)
 
 #: Relative spread of the time step, (max - min) / median, still called uniform.
-UNIFORM_TOLERANCE = 1e-6
+#: Largest relative deviation of one time step from the mean step that still counts as
+#: uniform sampling. Recorders that print rounded stamps jitter well below it (the KUKA KR300
+#: logs by 6e-4 of their 4 ms step); a filter designed for the mean step then errs by less
+#: than 0.1 % in frequency.
+UNIFORM_TOLERANCE = 1e-3
 
 
 def uniform_step(t: NDArray[np.float64], owner: str = "uniform_step") -> float:
@@ -50,10 +54,8 @@ def uniform_step(t: NDArray[np.float64], owner: str = "uniform_step") -> float:
     if t.size < 2:
         raise ParameterError(f"{owner} needs at least 2 samples, got {t.size}.")
     dt = np.diff(t)
-    median = float(np.median(dt))
-    spread = (float(dt.max()) - float(dt.min())) / median if median > 0 else np.inf
-    # Time stamps printed with few digits jitter by one unit of the last digit.
-    if spread > UNIFORM_TOLERANCE and np.max(np.abs(dt - median)) > 1e-9 * max(1.0, abs(t[-1])):
+    mean = float((t[-1] - t[0]) / (t.size - 1))
+    if not mean > 0 or np.max(np.abs(dt - mean)) > UNIFORM_TOLERANCE * mean:
         raise ParameterError(
             f"{owner} needs uniformly sampled data; the time step varies from {dt.min():.6g} s "
             f"to {dt.max():.6g} s. Resample first with rplik.preprocess.resample."
