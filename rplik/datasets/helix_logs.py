@@ -57,7 +57,7 @@ def helix_log() -> pd.DataFrame:
     Examples
     --------
     >>> df = helix_log()
-    >>> len(df), df.index[-1]
+    >>> len(df), float(df.index[-1])
     (20001, 20.0)
     """
     arm = CylindricalManipulator()

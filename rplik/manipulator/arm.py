@@ -70,8 +70,8 @@ class CylindricalManipulator:
     --------
     >>> import numpy as np
     >>> arm = CylindricalManipulator()
-    >>> arm.fkine([0.0, 0.2, 0.3]).round(6).tolist()
-    [-0.0, 0.65, 0.445]
+    >>> (arm.fkine([0.0, 0.2, 0.3]).round(6) + 0.0).tolist()  # + 0.0 drops the sign of -0.0
+    [0.0, 0.65, 0.445]
     >>> arm.ikine([-0.65, 0.0, 0.445]).round(6).tolist()  # theta1 = +90 deg
     [1.570796, 0.2, 0.3]
     >>> tau = arm.inverse_dynamics([0, 0.2, 0.3], [0.1, 0, 0.2], [0, 0, 0])
