@@ -1,0 +1,40 @@
+"""Induction-motor joint drives.
+
+dq machine model, field-oriented drive, reduced linear model, transmissions.
+
+Every system is a python-control object (``nlsys``, ``ss``, ``interconnect``) with named
+signals, so ``control.input_output_response``, ``step_response`` and ``bode_plot`` apply.
+"""
+
+from rplik.drives.foc import FocTuning, foc_controller, foc_drive, foc_initial_state, rated_flux
+from rplik.drives.motor import (
+    currents_from_fluxes,
+    electrical_power,
+    equivalent_circuit,
+    induction_motor,
+    magnetic_energy,
+)
+from rplik.drives.params import InductionMotorParams, RatedData, list_motors, load_motor
+from rplik.drives.reduced import reduced_speed_drive, reduced_torque_drive
+from rplik.drives.transmission import Transmission, default_transmissions
+
+__all__ = [
+    "FocTuning",
+    "InductionMotorParams",
+    "RatedData",
+    "Transmission",
+    "currents_from_fluxes",
+    "default_transmissions",
+    "electrical_power",
+    "equivalent_circuit",
+    "foc_controller",
+    "foc_drive",
+    "foc_initial_state",
+    "induction_motor",
+    "list_motors",
+    "load_motor",
+    "magnetic_energy",
+    "rated_flux",
+    "reduced_speed_drive",
+    "reduced_torque_drive",
+]
