@@ -1,0 +1,135 @@
+"""Computed-torque feedforward as a :func:`control.nlsys`.
+
+From the reference ``(q_d, q̇_d, q̈_d)`` the arm needs ``τ_d = M q̈_d + C q̇_d + G (+ F)``
+(``arm.inverse_dynamics``; friction optional) plus the transmission's viscous force
+``b q̇_d``; the motors must then produce
+
+``T_ff = τ_d / (η_eff r) + J r q̈_d + B r q̇_d``
+
+with ``η_eff`` the transmission efficiency at the motor power ``T_ff r q̇_d`` (``η`` while
+driving, ``1/η`` while the load back-drives the motor), found by a few fixed-point
+iterations so that the feedforward inverts :func:`rplik.ctrl.arm_plant` exactly.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rplik.ctrl.plant import JointDrives, _names
+from rplik.exceptions import ParameterError
+from rplik.manipulator import CylindricalManipulator
+
+__all__ = ["computed_torque", "feedforward_torque"]
+
+_ETA_ITERATIONS = 8
+
+
+def feedforward_torque(
+    arm: CylindricalManipulator,
+    drives: JointDrives,
+    q: ArrayLike,
+    qd: ArrayLike,
+    qdd: ArrayLike,
+    *,
+    include_friction: bool = True,
+) -> NDArray[np.float64]:
+    """Motor torques that make the arm follow ``(q, qd, qdd)`` exactly (time-first).
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator
+        The model used for the feedforward.
+    drives : JointDrives
+        Motors and transmissions.
+    q, qd, qdd : array_like, shape (3,) or (n, 3)
+        Reference positions, velocities, accelerations (rad, m; /s; /s²).
+    include_friction : bool, optional
+        Include the arm's friction model ``F(q̇)`` (default True).
+
+    Returns
+    -------
+    numpy.ndarray, shape like ``q``
+        Motor electromagnetic torques, N·m.
+
+    Examples
+    --------
+    >>> from rplik.drives import load_motor, default_transmissions
+    >>> from rplik.ctrl.plant import joint_accelerations
+    >>> arm = CylindricalManipulator()
+    >>> m = load_motor("Imc112M04", temperature_C=95.0)
+    >>> drives = JointDrives((m, m, m), default_transmissions())
+    >>> q, qd, qdd = [0.1, 0.3, 0.4], [0.5, 0.2, -0.1], [1.0, -2.0, 0.5]
+    >>> t_ff = feedforward_torque(arm, drives, q, qd, qdd)
+    >>> np.allclose(joint_accelerations(arm, drives, q, qd, t_ff)[0], qdd, atol=1e-9)
+    True
+    """
+    q2 = np.atleast_2d(np.asarray(q, dtype=float))
+    qd2 = np.atleast_2d(np.asarray(qd, dtype=float))
+    qdd2 = np.atleast_2d(np.asarray(qdd, dtype=float))
+    tau = arm.inverse_dynamics(q2, qd2, qdd2).reshape(-1, 3)
+    if not include_friction:
+        tau = tau - arm.friction(qd2).reshape(-1, 3)
+    tau = tau + drives.joint_viscous * qd2
+    r, jm, bm = drives.ratio, drives.rotor_inertia, drives.rotor_friction
+    inertial = jm * r * qdd2 + bm * r * qd2
+    t_ff = tau / r + inertial
+    for _ in range(_ETA_ITERATIONS):  # eta at the motor power T_ff r qd, as in the plant
+        eta = drives.efficiency(t_ff * r * qd2)
+        t_ff = tau / (eta * r) + inertial
+    return t_ff[0] if np.ndim(q) == 1 else t_ff
+
+
+def computed_torque(
+    arm: CylindricalManipulator,
+    drives: JointDrives,
+    *,
+    include_friction: bool = True,
+    name: str = "ff",
+) -> control.NonlinearIOSystem:
+    """Computed-torque feedforward as a static :func:`control.nlsys`.
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator
+        The model used for the feedforward (pass a perturbed one to study model error).
+    drives : JointDrives
+        Motors and transmissions.
+    include_friction : bool, optional
+        Include the arm's friction model.
+    name : str, optional
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Inputs ``q_ref1..3, qd_ref1..3, qdd_ref1..3``; outputs ``T_ff1..3`` (N·m); no state.
+
+    Examples
+    --------
+    >>> from rplik.drives import load_motor, default_transmissions
+    >>> m = load_motor("Imc112M04", temperature_C=95.0)
+    >>> ff = computed_torque(CylindricalManipulator(), JointDrives((m, m, m),
+    ...                      default_transmissions()))
+    >>> ff.ninputs, ff.noutputs, ff.nstates
+    (9, 3, 0)
+    """
+    if not isinstance(arm, CylindricalManipulator) or not isinstance(drives, JointDrives):
+        raise ParameterError(
+            "computed_torque needs a CylindricalManipulator and a JointDrives. "
+            f"Got {type(arm).__name__} and {type(drives).__name__} instead."
+        )
+
+    def outfcn(t, x, u, prm):
+        return feedforward_torque(
+            arm, drives, u[0:3], u[3:6], u[6:9], include_friction=include_friction
+        )
+
+    return control.nlsys(
+        None,
+        outfcn,
+        inputs=[*_names("q_ref"), *_names("qd_ref"), *_names("qdd_ref")],
+        outputs=_names("T_ff"),
+        name=name,
+    )

@@ -1,0 +1,168 @@
+"""Decentralised PD/PID joint feedback as :func:`control.ss` systems, with a gain design.
+
+Per joint ``T_fb = (Kp e + Kd ė + Ki ∫e)``, ``e = q_ref - q``, ``ė = q̇_ref - q̇`` (the
+velocity error is formed from the measured joint velocity, so no derivative filter).
+Gains are motor torques (N·m) per joint error (rad or m).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rplik._validation import as_finite_array, check_positive
+from rplik.ctrl.plant import JointDrives, _names
+from rplik.exceptions import ParameterError
+from rplik.manipulator import CylindricalManipulator
+
+__all__ = ["PidGains", "design_gains", "pid_controller"]
+
+
+@dataclass(frozen=True)
+class PidGains:
+    """Per-joint PID gains on the motor side.
+
+    Parameters
+    ----------
+    kp : array_like, shape (3,)
+        N·m/rad (joint 1), N·m/m (joints 2, 3); >= 0.
+    kd : array_like, shape (3,)
+        N·m·s/rad, N·m·s/m; >= 0.
+    ki : array_like, shape (3,), optional
+        N·m/(rad·s), N·m/(m·s); >= 0 (zero: PD).
+
+    Examples
+    --------
+    >>> PidGains([1.0, 2.0, 3.0], [0.1, 0.2, 0.3]).is_pd
+    True
+    """
+
+    kp: NDArray[np.float64]
+    kd: NDArray[np.float64]
+    ki: NDArray[np.float64] | None = None
+
+    def __post_init__(self) -> None:
+        for key in ("kp", "kd", "ki"):
+            val = getattr(self, key)
+            if val is None:
+                val = np.zeros(3)
+            arr = as_finite_array(
+                np.broadcast_to(np.asarray(val, float), (3,)), key, (3,), "PidGains"
+            )
+            if np.any(arr < 0):
+                raise ParameterError(
+                    f"The '{key}' parameter of PidGains must be non-negative. Got {arr.tolist()}."
+                )
+            arr = arr.copy()
+            arr.setflags(write=False)
+            object.__setattr__(self, key, arr)
+
+    @property
+    def is_pd(self) -> bool:
+        """True when every integral gain is zero."""
+        return not np.any(self.ki)
+
+
+def design_gains(
+    arm: CylindricalManipulator,
+    drives: JointDrives,
+    *,
+    bandwidth: float = 2.0 * np.pi * 2.0,
+    integral: bool = False,
+    q_nominal: ArrayLike | None = None,
+) -> PidGains:
+    """Pole placement on the decoupled joint inertias.
+
+    Each joint is treated as ``m_j q̈ = r T`` with ``m_j = M_jj(q_nominal) + η r² J``.
+    PD places a double pole at ``-w`` (``Kp = m w² / r``, ``Kd = 2 m w / r``); PID a triple
+    pole (``Kp = 3 m w² / r``, ``Kd = 3 m w / r``, ``Ki = m w³ / r``).
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator
+        The arm.
+    drives : JointDrives
+        Motors and transmissions.
+    bandwidth : float, optional
+        ``w``, rad/s (default 2π·2).
+    integral : bool, optional
+        PID instead of PD.
+    q_nominal : array_like, shape (3,), optional
+        Configuration for ``M`` (default: the middle of the joint limits).
+
+    Returns
+    -------
+    PidGains
+
+    Examples
+    --------
+    >>> from rplik.drives import load_motor, default_transmissions
+    >>> m = load_motor("Imc112M04", temperature_C=95.0)
+    >>> g = design_gains(CylindricalManipulator(), JointDrives((m, m, m), default_transmissions()))
+    >>> bool(np.all(g.kp > 0)), g.is_pd
+    (True, True)
+    """
+    w = check_positive(bandwidth, "bandwidth", "design_gains")
+    qn = arm.joint_limits.mean(axis=1) if q_nominal is None else q_nominal
+    qn = as_finite_array(qn, "q_nominal", (3,), "design_gains")
+    m = np.diag(arm.inertia(qn)) + drives.reflected_inertia()
+    r = drives.ratio
+    if integral:
+        return PidGains(3 * m * w**2 / r, 3 * m * w / r, m * w**3 / r)
+    return PidGains(m * w**2 / r, 2 * m * w / r)
+
+
+def pid_controller(gains: PidGains, *, name: str = "pid") -> control.StateSpace:
+    """The PD/PID feedback as a :func:`control.ss`.
+
+    Parameters
+    ----------
+    gains : PidGains
+        Gains (integral states are present only when some ``ki`` is nonzero).
+    name : str, optional
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``q_ref1..3, qd_ref1..3, q1..3, qd1..3``; outputs ``T_fb1..3`` (N·m);
+        states ``xi1..3`` (integrated position error) for a PID.
+
+    Examples
+    --------
+    >>> pd = pid_controller(PidGains([10.0, 20.0, 30.0], [1.0, 2.0, 3.0]))
+    >>> pd.nstates, pd.ninputs, pd.noutputs
+    (0, 12, 3)
+    """
+    if not isinstance(gains, PidGains):
+        raise ParameterError(
+            f"The 'gains' argument of pid_controller must be a PidGains. Got {type(gains).__name__}."
+        )
+    kp, kd, ki = np.diag(gains.kp), np.diag(gains.kd), np.diag(gains.ki)
+    d = np.hstack([kp, kd, -kp, -kd])
+    inputs = [*_names("q_ref"), *_names("qd_ref"), *_names("q"), *_names("qd")]
+    if gains.is_pd:
+        return control.ss(
+            np.zeros((0, 0)),
+            np.zeros((0, 12)),
+            np.zeros((3, 0)),
+            d,
+            inputs=inputs,
+            outputs=_names("T_fb"),
+            name=name,
+        )
+    eye = np.eye(3)
+    b = np.hstack([eye, np.zeros((3, 3)), -eye, np.zeros((3, 3))])
+    return control.ss(
+        np.zeros((3, 3)),
+        b,
+        ki,
+        d,
+        inputs=inputs,
+        outputs=_names("T_fb"),
+        states=_names("xi"),
+        name=name,
+    )
