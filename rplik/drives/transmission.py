@@ -60,7 +60,7 @@ class Transmission:
     efficiency: float = 1.0
     viscous: float = 0.0
     J_extra: float = 0.0
-    power_scale_W: float = 1.0
+    power_scale_W: float = 5.0
 
     def __post_init__(self) -> None:
         owner = "Transmission"
