@@ -1,0 +1,283 @@
+"""Low-level CSV reading with pyarrow: header block, column names, numeric cells, line numbers.
+
+Internal module. :func:`read_raw` never raises on a malformed file: it returns what it could read
+and a :class:`Problems` list naming file, line and column of every defect. All checks over the
+data rows are vectorised (numpy / pyarrow); only the rows pyarrow rejects are visited one by one.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.csv as pacsv
+from numpy.typing import NDArray
+
+from rplik.datasets.metadata import MetadataProblem, parse_header_block
+
+_MAX_LISTED = 8
+_NON_SPACE = re.compile(rb"\S")
+
+
+class Problems:
+    """Collects located problems of one file."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = str(path)
+        self.items: list[str] = []
+
+    def add(self, what: str, line: int | None = None, column: tuple[int, str] | None = None):
+        where = [self.path]
+        if line is not None:
+            where.append(f"line {line}")
+        if column is not None:
+            where.append(f"column {column[0]} ('{column[1]}')")
+        self.items.append(", ".join(where) + ": " + what)
+
+    def add_cells(self, what: str, lines: NDArray[np.int64], column: tuple[int, str]) -> None:
+        """One entry for many cells of one column: the first lines, then a count."""
+        if lines.size == 0:
+            return
+        shown = ", ".join(str(int(v)) for v in lines[:_MAX_LISTED])
+        more = f" and {lines.size - _MAX_LISTED} more" if lines.size > _MAX_LISTED else ""
+        label = "line" if lines.size == 1 else "lines"
+        self.items.append(
+            f"{self.path}, {label} {shown}{more}, column {column[0]} ('{column[1]}'): {what}"
+        )
+
+    def __bool__(self) -> bool:
+        return bool(self.items)
+
+
+@dataclass
+class RawTable:
+    """What :func:`read_raw` could read from one file."""
+
+    path: Path
+    metadata: dict[str, Any]
+    names: list[str]
+    header_line: int
+    values: list[NDArray[np.float64]] = field(default_factory=list)
+    # Per column: cells already reported (empty or not a number), so NaN checks skip them.
+    empty: list[NDArray[np.bool_]] = field(default_factory=list)
+    lines: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+    problems: Problems | None = None
+
+    @property
+    def n_rows(self) -> int:
+        return int(self.lines.size)
+
+
+def _decode(raw: bytes, path: Path, problems: Problems, line: int) -> str | None:
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        problems.add(f"not UTF-8 text (byte {exc.start}: {raw[exc.start : exc.start + 1]!r})", line)
+        return None
+
+
+def read_raw(path: str | Path, skip: frozenset[str] = frozenset()) -> RawTable:
+    """Read one CSV log into float64 columns with the physical line number of each row.
+
+    Columns named in ``skip`` (ignored by a column map) are read as text and not checked; their
+    entry in ``values`` is an empty array.
+    """
+    path = Path(path)
+    problems = Problems(path)
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        problems.add(f"cannot read file: {exc.strerror or exc}")
+        return RawTable(path, {}, [], 0, problems=problems)
+    if _NON_SPACE.search(data) is None:
+        problems.add("the file is empty")
+        return RawTable(path, {}, [], 0, problems=problems)
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+
+    # Header block: leading '#' lines (a short Python loop over header lines only).
+    pos = 0
+    header_text: list[str] = []
+    line_no = 0
+    while pos < len(data) and data.startswith(b"#", pos):
+        end = data.find(b"\n", pos)
+        end = len(data) if end < 0 else end
+        line_no += 1
+        text = _decode(data[pos:end].rstrip(b"\r"), path, problems, line_no)
+        header_text.append(text or "#")
+        pos = end + 1
+    metadata: dict[str, Any] = {}
+    try:
+        metadata, _ = parse_header_block(header_text, path)
+    except MetadataProblem as exc:
+        problems.items.append(str(exc))
+
+    # Column header line (blank lines before it are an error, not skipped).
+    end = data.find(b"\n", pos)
+    end = len(data) if end < 0 else end
+    line_no += 1
+    header_raw = data[pos:end].rstrip(b"\r")
+    if not header_raw.strip():
+        what = (
+            "no column header line after the metadata block"
+            if header_text
+            else ("the first line is blank; expected the column header line")
+        )
+        if pos >= len(data):
+            what = "the file has a metadata block but no column header line"
+        problems.add(what, line_no)
+        return RawTable(path, metadata, [], line_no, problems=problems)
+    header_str = _decode(header_raw, path, problems, line_no)
+    if header_str is None:
+        return RawTable(path, metadata, [], line_no, problems=problems)
+    names = [n.strip() for n in next(csv.reader([header_str]))]
+    header_line = line_no
+    for j, name in enumerate(names, start=1):
+        if not name:
+            problems.add("empty column name", header_line, (j, name))
+    body = memoryview(data)[end + 1 :]
+    table = RawTable(path, metadata, names, header_line, problems=problems)
+    if _NON_SPACE.search(body) is None:
+        problems.add("no data rows after the column header", header_line)
+        return table
+    _read_body(body, table, problems, skip)
+    return table
+
+
+def _trailing_blank_lines(body: memoryview) -> int:
+    """Number of blank lines at the very end of ``body`` (they hold no data)."""
+    tail = bytes(body[-4096:])
+    stripped = tail.rstrip(b"\r\n")
+    newlines = tail[len(stripped) :].count(b"\n")
+    # The newline that ends the last data line does not start a blank line.
+    return max(newlines - 1, 0) if stripped else newlines
+
+
+def _read_body(body: memoryview, table: RawTable, problems: Problems, skip: frozenset[str]) -> None:
+    n_cols = len(table.names)
+    first_line = table.header_line + 1
+    keys = [f"c{j}" for j in range(n_cols)]
+    ends_with_newline = bytes(body[-1:]) == b"\n"
+
+    def parse(threads: bool, types: pa.DataType):
+        invalid: list[tuple[int | None, int, str]] = []
+
+        def handler(row: Any) -> str:
+            invalid.append((row.number, row.actual_columns, row.text))
+            return "skip"
+
+        # Blank lines are kept as all-null rows (ignore_empty_lines=False), so every physical
+        # line is either a row or an invalid row and line numbers follow from row positions.
+        tab = pacsv.read_csv(
+            pa.BufferReader(pa.py_buffer(body)),
+            read_options=pacsv.ReadOptions(use_threads=threads, column_names=keys),
+            parse_options=pacsv.ParseOptions(invalid_row_handler=handler, ignore_empty_lines=False),
+            convert_options=pacsv.ConvertOptions(
+                column_types={
+                    k: pa.string() if n in skip else types
+                    for k, n in zip(keys, table.names, strict=True)
+                },
+                null_values=[""],
+                strings_can_be_null=True,
+                quoted_strings_can_be_null=True,
+            ),
+        )
+        return tab, invalid
+
+    try:
+        tab, invalid = parse(True, pa.float64())
+        typed = True
+        if invalid:  # row numbers are only known single-threaded
+            tab, invalid = parse(False, pa.float64())
+    except pa.ArrowInvalid:
+        typed = False
+        try:
+            tab, invalid = parse(False, pa.string())
+        except pa.ArrowInvalid as exc:  # e.g. an unterminated quote
+            problems.add(f"cannot be parsed as CSV: {exc}")
+            return
+
+    n_lines = tab.num_rows + len(invalid)
+    bad_lines = np.array([r[0] for r in invalid], dtype=np.int64) + table.header_line
+    last_line = table.header_line + n_lines
+    for (_, actual, text), line in zip(invalid, bad_lines, strict=True):
+        snippet = text if len(text) <= 60 else text[:57] + "..."
+        if int(line) == last_line and not ends_with_newline and actual < n_cols:
+            problems.add(
+                f"truncated last line: {actual} of {n_cols} fields and no final newline "
+                f"({snippet!r})",
+                int(line),
+            )
+        else:
+            problems.add(f"expected {n_cols} fields, found {actual} ({snippet!r})", int(line))
+    if invalid:
+        lines = np.setdiff1d(
+            np.arange(first_line, first_line + n_lines, dtype=np.int64),
+            bad_lines,
+            assume_unique=True,
+        )
+    else:
+        lines = np.arange(first_line, first_line + n_lines, dtype=np.int64)
+    trailing = _trailing_blank_lines(body)
+    if trailing:
+        tab = tab.slice(0, tab.num_rows - trailing)
+        lines = lines[: tab.num_rows]
+    if any(tab.column(k).null_count for k in keys):
+        all_null = np.ones(tab.num_rows, dtype=bool)
+        for k in keys:
+            all_null &= tab.column(k).is_null().to_numpy(zero_copy_only=False)
+        if all_null.any():
+            for line in lines[all_null]:
+                problems.add("blank line inside the data (remove it or fill it)", int(line))
+            keep = ~all_null
+            tab = tab.filter(pa.array(keep))
+            lines = lines[keep]
+    table.lines = lines
+
+    values: list[NDArray[np.float64]] = []
+    empties: list[NDArray[np.bool_]] = []
+    for j, key in enumerate(keys):
+        col = tab.column(key)
+        if table.names[j] in skip:
+            values.append(np.zeros(0))
+            empties.append(np.zeros(0, dtype=bool))
+            continue
+        if typed:
+            arr = col.to_numpy(zero_copy_only=False)
+            empty = (
+                col.is_null().to_numpy(zero_copy_only=False)
+                if col.null_count
+                else np.zeros(len(arr), dtype=bool)
+            )
+        else:
+            arr, reported = _strings_to_float(col, lines, (j + 1, table.names[j]), problems)
+            empty = col.is_null().to_numpy(zero_copy_only=False)
+        if empty.any():
+            problems.add_cells("empty cell", lines[empty], (j + 1, table.names[j]))
+        values.append(np.asarray(arr, dtype=np.float64))
+        empties.append(np.asarray(empty if typed else reported, dtype=bool))
+    table.values = values
+    table.empty = empties
+
+
+def _strings_to_float(
+    col: pa.ChunkedArray, lines: NDArray[np.int64], column: tuple[int, str], problems: Problems
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Convert a string column, reporting the cells that are not numbers."""
+    import pandas as pd
+
+    empty = col.is_null().to_numpy(zero_copy_only=False)
+    strings = pd.Series(col.to_numpy(zero_copy_only=False), dtype=object)
+    values = pd.to_numeric(strings, errors="coerce").to_numpy(dtype=np.float64, na_value=np.nan)
+    nan_literal = strings.str.strip().str.lower().isin(["nan", "+nan", "-nan"]).to_numpy()
+    bad = np.isnan(values) & ~empty & ~nan_literal
+    if bad.any():
+        idx = np.flatnonzero(bad)
+        examples = ", ".join(repr(strings.iloc[i]) for i in idx[:3])
+        problems.add_cells(f"not a number (e.g. {examples})", lines[idx], column)
+    return values, empty | bad
