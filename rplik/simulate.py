@@ -33,6 +33,7 @@ from rplik._validation import as_finite_array, check_positive
 from rplik.ctrl.feedforward import computed_torque, feedforward_torque
 from rplik.ctrl.pid import PidGains, design_gains, pid_controller
 from rplik.ctrl.plant import JointDrives, arm_plant, joint_accelerations
+from rplik.datasets.units import EncoderResolution
 from rplik.drives.foc import FocTuning, foc_drive, foc_initial_state
 from rplik.drives.params import load_motor
 from rplik.drives.reduced import reduced_torque_drive
@@ -48,7 +49,6 @@ __all__ = [
     "default_drives",
     "demo_helix",
     "simulate",
-    "write_encoder_log",
 ]
 
 CONTROLLERS = ("ff+pd", "ff+pid", "pd", "pid")
@@ -58,15 +58,15 @@ _UNIT_Q = ("rad", "m", "m")
 _UNIT_QD = ("rad_s", "m_s", "m_s")
 _UNIT_QDD = ("rad_s2", "m_s2", "m_s2")
 LOG_COLUMNS = (
-    ["t_s"]
-    + [f"q{j}_{u}" for j, u in zip((1, 2, 3), _UNIT_Q, strict=True)]
+    [f"enc{j}_counts" for j in (1, 2, 3)]
     + [f"qd{j}_{u}" for j, u in zip((1, 2, 3), _UNIT_QD, strict=True)]
     + [f"qdd{j}_{u}" for j, u in zip((1, 2, 3), _UNIT_QDD, strict=True)]
     + ["tau1_Nm", "f2_N", "f3_N"]
-    + [f"enc{j}_counts" for j in (1, 2, 3)]
     + [f"i{j}_A" for j in (1, 2, 3)]
     + [f"q{j}_ref_{u}" for j, u in zip((1, 2, 3), _UNIT_Q, strict=True)]
 )
+"""Columns of the written encoder log, after the time index ``t_s`` (the loader adds the
+SI positions ``q1_rad, q2_m, q3_m`` from the counts)."""
 
 
 def default_drives(motor: str = "Imc112M04", temperature_C: float = 95.0) -> JointDrives:
@@ -191,66 +191,38 @@ class SimulationResult:
         return np.sqrt(np.mean(self.error**2, axis=0))
 
     def to_frame(self) -> pd.DataFrame:
-        """The encoder log as a DataFrame with the :data:`LOG_COLUMNS` schema."""
-        cols = [self.t[:, None], self.q_meas, self.qd_meas, self.qdd_meas, self.tau_meas]
-        data = np.hstack(cols)
-        frame = pd.DataFrame(data, columns=LOG_COLUMNS[:13])
+        """The encoder log as a DataFrame in the rplik.datasets schema.
+
+        Indexed by ``t_s``; columns ``enc{j}_counts`` (int64, the positions: the loader turns
+        them into ``q1_rad, q2_m, q3_m`` with the resolutions in ``attrs["joints"]``),
+        velocities, accelerations, joint torque/forces, motor currents and the position
+        reference; ``attrs`` holds the metadata.
+        """
+        cols: dict[str, Any] = {}
         for j in range(3):
-            frame[f"enc{j + 1}_counts"] = self.counts[:, j]
+            cols[f"enc{j + 1}_counts"] = self.counts[:, j]
+        for j, u in enumerate(_UNIT_QD):
+            cols[f"qd{j + 1}_{u}"] = self.qd_meas[:, j]
+        for j, u in enumerate(_UNIT_QDD):
+            cols[f"qdd{j + 1}_{u}"] = self.qdd_meas[:, j]
+        for j, name in enumerate(("tau1_Nm", "f2_N", "f3_N")):
+            cols[name] = self.tau_meas[:, j]
         for j in range(3):
-            frame[f"i{j + 1}_A"] = self.i_meas[:, j]
+            cols[f"i{j + 1}_A"] = self.i_meas[:, j]
         for j, u in enumerate(_UNIT_Q):
-            frame[f"q{j + 1}_ref_{u}"] = self.q_ref[:, j]
+            cols[f"q{j + 1}_ref_{u}"] = self.q_ref[:, j]
+        frame = pd.DataFrame(cols, index=pd.Index(self.t, name="t_s"))
+        frame.attrs = dict(self.metadata)
         return frame
 
     def write_csv(self, path: str | Path) -> Path:
-        """Write the encoder log (``# key: value`` header, then CSV); returns the path."""
-        return write_encoder_log(path, self.to_frame(), self.metadata)
+        """Write the encoder log with :func:`rplik.datasets.save_encoder_log`; returns the path.
 
+        The file reads back with :func:`rplik.datasets.load_encoder_log`.
+        """
+        from rplik.datasets import save_encoder_log
 
-def write_encoder_log(path: str | Path, frame: pd.DataFrame, metadata: dict[str, Any]) -> Path:
-    """Write an encoder log: ``# key: value`` metadata lines, then the CSV table.
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        Output file (overwritten).
-    frame : pandas.DataFrame
-        Columns in the :data:`LOG_COLUMNS` schema.
-    metadata : dict
-        Header values (scalars or lists); written one per line as ``# key: value``.
-
-    Returns
-    -------
-    pathlib.Path
-
-    Examples
-    --------
-    >>> import tempfile, os
-    >>> f = pd.DataFrame({"t_s": [0.0, 0.001]})
-    >>> p = write_encoder_log(os.path.join(tempfile.mkdtemp(), "x.csv"), f, {"seed": 1})
-    >>> p.read_text().splitlines()[:2]
-    ['# seed: 1', 't_s']
-    """
-    path = Path(path)
-    lines = []
-    for key, value in metadata.items():
-        if isinstance(value, np.ndarray):
-            value = value.tolist()
-        if isinstance(value, (list, tuple)):
-            value = "[" + ", ".join(_fmt(v) for v in value) + "]"
-        lines.append(f"# {key}: {_fmt(value)}")
-    with path.open("w", newline="") as fh:
-        if lines:
-            fh.write("\n".join(lines) + "\n")
-        frame.to_csv(fh, index=False, float_format="%.10g", lineterminator="\n")
-    return path
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return repr(v)
-    return str(v)
+        return save_encoder_log(self.to_frame(), path)
 
 
 def closed_loop(
@@ -350,6 +322,7 @@ def closed_loop(
         inputs=inputs,
         outlist=outlist,
         outputs=outputs,
+        ignore_outputs=[f"arm.omega_m{j}" for j in (1, 2, 3)] if drive == "reduced" else None,
         name="closed_loop",
     )
 
@@ -528,39 +501,63 @@ def simulate(
     t_cmd = t_fb + (feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else 0.0)
 
     rng = np.random.default_rng(seed)
-    r = drives.ratio
-    scale = counts_per_rev * r / (2.0 * math.pi)
+    trs = drives.transmissions
+    resolutions = [
+        EncoderResolution(
+            counts_per_rev=int(counts_per_rev), gear_ratio=tr.gear_ratio, lead_m=tr.lead_m_per_rev
+        )
+        for tr in trs
+    ]
     q_noisy = q + rng.standard_normal(q.shape) * noise.position
-    counts = np.round(q_noisy * scale).astype(np.int64)
-    q_meas = counts / scale
+    counts = np.column_stack(
+        [np.round(q_noisy[:, j] / res.si_per_count) for j, res in enumerate(resolutions)]
+    ).astype(np.int64)
+    q_meas = np.column_stack([res.to_si(counts[:, j]) for j, res in enumerate(resolutions)])
     qd_meas = qd + rng.standard_normal(q.shape) * noise.velocity
     qdd_meas = qdd + rng.standard_normal(q.shape) * noise.acceleration
     tau_meas = tau + rng.standard_normal(q.shape) * noise.torque
     i_meas = i_q + rng.standard_normal(q.shape) * noise.current
 
-    trs = drives.transmissions
+    k_t = [tuning.gains(m)["k_t"] for m in drives.motors]
+    joints: dict[int, dict[str, Any]] = {}
+    for j, tr in enumerate(trs):
+        entry: dict[str, Any] = {
+            "type": "revolute" if tr.kind == "gear" else "prismatic",
+            "counts_per_rev": int(counts_per_rev),
+            "gear_ratio": float(tr.gear_ratio),
+        }
+        if tr.lead_m_per_rev is not None:
+            entry["lead_m"] = float(tr.lead_m_per_rev)
+        entry.update(
+            {
+                "efficiency": float(tr.efficiency),
+                "torque_constant_Nm_A": float(k_t[j]),
+                "motor_inertia_kg_m2": float(drives.rotor_inertia[j]),
+                "motor": drives.motors[j].name,
+                "motor_temperature_C": drives.motors[j].resistance_temperature_C,
+                "kp": float(gains.kp[j]),
+                "kd": float(gains.kd[j]),
+                "ki": float(gains.ki[j]),
+            }
+        )
+        joints[j + 1] = entry
     meta: dict[str, Any] = {
+        "robot": "RPP cylindrical arm (joint 1 revolute, joints 2-3 prismatic)",
         "generator": "rplik.simulate",
         "controller": controller,
         "drive_model": drive,
-        "motor_set": [m.name for m in drives.motors],
-        "motor_temperature_C": [m.resistance_temperature_C for m in drives.motors],
-        "counts_per_rev": [int(counts_per_rev)] * 3,
-        "gear_ratio": [trs[0].gear_ratio, trs[1].gear_ratio, trs[2].gear_ratio],
-        "lead_m_per_rev": [None, trs[1].lead_m_per_rev, trs[2].lead_m_per_rev],
-        "transmission_efficiency": [tr.efficiency for tr in trs],
         "sample_rate_Hz": float(1.0 / np.median(np.diff(tt))),
         "seed": seed,
-        "kp": gains.kp.tolist(),
-        "kd": gains.kd.tolist(),
-        "ki": gains.ki.tolist(),
-        "current_bandwidth_rad_s": tuning.current_bandwidth,
-        "noise_position": noise.position.tolist(),
-        "noise_velocity": noise.velocity.tolist(),
-        "noise_acceleration": noise.acceleration.tolist(),
-        "noise_torque": noise.torque.tolist(),
-        "noise_current": noise.current.tolist(),
+        "current_bandwidth_rad_s": float(tuning.current_bandwidth),
         "current_signal": "q-axis (torque-producing) stator current, dq amplitude, A",
+        "noise_std": {
+            "position": noise.position.tolist(),
+            "velocity": noise.velocity.tolist(),
+            "acceleration": noise.acceleration.tolist(),
+            "torque": noise.torque.tolist(),
+            "current": noise.current.tolist(),
+        },
+        "joints": joints,
     }
     meta.update(extra_metadata or {})
     return SimulationResult(

@@ -1,0 +1,195 @@
+"""``rplik simulate``: the arm with its induction-motor drives follows a reference; writes a log."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+__all__ = ["register"]
+
+CONTROLLERS = ("ff+pd", "ff+pid", "pd", "pid")
+
+
+def _nonneg_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite non-negative number, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = _nonneg_float(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``simulate`` subcommand."""
+    parser = subparsers.add_parser(
+        "simulate",
+        help="simulate the arm with its induction-motor drives and write an encoder log",
+        description=(
+            "Simulate the RPP arm driven by three field-oriented induction-motor drives "
+            "(reduced linear drive model by default, full dq machine with --drive foc) "
+            "following a joint reference under computed-torque feedforward and PD/PID "
+            "feedback, and write the encoder log (counts, velocities, accelerations, joint "
+            "torques/forces, motor currents, references) as CSV with a metadata header."
+        ),
+    )
+    parser.add_argument(
+        "--trajectory",
+        default="helix",
+        metavar="helix|FILE.csv",
+        help="'helix' (rplik.trajectory.helix) or a CSV with t_s, q1_rad, q2_m, q3_m, "
+        "qd1_rad_s, ..., qdd3_m_s2 columns (default helix)",
+    )
+    parser.add_argument("--out", type=Path, required=True, metavar="LOG.csv", help="output CSV")
+    parser.add_argument(
+        "--duration", type=_positive_float, default=20.0, help="helix duration, s (default 20)"
+    )
+    parser.add_argument(
+        "--rate", type=_positive_float, default=1000.0, help="helix sample rate, Hz (default 1000)"
+    )
+    parser.add_argument("--controller", choices=CONTROLLERS, default="ff+pd")
+    parser.add_argument(
+        "--drive", choices=("reduced", "foc"), default="reduced", help="drive model"
+    )
+    parser.add_argument(
+        "--motor", default="Imc112M04", help="motor parameter set (rplik.drives.list_motors())"
+    )
+    parser.add_argument(
+        "--bandwidth-hz", type=_positive_float, default=2.0, help="feedback bandwidth, Hz"
+    )
+    parser.add_argument(
+        "--counts-per-rev", type=_positive_int, default=8192, help="encoder counts per motor rev"
+    )
+    parser.add_argument("--seed", type=int, default=None, help="noise seed")
+    for name, unit in (
+        ("position", "rad or m"),
+        ("velocity", "rad/s or m/s"),
+        ("acceleration", "rad/s^2 or m/s^2"),
+        ("torque", "N m or N"),
+        ("current", "A"),
+    ):
+        parser.add_argument(
+            f"--noise-{name}",
+            type=_nonneg_float,
+            default=0.0,
+            metavar="STD",
+            help=f"sensor noise standard deviation, {unit} (default 0)",
+        )
+    parser.set_defaults(func=run)
+
+
+def _reference(args: argparse.Namespace) -> tuple[Any, ...]:
+    import numpy as np
+
+    from rplik.exceptions import DataFormatError
+
+    if args.trajectory == "helix":
+        from rplik.trajectory import helix
+
+        traj = helix(duration=args.duration, rate_hz=args.rate)
+        return traj.t, traj.q, traj.qd, traj.qdd, "rplik.trajectory.helix"
+    path = Path(args.trajectory)
+    if not path.is_file():
+        raise DataFormatError(
+            f"--trajectory must be 'helix' or an existing CSV file. Got {args.trajectory!r}."
+        )
+    import pandas as pd
+
+    try:
+        df = pd.read_csv(path, comment="#")
+    except (ValueError, OSError) as exc:
+        raise DataFormatError(f"{path}: cannot read the trajectory CSV: {exc}") from exc
+    names = [
+        ["q1_rad", "q2_m", "q3_m"],
+        ["qd1_rad_s", "qd2_m_s", "qd3_m_s"],
+        ["qdd1_rad_s2", "qdd2_m_s2", "qdd3_m_s2"],
+    ]
+    missing = [c for c in ["t_s", *(c for cols in names for c in cols)] if c not in df.columns]
+    if missing:
+        raise DataFormatError(
+            f"{path}: the trajectory CSV lacks column(s) {missing}",
+            [f"{path}: line 1: no column '{c}'" for c in missing],
+        )
+    arrays = []
+    for cols in [["t_s"], *names]:
+        try:
+            arr = df[cols].to_numpy(dtype=float)
+        except ValueError as exc:
+            raise DataFormatError(f"{path}: non-numeric values in {cols}: {exc}") from exc
+        bad = np.argwhere(~np.isfinite(arr))
+        if bad.size:
+            i, k = bad[0]
+            raise DataFormatError(
+                f"{path}: line {i + 2 + _comment_lines(path)}, column '{cols[k]}': "
+                "missing or non-finite value"
+            )
+        arrays.append(arr)
+    return arrays[0][:, 0], arrays[1], arrays[2], arrays[3], str(path)
+
+
+def _comment_lines(path: Path) -> int:
+    n = 0
+    with path.open() as fh:
+        for line in fh:
+            if not line.startswith("#"):
+                break
+            n += 1
+    return n
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the simulation and write the log; returns the exit code."""
+    import math
+
+    import numpy as np
+
+    from rplik.simulate import SensorNoise, default_drives, simulate
+
+    t, q, qd, qdd, source = _reference(args)
+    noise = SensorNoise(
+        position=args.noise_position,
+        velocity=args.noise_velocity,
+        acceleration=args.noise_acceleration,
+        torque=args.noise_torque,
+        current=args.noise_current,
+    )
+    res = simulate(
+        t,
+        q,
+        qd,
+        qdd,
+        drives=default_drives(args.motor),
+        controller=args.controller,
+        bandwidth=2.0 * math.pi * args.bandwidth_hz,
+        drive=args.drive,
+        counts_per_rev=args.counts_per_rev,
+        noise=noise,
+        seed=args.seed,
+        extra_metadata={"trajectory": source},
+    )
+    path = res.write_csv(args.out)
+    rms = res.rms_error()
+    print(
+        f"wrote {path} ({t.size} samples); RMS tracking error "
+        f"q1 {rms[0]:.3g} rad, q2 {rms[1]:.3g} m, q3 {rms[2]:.3g} m; "
+        f"peak motor torques {np.abs(res.T_e).max(axis=0).round(3).tolist()} N m"
+    )
+    return 0
