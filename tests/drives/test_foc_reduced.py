@@ -1,0 +1,86 @@
+"""Field-oriented drive: orientation, current loop, and the reduced linear model against it."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+from rplik.drives import (
+    FocTuning,
+    foc_drive,
+    foc_initial_state,
+    load_motor,
+    reduced_speed_drive,
+    reduced_torque_drive,
+)
+
+MOTOR = load_motor("Imc112M04", temperature_C=95.0)
+IVP = {"rtol": 1e-9, "atol": 1e-10}
+
+
+def test_initial_state_is_an_equilibrium():
+    for mode in ("torque", "speed"):
+        drv = foc_drive(MOTOR, mode=mode)
+        x0 = foc_initial_state(drv, MOTOR, omega_m=80.0, T_e=12.0)
+        u = [80.0 if mode == "speed" else 12.0, 12.0]
+        assert np.max(np.abs(drv.dynamics(0.0, x0, u))) < 1e-9
+        y = drv.output(0.0, x0, u)
+        assert y[1] == pytest.approx(12.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("step", [2.0, -3.0])
+def test_torque_step_follows_first_order_lag_and_keeps_orientation(step):
+    tuning = FocTuning()
+    drv = foc_drive(MOTOR, tuning, mode="torque", mechanical=False)
+    red = reduced_torque_drive(MOTOR, tuning)
+    t0, w = 10.0, 60.0
+    x0 = foc_initial_state(drv, MOTOR, tuning, omega_m=w, T_e=t0)
+    t = np.linspace(0.0, 0.02, 2001)
+    u = np.vstack([np.full(t.size, t0 + step), np.full(t.size, w)])
+    res = control.input_output_response(
+        drv, t, u, x0, solve_ivp_method="LSODA", solve_ivp_kwargs=IVP
+    )
+    lin = control.input_output_response(red, t, u[0] - t0, [0.0])
+    te = res.outputs[1]
+    assert np.max(np.abs(te - t0 - lin.outputs[0])) < 5e-3 * abs(step)  # measured 0.12 %
+    assert np.max(np.abs(res.outputs[5])) < 1e-6  # psi_rq stays zero: field oriented
+
+
+def test_reduced_speed_model_matches_nonlinear_drive_for_small_steps():
+    tuning = FocTuning()
+    drv = foc_drive(MOTOR, tuning, mode="speed")
+    red = reduced_speed_drive(MOTOR, tuning)
+    w0, load = 100.0, 10.0
+    x0 = foc_initial_state(drv, MOTOR, tuning, omega_m=w0, T_e=load)
+    t = np.linspace(0.0, 0.5, 5001)
+    d_ref = 2.0 * (t > 0.01)
+    d_load = 1.0 * (t > 0.25)
+    u = np.vstack([w0 + d_ref, load + d_load])
+    res = control.input_output_response(
+        drv, t, u, x0, solve_ivp_method="LSODA", solve_ivp_kwargs=IVP
+    )
+    lin = control.input_output_response(red, t, np.vstack([d_ref, d_load]), np.zeros(3))
+    dw = res.outputs[0] - w0
+    assert np.max(np.abs(dw - lin.outputs[0])) < 0.01 * np.max(np.abs(dw))
+    dt_e = res.outputs[1] - load
+    assert np.max(np.abs(dt_e - lin.outputs[1])) < 0.03 * np.max(np.abs(dt_e))
+    assert dw[-1] == pytest.approx(2.0, abs=0.05)  # integral action rejects the load step
+
+
+def test_reduced_models_are_named_state_space():
+    red = reduced_torque_drive(MOTOR, mechanical=True)
+    assert isinstance(red, control.StateSpace)
+    assert red.input_labels == ["T_ref", "tau_load"]
+    assert red.output_labels == ["omega_m", "T_e", "i_sq"]
+    assert reduced_speed_drive(MOTOR).state_labels == ["T_e", "omega_m", "xi_w"]
+    assert np.all(np.real(reduced_speed_drive(MOTOR).poles()) < 0)
+
+
+def test_bad_mode_and_tuning_are_refused():
+    from rplik.exceptions import ParameterError
+
+    with pytest.raises(ParameterError, match="'mode'"):
+        foc_drive(MOTOR, mode="position")
+    with pytest.raises(ParameterError, match="current_bandwidth"):
+        FocTuning(current_bandwidth=-1.0)
