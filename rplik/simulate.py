@@ -322,9 +322,16 @@ def closed_loop(
         inputs=inputs,
         outlist=outlist,
         outputs=outputs,
-        ignore_outputs=[f"arm.omega_m{j}" for j in (1, 2, 3)] if drive == "reduced" else None,
+        ignore_outputs=_unused_outputs(drive),
         name="closed_loop",
     )
+
+
+def _unused_outputs(drive: str) -> list[str]:
+    if drive == "reduced":
+        return [f"arm.omega_m{j}" for j in (1, 2, 3)]
+    names = ("omega_m", "i_sd", "psi_rd", "psi_rq", "T_cmd")
+    return [f"drive{j}.{n}" for j in (1, 2, 3) for n in names]
 
 
 def _initial_state(sys, drives, tuning, drive, q0, qd0, t0_torque) -> NDArray[np.float64]:

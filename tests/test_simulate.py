@@ -1,0 +1,169 @@
+"""Closed-loop simulation: tracking, equivalence of the fast path, encoder log."""
+
+from __future__ import annotations
+
+import warnings
+
+import control
+import numpy as np
+import pytest
+
+from rplik.ctrl import design_gains
+from rplik.datasets import load_encoder_log
+from rplik.drives import FocTuning
+from rplik.exceptions import NonFiniteError, ParameterError, ShapeError
+from rplik.manipulator import CylindricalManipulator
+from rplik.simulate import (
+    SensorNoise,
+    _initial_state,
+    _ReducedLoop,
+    closed_loop,
+    default_drives,
+    demo_helix,
+    simulate,
+)
+from rplik.trajectory import helix
+
+ARM = CylindricalManipulator()
+DRIVES = default_drives()
+
+
+@pytest.fixture(scope="module")
+def helix_ref():
+    traj = helix(rate_hz=200.0)
+    return traj.t, traj.q, traj.qd, traj.qdd
+
+
+@pytest.fixture(scope="module")
+def helix_runs(helix_ref):
+    return {c: simulate(*helix_ref, controller=c, seed=0) for c in ("ff+pd", "pd")}
+
+
+def test_computed_torque_cuts_helix_tracking_error_fivefold(helix_runs):
+    ff, pd_only = helix_runs["ff+pd"].rms_error(), helix_runs["pd"].rms_error()
+    # measured: FF+PD ~[1.2e-6 rad, 2.5e-7 m, 1.0e-6 m], PD ~[1.5e-3 rad, 1.6e-2 m, 1.1e-3 m]
+    assert np.all(ff * 5 < pd_only)
+    assert np.all(pd_only > 0)
+
+
+def test_logged_torques_are_the_arm_inverse_dynamics(helix_runs):
+    res = helix_runs["ff+pd"]
+    tau = ARM.inverse_dynamics(res.q, res.qd, res.qdd)
+    assert np.allclose(tau, res.tau, rtol=1e-9, atol=1e-9)
+    # joint 2 carries m2 + m3 against gravity
+    m23 = ARM.masses[1] + ARM.masses[2]
+    assert np.allclose(res.tau[:, 1], m23 * (res.qdd[:, 1] + ARM.g), rtol=1e-6)
+
+
+@pytest.mark.parametrize("controller", ["ff+pd", "ff+pid", "pd", "pid"])
+def test_fused_rhs_equals_the_interconnect(controller, rng):
+    tuning = FocTuning()
+    gains = design_gains(ARM, DRIVES, integral=controller.endswith("pid"))
+    use_ff = controller.startswith("ff")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sys = closed_loop(ARM, DRIVES, gains, feedforward=use_ff)
+    t, q, qd, qdd = demo_helix(2.0, 50.0)
+    from rplik.ctrl import feedforward_torque
+
+    t_ff = feedforward_torque(ARM, DRIVES, q, qd, qdd) if use_ff else np.zeros_like(q)
+    loop = _ReducedLoop(ARM, DRIVES, gains, tuning, t, q, qd, t_ff)
+    for k in rng.integers(0, t.size, 5):
+        x = rng.normal(size=sys.nstates) * 0.3
+        x[list(sys.state_labels).index("arm_q2")] = 0.4
+        u = np.r_[q[k], qd[k]] if not use_ff else np.r_[q[k], qd[k], qdd[k]]
+        dx = sys.dynamics(t[k], x, u)
+        ref = np.r_[q[k], qd[k], t_ff[k]]
+        dx_fast = loop.rhs_at(loop.from_interconnect_state(x, sys.state_labels), ref)
+        assert np.allclose(
+            loop.from_interconnect_state(dx, sys.state_labels), dx_fast, rtol=1e-10, atol=1e-10
+        )
+
+
+def test_fast_path_equals_input_output_response_of_the_interconnect():
+    """The fused right-hand side integrates to the same motion as python-control's own run.
+
+    The two interpolate the reference differently between samples (cubic spline vs linear),
+    which leaves differences of order dt² (measured 6e-4 of the error at 200 Hz).
+    """
+    t, q, qd, qdd = demo_helix(0.2, 200.0, turns=0.05, rise=0.05)
+    res = simulate(t, q, qd, qdd, controller="pd", rtol=1e-9, atol=1e-11)
+    gains = design_gains(ARM, DRIVES)
+    sys = closed_loop(ARM, DRIVES, gains, feedforward=False)
+    t_hold = res.T_e[0]
+    x0 = _initial_state(sys, DRIVES, FocTuning(), "reduced", q[0], qd[0], t_hold)
+    ref = control.input_output_response(
+        sys,
+        t,
+        np.hstack([q, qd]).T,
+        x0,
+        solve_ivp_method="Radau",
+        solve_ivp_kwargs={"rtol": 1e-8, "atol": 1e-10},
+    )
+    diff = np.abs(ref.outputs[0:3].T - res.q).max(axis=0)
+    assert np.all(diff < 2e-3 * np.abs(res.error).max(axis=0))
+
+
+def test_encoder_quantisation_and_seeded_noise():
+    t, q, qd, qdd = demo_helix(1.0, 100.0, turns=0.1, rise=0.1)
+    clean = simulate(t, q, qd, qdd, counts_per_rev=1024)
+    step = np.array([2 * np.pi / (1024 * 50), 0.05 / 1024, 0.05 / 1024])
+    assert np.all(np.abs(clean.q_meas - clean.q) <= step / 2 + 1e-15)
+    noise = SensorNoise(position=1e-4, velocity=1e-3, torque=0.5, current=0.02)
+    a = simulate(t, q, qd, qdd, noise=noise, seed=7)
+    b = simulate(t, q, qd, qdd, noise=noise, seed=7)
+    c = simulate(t, q, qd, qdd, noise=noise, seed=8)
+    assert np.array_equal(a.counts, b.counts) and np.array_equal(a.i_meas, b.i_meas)
+    assert not np.array_equal(a.counts, c.counts)
+    assert np.std(a.tau_meas - a.tau) == pytest.approx(0.5, rel=0.2)
+    assert np.array_equal(a.q, c.q)  # noise never enters the dynamics
+
+
+def test_log_round_trips_through_the_datasets_loader(tmp_path):
+    t, q, qd, qdd = demo_helix(0.5, 100.0, turns=0.05, rise=0.05)
+    res = simulate(t, q, qd, qdd, noise=SensorNoise(current=0.01), seed=3)
+    path = res.write_csv(tmp_path / "log.csv")
+    df = load_encoder_log(path)
+    assert np.array_equal(df.index.to_numpy(), t)
+    assert np.array_equal(df["enc2_counts"].to_numpy(), res.counts[:, 1])
+    assert np.array_equal(df["q2_m"].to_numpy(), res.q_meas[:, 1])
+    assert np.array_equal(df["i3_A"].to_numpy(), res.i_meas[:, 2])
+    assert np.array_equal(df["q1_ref_rad"].to_numpy(), q[:, 0])
+    assert df.attrs["seed"] == 3
+    assert df.attrs["joints"][2]["lead_m"] == 0.05
+
+
+@pytest.mark.slow
+def test_full_foc_drives_agree_with_reduced_drives():
+    t, q, qd, qdd = demo_helix(0.15, 1000.0, turns=0.02, rise=0.02)
+    red = simulate(t, q, qd, qdd, controller="ff+pd")
+    full = simulate(t, q, qd, qdd, controller="ff+pd", drive="foc", rtol=1e-6, atol=1e-8)
+    assert np.allclose(full.q, red.q, atol=1e-5)
+    assert np.allclose(full.T_e, red.T_e, atol=0.02 * np.abs(red.T_e).max())
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "exc", "match"),
+    [
+        ({"controller": "lqr"}, ParameterError, "'controller'"),
+        ({"drive": "dc"}, ParameterError, "'drive'"),
+        ({"counts_per_rev": 0}, ParameterError, "counts_per_rev"),
+        ({"counts_per_rev": 10.5}, ParameterError, "counts_per_rev"),
+    ],
+)
+def test_bad_options_are_refused(kwargs, exc, match):
+    t, q, qd, qdd = demo_helix(0.1, 100.0)
+    with pytest.raises(exc, match=match):
+        simulate(t, q, qd, qdd, **kwargs)
+
+
+def test_bad_reference_arrays_are_refused():
+    t, q, qd, qdd = demo_helix(0.1, 100.0)
+    with pytest.raises(ShapeError, match="'q_ref'"):
+        simulate(t, q[:, :2], qd, qdd)
+    with pytest.raises(ParameterError, match="increasing"):
+        simulate(t[::-1], q, qd, qdd)
+    bad = qdd.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(NonFiniteError, match="'qdd_ref'"):
+        simulate(t, q, qd, bad)
