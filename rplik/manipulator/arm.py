@@ -70,7 +70,7 @@ class CylindricalManipulator:
     --------
     >>> import numpy as np
     >>> arm = CylindricalManipulator()
-    >>> (arm.fkine([0.0, 0.2, 0.3]) + 0.0).round(6).tolist()  # + 0.0: no signed zero
+    >>> (arm.fkine([0.0, 0.2, 0.3]).round(6) + 0.0).tolist()  # + 0.0 drops the sign of -0.0
     [0.0, 0.65, 0.445]
     >>> arm.ikine([-0.65, 0.0, 0.445]).round(6).tolist()  # theta1 = +90 deg
     [1.570796, 0.2, 0.3]
@@ -229,6 +229,11 @@ class CylindricalManipulator:
         """Linear-velocity Jacobian(s) ``(3, 3)`` or ``(n, 3, 3)``: ``p_dot = J q_dot``."""
         qq, single = as_trajectory(q, "q", owner="CylindricalManipulator.jacobian")
         return _squeeze(kinematics.linear_jacobian(qq, self._geo), single)
+
+    def jacobian_dot_qd(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+        """The velocity-product term ``dJ/dt qd`` of ``p_ddot = J qdd + dJ/dt qd``, m/s²."""
+        (qq, qqd), single = _trajectories("jacobian_dot_qd", q=q, qd=qd)
+        return _squeeze(kinematics.jacobian_dot_qd(qq, qqd, self._geo), single)
 
     def geometric_jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
         """Geometric Jacobian(s) ``(6, 3)`` or ``(n, 6, 3)``: ``[v; omega] = J q_dot``."""
