@@ -153,6 +153,18 @@ PAPER_NOISE_CASES: tuple[tuple[str, NoiseSpec], ...] = (
 def case_seed(seed: int, label: str) -> np.random.SeedSequence:
     """The seed sequence of one named case: independent of the other cases and their order.
 
+    Parameters
+    ----------
+    seed : int
+        The experiment's seed.
+    label : str
+        The case's label (e.g. ``"noisy"``); its CRC-32 is the spawn key.
+
+    Returns
+    -------
+    numpy.random.SeedSequence
+        The same for the same ``(seed, label)``, whatever other cases exist.
+
     Examples
     --------
     >>> a = case_seed(0, "noisy").generate_state(1)

@@ -152,13 +152,38 @@ class SimulationResult:
 
     Attributes
     ----------
-    t : (n,) s.  q, qd, qdd : simulated joint motion (rad, m; /s; /s²).
-    q_ref, qd_ref, qdd_ref : the reference.  tau : joint torque/forces on the arm (N·m, N).
-    T_e : motor electromagnetic torques (N·m).  T_cmd : commanded motor torques (N·m).
-    i_q : torque-producing (q-axis) motor currents, A (dq amplitude).
-    counts : encoder counts (int64).  q_meas, qd_meas, qdd_meas, tau_meas, i_meas : the
-    logged measurements (quantised and noisy).  metadata : dict for the log header.
-    system : the closed-loop ``control.InterconnectedSystem`` that was simulated.
+    t : numpy.ndarray, shape (n,)
+        Sample times, s.
+    q, qd, qdd : numpy.ndarray, shape (n, 3)
+        Simulated joint motion (rad, m, m; /s; /s²).
+    q_ref, qd_ref, qdd_ref : numpy.ndarray, shape (n, 3)
+        The reference, same units.
+    tau : numpy.ndarray, shape (n, 3)
+        Joint torque/forces the transmissions apply to the arm (N·m, N, N).
+    T_e, T_cmd : numpy.ndarray, shape (n, 3)
+        Motor electromagnetic and commanded torques, N·m.
+    i_q : numpy.ndarray, shape (n, 3)
+        Torque-producing (q-axis) motor currents, A (dq amplitude).
+    counts : numpy.ndarray of int64, shape (n, 3)
+        Encoder counts on the motor shafts.
+    q_meas, qd_meas, qdd_meas, tau_meas, i_meas : numpy.ndarray, shape (n, 3)
+        The logged measurements (positions from the quantised counts; noise as configured).
+    metadata : dict
+        The log header (resolutions, torque constants, gains, seed, noise levels, drive model).
+    system : control.InterconnectedSystem
+        The closed loop that was simulated.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 0.5, 51)
+    >>> q = np.column_stack([0.2 * t**2, 0.3 + 0.1 * t**2, 0.4 + 0 * t])
+    >>> qd = np.column_stack([0.4 * t, 0.2 * t, 0 * t])
+    >>> qdd = np.column_stack([0.4 + 0 * t, 0.2 + 0 * t, 0 * t])
+    >>> res = simulate(t, q, qd, qdd, seed=1)
+    >>> res.q.shape, res.counts.dtype.name, res.rms_error().shape
+    ((51, 3), 'int64', (3,))
+    >>> list(res.to_frame().columns[:3])
+    ['enc1_counts', 'enc2_counts', 'enc3_counts']
     """
 
     t: NDArray[np.float64]

@@ -36,6 +36,16 @@ __all__ = ["FocTuning", "foc_controller", "foc_drive", "foc_initial_state", "rat
 def rated_flux(params: InductionMotorParams) -> float:
     """Rotor flux at no load on the rated supply, ``Lm V_peak / (w_s Ls)``, Wb (approximately).
 
+    Parameters
+    ----------
+    params : InductionMotorParams
+        The machine (inductances in H, rated supply voltage and frequency).
+
+    Returns
+    -------
+    float
+        Rotor flux linkage, Wb (dq amplitude).
+
     Examples
     --------
     >>> from rplik.drives import load_motor

@@ -49,6 +49,14 @@ class RatedData:
         Winding temperature at which the rated data hold, degC.
     alpha20_stator_per_K, alpha20_rotor_per_K : float
         Linear temperature coefficients of the stator and rotor resistances at 20 degC, 1/K.
+    note : str
+        Free-text remark of the record (materials, where the values were read).
+
+    Examples
+    --------
+    >>> rated = load_motor("Imc112M04").rated
+    >>> rated.I_A, rated.T_Nm, rated.operating_temperature_C  # A, N·m, degC
+    (8.493, 26.682, 95.0)
     """
 
     I_A: float
@@ -241,6 +249,11 @@ def _records() -> dict[str, dict[str, Any]]:
 
 def list_motors() -> list[str]:
     """Names of the motor parameter sets shipped with rplik.
+
+    Returns
+    -------
+    list of str
+        Sorted names, each accepted by :func:`load_motor`.
 
     Examples
     --------

@@ -118,6 +118,11 @@ def default_transmissions() -> tuple[Transmission, Transmission, Transmission]:
     Joint 1: gear ``N = 50``, η = 0.9 (50 deg/s at the joint is 417 rpm at the motor).
     Joints 2 and 3: ball screws of lead 50 mm, η = 0.9 (1 m/s is 1200 rpm at the motor).
 
+    Returns
+    -------
+    tuple of Transmission
+        One per joint; ``ratio`` in rad/rad (joint 1) and rad/m (joints 2 and 3).
+
     Examples
     --------
     >>> [round(t.ratio, 2) for t in default_transmissions()]
