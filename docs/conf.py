@@ -44,6 +44,10 @@ myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 3
 # "off": notebooks are executed by the test suite (nbclient), never by the site build.
 nb_execution_mode = "cache" if os.environ.get("RPLIK_DOCS_EXECUTE") == "1" else "off"
+if nb_execution_mode != "off":  # the kernels import this checkout's rplik, installed or not
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        p for p in (str(ROOT), os.environ.get("PYTHONPATH", "")) if p
+    )
 nb_execution_timeout = 120
 nb_execution_raise_on_error = True
 
