@@ -19,7 +19,7 @@ from rplik.exceptions import RplikError
 __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``rplik --help`` lists them.
-SUBCOMMANDS: tuple[str, ...] = ("reproduce", "identify")
+SUBCOMMANDS: tuple[str, ...] = ("reproduce", "simulate", "identify")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -23,7 +23,7 @@ from rplik.manipulator import CylindricalManipulator
 from rplik.noise import PAPER_NOISE_CASES, case_seed, measure
 from rplik.trajectory import helix
 
-__all__ = ["helix_log", "measured_helix_log"]
+__all__ = ["closed_loop_log", "helix_log", "measured_helix_log"]
 
 _JOINT = ("q1_rad", "q2_m", "q3_m")
 _CASES = dict(PAPER_NOISE_CASES)
@@ -134,3 +134,78 @@ register_builder(
     references `q{j}_ref_*`. Floats rounded to 12 significant digits.
     """,
 )(lambda: measured_helix_log("outliers"))
+
+
+#: Sensor noise of the shipped closed-loop logs: N·m on joint 1, N on joints 2-3, A.
+CLOSED_LOOP_TORQUE_NOISE = (0.2, 1.0, 0.5)
+CLOSED_LOOP_CURRENT_NOISE = 0.01
+
+
+def closed_loop_log(reference: str) -> pd.DataFrame:
+    """An encoder log of the arm and its induction-motor drives in closed loop.
+
+    Computed-torque feedforward plus PD (:func:`rplik.simulate.simulate`, reduced
+    drives, 8192-count motor encoders) following ``reference``: ``"helix"`` (the
+    reproduction's helix) or ``"excitation"`` (the Fourier excitation of
+    :func:`rplik.identification.design_excitation` with seed 0, two periods).
+    White sensor noise on the logged torques/forces and currents, seed 0.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The simulation's log (:meth:`rplik.simulate.SimulationResult.to_frame`), floats
+        rounded to 12 significant digits.
+
+    Examples
+    --------
+    >>> df = closed_loop_log("helix")
+    >>> [c for c in df.columns if c.startswith("enc")]
+    ['enc1_counts', 'enc2_counts', 'enc3_counts']
+    """
+    from rplik.simulate import SensorNoise, simulate
+
+    arm = CylindricalManipulator()
+    if reference == "helix":
+        traj = helix(arm)
+        t, q, qd, qdd = traj.t, traj.q, traj.qd, traj.qdd
+    elif reference == "excitation":
+        from rplik.identification import design_excitation
+
+        fourier = design_excitation(arm, seed=0).trajectory
+        t = np.linspace(0.0, 2 * fourier.period, round(2 * fourier.period * 1000) + 1)
+        q, qd, qdd = fourier.evaluate(t)
+    else:
+        raise ValueError(f"unknown reference {reference!r}")
+    noise = SensorNoise(torque=CLOSED_LOOP_TORQUE_NOISE, current=CLOSED_LOOP_CURRENT_NOISE)
+    result = simulate(t, q, qd, qdd, arm=arm, controller="ff+pd", noise=noise, seed=0)
+    frame = result.to_frame()
+    rounded = {
+        c: (frame[c].to_numpy() if c.startswith("enc") else _round12(frame[c].to_numpy()))
+        for c in frame.columns
+    }
+    df = pd.DataFrame(rounded, index=pd.Index(_round12(frame.index.to_numpy()), name="t_s"))
+    df.attrs = dict(frame.attrs)
+    df.attrs["generator"] = f"rplik.datasets.helix_logs.closed_loop_log({reference!r})"
+    return df
+
+
+_CLOSED_LOOP_TEXT = """
+    The default arm with its three induction-motor drives (reduced drive model, 4 kW motors,
+    50:1 gear on joint 1, 50 mm/rev ball screws on joints 2-3; see docs/drives.md) in closed
+    loop with computed-torque feedforward plus PD, made by `rplik.simulate.simulate(...,
+    controller="ff+pd", seed=0)`. Positions are 8192-count motor-encoder readings (the loader
+    adds `q1_rad, q2_m, q3_m`); torques/forces carry white noise of 0.2 N·m, 1 N, 0.5 N and the
+    q-axis currents 0.01 A; the position references are kept as `q{j}_ref_*`.
+    """
+
+register_builder(
+    "helix_closed_loop",
+    "Closed-loop log of the reproduction's helix (20 s, 1 kHz). " + _CLOSED_LOOP_TEXT,
+)(lambda: closed_loop_log("helix"))
+
+register_builder(
+    "excitation_closed_loop",
+    "Closed-loop log of an identification excitation: the Fourier trajectory of "
+    "`rplik.identification.design_excitation(seed=0)`, two 10 s periods at 1 kHz. "
+    + _CLOSED_LOOP_TEXT,
+)(lambda: closed_loop_log("excitation"))

@@ -64,3 +64,24 @@ def test_trajectory_from_frame_needs_its_columns() -> None:
     df = load_dataset("helix").drop(columns=["qd2_m_s"])
     with pytest.raises(DataFormatError, match="qd2_m_s"):
         Trajectory.from_frame(df, ARM)
+
+
+def test_closed_loop_excitation_log_identifies_the_arm() -> None:
+    """The shipped closed-loop log carries the default arm: LS recovers its base parameters."""
+    from rplik.identification import identify_rpp, rpp_signals
+
+    _, q, qd, qdd, tau, _ = rpp_signals(load_dataset("excitation_closed_loop"))
+    result = identify_rpp(q, qd, qdd, tau, arm=ARM, method="ls")
+    truth = np.concatenate([ARM.base_parameters, np.zeros(3)])  # + three zero offsets
+    assert list(result.names[:11]) == list(ARM.base_parameter_names)
+    assert np.all(np.abs(result.estimate - truth) < 5 * result.std)
+
+
+def test_closed_loop_helix_log_follows_the_helix(generated: Trajectory) -> None:
+    df = load_dataset("helix_closed_loop")
+    q = df[["q1_rad", "q2_m", "q3_m"]].to_numpy()
+    np.testing.assert_allclose(
+        df[["q1_ref_rad", "q2_ref_m", "q3_ref_m"]].to_numpy(), generated.q, rtol=1e-10, atol=1e-12
+    )
+    # computed torque + PD: tracking within the encoder resolution (1e-5 rad, 1e-5 m)
+    assert np.abs(q - generated.q).max() < 2e-5
