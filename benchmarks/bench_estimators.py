@@ -93,15 +93,15 @@ def bench_batch(n: int, M: int, repeats: int) -> dict:
         rls.reset()
         rls.batch_filter(z1, Hs)
 
-    def ours_nocov():
+    def ours_with_cov():
         rls.reset()
-        rls.batch_filter(z1, Hs, store_covariance=False)
+        rls.batch_filter(z1, Hs, store_covariance=True)
 
     slow_n = min(n, 2000)  # pure-Python peers are timed on fewer samples and scaled
     scale = n / slow_n
     t = {
         "rplik RecursiveLeastSquares.batch_filter": best_time(ours, repeats),
-        "rplik batch_filter(store_covariance=False)": best_time(ours_nocov, repeats),
+        "rplik batch_filter(store_covariance=True)": best_time(ours_with_cov, repeats),
         "statsmodels RecursiveLS.filter": best_time(lambda: statsmodels_rls(z1, Hs), repeats),
         "numpy.linalg.lstsq (batch, not recursive)": best_time(
             lambda: np.linalg.lstsq(Hs, z1, rcond=None), repeats

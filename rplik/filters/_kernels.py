@@ -300,34 +300,81 @@ def rls_step(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, out):
 
 @njit(cache=True, error_model="numpy")
 def _run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, ll, Pp_last, lam_last):
-    """:func:`rls_run` for one regressor row per sample (2-D ``Z2`` (n, q), ``H2`` (n, M))."""
+    """:func:`rls_run` for one regressor row per sample (2-D ``Z2`` (n, q), ``H2`` (n, M)).
+
+    The same arithmetic as :func:`_step_r1` and :func:`_loglik_r1`, in the same order (so the
+    results are bit-identical to ``update``), written out flat: this loop is the hot path of
+    ``batch_filter`` and every benchmark, and numba keeps the state in registers here.
+    """
     n = Z2.shape[0]
     M = P.shape[0]
     q = X.shape[1]
     store_P = Ps.shape[0] == n
     Xa = X.copy()
     Pa = P.copy()
-    Pp = np.empty((M, M))
     Ph = np.empty(M)
     lam_k = lam
     for k in range(n):
-        lam_k = _effective_lambda(Pa, lam, max_trace)
+        if max_trace > 0.0:
+            lam_k = _effective_lambda(Pa, lam, max_trace)
+        inv_lam = 1.0 / lam_k
         if k == n - 1:
-            inv_lam = 1.0 / lam_k
             for i in range(M):
                 for j in range(M):
-                    Pp[i, j] = Pa[i, j] * inv_lam
-        sval = _step_r1(Xa, Pa, lam_k, Z2, H2, k, Ph, Y2, k)
-        inv_s = 1.0 / sval
+                    Pp_last[i, j] = Pa[i, j] * inv_lam
+        s = lam_k
         for i in range(M):
-            Ks[k, i, 0] = Ph[i] * inv_s  # the gain _step_r1 applied
-        Ss[k, 0, 0] = sval / lam_k
-        ll[k] = _loglik_r1(sval, lam_k, Y2, k)
-        if not _state_finite(Xa, Pa):
-            return k
-        for i in range(M):
+            a = 0.0
+            for j in range(M):
+                a += Pa[i, j] * H2[k, j]
+            Ph[i] = a
+            s += H2[k, i] * a
+        inv_s = 1.0 / s
+        m = 0.0
+        # inf and NaN propagate through a sum: one test per sample covers s, x and diag(P)
+        check = s
+        if q == 1:  # one output: scalar innovation, no inner loop over outputs
+            e = Z2[k, 0]
+            for j in range(M):
+                e -= H2[k, j] * Xa[j, 0]
+            Y2[k, 0] = e
+            m = e * e
+            for i in range(M):
+                ki = Ph[i] * inv_s
+                Ks[k, i, 0] = ki
+                v = Xa[i, 0] + ki * e
+                Xa[i, 0] = v
+                xs[k, i, 0] = v
+                for j in range(i, M):
+                    w = (Pa[i, j] - ki * Ph[j]) * inv_lam
+                    Pa[i, j] = w
+                    Pa[j, i] = w
+                check += v + Pa[i, i]
+        else:
             for c in range(q):
-                xs[k, i, c] = Xa[i, c]
+                e = Z2[k, c]
+                for j in range(M):
+                    e -= H2[k, j] * Xa[j, c]
+                Y2[k, c] = e
+                m += e * e
+            for i in range(M):
+                ki = Ph[i] * inv_s
+                Ks[k, i, 0] = ki
+                for c in range(q):
+                    v = Xa[i, c] + ki * Y2[k, c]
+                    Xa[i, c] = v
+                    xs[k, i, c] = v
+                    check += v
+                for j in range(i, M):
+                    w = (Pa[i, j] - ki * Ph[j]) * inv_lam
+                    Pa[i, j] = w
+                    Pa[j, i] = w
+                check += Pa[i, i]
+        S = s / lam_k
+        Ss[k, 0, 0] = S
+        ll[k] = -0.5 * (q * (_LOG_2PI + math.log(S)) + m / S)
+        if not math.isfinite(check):
+            return k
         if store_P:
             for i in range(M):
                 for j in range(M):
@@ -337,7 +384,6 @@ def _run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, ll, Pp_last, lam_l
             X[i, c] = Xa[i, c]
         for j in range(M):
             P[i, j] = Pa[i, j]
-            Pp_last[i, j] = Pp[i, j]
     lam_last[0] = lam_k
     return -1
 

@@ -198,7 +198,7 @@ class BatchLeastSquares:
         Hs: ArrayLike,
         weights: ArrayLike | None = None,
         *,
-        store_covariance: bool = True,
+        store_covariance: bool = False,
     ) -> FilterResult:
         """Least-squares answer after every sample of a sequence (the state advances).
 
@@ -208,8 +208,9 @@ class BatchLeastSquares:
             As in :meth:`RecursiveLeastSquares.batch_filter`.
         weights : array_like (n,), optional
             Positive weight of each sample (inverse noise variance); default ones.
-        store_covariance : bool, default True
-            Keep ``P`` after every sample.
+        store_covariance : bool, default False
+            Keep ``P`` after every sample in the result (``n M²`` floats: 3.2 GB for
+            ``n = 10⁶``, ``M = 20``); off by default, so ``result.P`` is None.
 
         Returns
         -------

@@ -314,7 +314,7 @@ class RecursiveLeastSquares:
         return float(np.exp(self.log_likelihood))
 
     def batch_filter(
-        self, zs: ArrayLike, Hs: ArrayLike, *, store_covariance: bool = True
+        self, zs: ArrayLike, Hs: ArrayLike, *, store_covariance: bool = False
     ) -> FilterResult:
         """Run the update over a whole sequence with the compiled kernel.
 
@@ -327,8 +327,9 @@ class RecursiveLeastSquares:
             Measurements ``(n, dim_z)`` (``(n,)`` for one output).
         Hs : array_like
             Regressors ``(n, M)`` (shared row / one output) or ``(n, dim_z, M)``.
-        store_covariance : bool, default True
-            Keep ``P`` after every sample (``n M²`` floats); False stores None.
+        store_covariance : bool, default False
+            Keep ``P`` after every sample in the result (``n M²`` floats: 3.2 GB for
+            ``n = 10⁶``, ``M = 20``); off by default, so ``result.P`` is None.
 
         Returns
         -------

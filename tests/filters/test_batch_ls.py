@@ -14,8 +14,12 @@ from rplik.filters import BatchLeastSquares, RecursiveLeastSquares
 def test_same_prior_gives_rls_answer_at_every_step(rng, dim_z, shared):
     zs, Hs, _ = make_problem(rng, 300, 4, dim_z, shared)
     P0 = [3.0, 1.0, 0.2, 8.0]
-    a = RecursiveLeastSquares(4, dim_z, P0=P0, shared_regressor=shared).batch_filter(zs, Hs)
-    b = BatchLeastSquares(4, dim_z, P0=P0, shared_regressor=shared).batch_filter(zs, Hs)
+    a = RecursiveLeastSquares(4, dim_z, P0=P0, shared_regressor=shared).batch_filter(
+        zs, Hs, store_covariance=True
+    )
+    b = BatchLeastSquares(4, dim_z, P0=P0, shared_regressor=shared).batch_filter(
+        zs, Hs, store_covariance=True
+    )
     for name in ("x", "x_prior", "P", "K", "S", "y", "z_pred", "log_likelihood"):
         np.testing.assert_allclose(
             getattr(b, name), getattr(a, name), rtol=1e-8, atol=1e-11, err_msg=name
@@ -30,7 +34,9 @@ def test_fit_equals_lstsq_and_prefix_solution(rng, dim_z, shared):
     est = BatchLeastSquares(5, dim_z, shared_regressor=shared).fit(zs, Hs)
     np.testing.assert_allclose(est.x.reshape(5, -1), ref, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(est.P, np.linalg.inv(Phi.T @ Phi), rtol=1e-9)
-    res = BatchLeastSquares(5, dim_z, shared_regressor=shared).batch_filter(zs, Hs)
+    res = BatchLeastSquares(5, dim_z, shared_regressor=shared).batch_filter(
+        zs, Hs, store_covariance=True
+    )
     np.testing.assert_allclose(res.x[-1].reshape(5, -1), ref, rtol=1e-8, atol=1e-10)
 
 
@@ -48,7 +54,7 @@ def test_weights_equal_row_scaling(rng):
 
 def test_without_prior_covariance_undefined_until_full_rank(rng):
     zs, Hs, _ = make_problem(rng, 10, 3, 1, False)
-    res = BatchLeastSquares(3).batch_filter(zs, Hs)
+    res = BatchLeastSquares(3).batch_filter(zs, Hs, store_covariance=True)
     assert np.all(np.isnan(res.P[:2]))
     assert np.all(np.isfinite(res.P[2:]))
     # one sample: the minimum-norm solution

@@ -45,7 +45,7 @@ def test_protocol(rng, cls, kw, dim_z, shared):
     assert est.y.shape == (dim_z,)
     assert isinstance(est.log_likelihood, float)
     np.testing.assert_allclose(est.P, est.P.T)
-    res = est.batch_filter(zs[10:], Hs[10:])
+    res = est.batch_filter(zs[10:], Hs[10:], store_covariance=True)
     assert isinstance(res, FilterResult)
     assert res.x.shape == (20, *x_shape)
     assert res.P.shape == (20, M, M)

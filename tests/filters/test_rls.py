@@ -21,7 +21,7 @@ def test_closed_form_every_step(rng, dim_z, shared, lam):
     P0 = np.diag([2.0, 0.5, 3.0])
     x0 = rng.normal(size=(M,) if dim_z == 1 or not shared else (M, dim_z))
     rls = RecursiveLeastSquares(M, dim_z, lam=lam, P0=P0, x0=x0, shared_regressor=shared)
-    res = rls.batch_filter(zs, Hs)
+    res = rls.batch_filter(zs, Hs, store_covariance=True)
     X0 = x0.reshape(M, -1)
     for k in range(1, n + 1):
         Phi, Y = stacked(zs[:k], Hs[:k], dim_z, shared)
@@ -80,7 +80,7 @@ def test_batch_filter_equals_update_loop(rng, dim_z, shared):
     zs, Hs, _ = make_problem(rng, n, M, dim_z, shared)
     kw = dict(lam=0.97, P0=[1.0, 2.0, 3.0, 4.0], shared_regressor=shared, max_trace=50.0)
     a = RecursiveLeastSquares(M, dim_z, **kw)
-    res = a.batch_filter(zs, Hs)
+    res = a.batch_filter(zs, Hs, store_covariance=True)
     b = RecursiveLeastSquares(M, dim_z, **kw)
     saver = Saver(b)
     for k in range(n):
@@ -147,7 +147,7 @@ def test_trace_bound_holds(rng):
     Hs = np.column_stack([np.ones(n), np.ones(n)])  # one direction never excited
     zs = Hs @ [1.0, 2.0] + 0.01 * rng.normal(size=n)
     rls = RecursiveLeastSquares(2, lam=0.95, P0=1.0, max_trace=100.0)
-    res = rls.batch_filter(zs, Hs)
+    res = rls.batch_filter(zs, Hs, store_covariance=True)
     tr = np.trace(res.P, axis1=1, axis2=2)
     assert tr.max() <= 100.0 * (1 + 1e-12)
     assert tr.max() > 50.0  # the guard, not the data, bounds it
@@ -201,3 +201,14 @@ def test_bad_batch_shapes():
         rls.batch_filter(np.zeros((5, 3)), np.zeros((4, 2)))
     with pytest.raises(ShapeError, match="'Hs'"):
         RecursiveLeastSquares(2, 3).batch_filter(np.zeros((5, 3)), np.zeros((5, 2)))
+
+
+def test_batch_filter_keeps_covariances_only_when_asked() -> None:
+    rng = np.random.default_rng(3)
+    Hs = rng.normal(size=(30, 3))
+    zs = Hs @ np.array([1.0, 2.0, 3.0])
+    plain = RecursiveLeastSquares(3).batch_filter(zs, Hs)
+    kept = RecursiveLeastSquares(3).batch_filter(zs, Hs, store_covariance=True)
+    assert plain.P is None
+    assert kept.P.shape == (30, 3, 3)
+    np.testing.assert_array_equal(plain.x, kept.x)

@@ -67,7 +67,7 @@ def test_covariance_spd_for_any_data(seed, M, r, lam, p0, scale):
     n = 50
     Hs = scale * g.normal(size=(n, r, M)) if r > 1 else scale * g.normal(size=(n, M))
     zs = g.normal(size=(n, r))
-    res = RecursiveLeastSquares(M, r, lam=lam, P0=p0).batch_filter(zs, Hs)
+    res = RecursiveLeastSquares(M, r, lam=lam, P0=p0).batch_filter(zs, Hs, store_covariance=True)
     for P in res.P:
         np.testing.assert_array_equal(P, P.T)
         assert np.linalg.eigvalsh(P).min() > 0
