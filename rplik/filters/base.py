@@ -207,7 +207,8 @@ class FilterResult:
     >>> import numpy as np
     >>> from rplik.filters import RecursiveLeastSquares
     >>> Hs = np.column_stack([np.ones(50), np.linspace(0.0, 1.0, 50)])
-    >>> res = RecursiveLeastSquares(dim_x=2, P0=1e6).batch_filter(Hs @ [2.0, -1.0], Hs)
+    >>> rls = RecursiveLeastSquares(dim_x=2, P0=1e6)
+    >>> res = rls.batch_filter(Hs @ [2.0, -1.0], Hs, store_covariance=True)
     >>> res.n_steps, res.x.shape, res.P.shape
     (50, (50, 2), (50, 2, 2))
     >>> bool(np.allclose(res.z_pred[-1], res.zs[-1] - res.y[-1]))
