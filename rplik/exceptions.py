@@ -15,7 +15,6 @@ __all__ = [
     "DataFormatError",
     "DataFormatWarning",
     "NonFiniteError",
-    "NotFittedError",
     "ParameterError",
     "RplikError",
     "RplikWarning",
@@ -118,16 +117,6 @@ class DataFormatError(RplikError, ValueError):
         if self.problems:
             text += "\n" + "\n".join(f"  - {p}" for p in self.problems)
         super().__init__(text)
-
-
-class NotFittedError(RplikError, AttributeError):
-    """A result was requested from an estimator before it saw any data.
-
-    Examples
-    --------
-    >>> issubclass(NotFittedError, AttributeError)
-    True
-    """
 
 
 class ConvergenceError(RplikError, RuntimeError):

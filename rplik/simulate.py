@@ -32,7 +32,7 @@ from scipy.interpolate import CubicSpline
 from rplik._validation import as_finite_array, check_positive
 from rplik.ctrl.feedforward import computed_torque, feedforward_torque
 from rplik.ctrl.pid import PidGains, design_gains, pid_controller
-from rplik.ctrl.plant import JointDrives, arm_plant, joint_accelerations
+from rplik.ctrl.plant import JointDrives, arm_plant, bias_forces, joint_accelerations
 from rplik.datasets.units import EncoderResolution
 from rplik.drives.foc import FocTuning, foc_drive, foc_initial_state
 from rplik.drives.params import load_motor
@@ -660,7 +660,7 @@ class _ReducedLoop:
         r = self.r
         eta = np.exp(self.log_eta * np.tanh(te * r * qd / self.p0))
         m = self.arm.inertia(q) + np.diag(eta * r**2 * self.jm)
-        h = self.arm.inverse_dynamics(q, qd, np.zeros(3))
+        h = bias_forces(self.arm, q, qd)
         rhs = eta * r * te - (eta * r**2 * self.bm + self.bt) * qd - h
         qdd = np.linalg.solve(m, rhs)
         parts = [qd, qdd, self.wc * (t_ref - te)]

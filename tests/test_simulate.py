@@ -167,3 +167,25 @@ def test_bad_reference_arrays_are_refused():
     bad[3, 1] = np.nan
     with pytest.raises(NonFiniteError, match="'qdd_ref'"):
         simulate(t, q, qd, bad)
+
+
+def test_coulomb_friction_simulates_smoothly_and_feedforward_still_wins():
+    """Coulomb friction used to stall or wreck the integration (sign(qd) is discontinuous)."""
+    from rplik.ctrl.plant import COULOMB_SMOOTHING, bias_forces
+
+    traj = helix(rate_hz=200.0)
+    arm = CylindricalManipulator(coulomb_friction=[1.5, 8.0, 5.0], viscous_friction=[0.5, 5, 5])
+    pd_only = np.asarray(
+        simulate(traj.t, traj.q, traj.qd, traj.qdd, arm=arm, controller="pd").rms_error()
+    )
+    with_ff = np.asarray(
+        simulate(traj.t, traj.q, traj.qd, traj.qdd, arm=arm, controller="ff+pd").rms_error()
+    )
+    assert np.all(pd_only < [0.01, 0.05, 0.01])  # bounded, not blown up
+    assert np.all(with_ff * 5 < pd_only)
+    # away from zero velocity the smoothed friction is the model's
+    q, qd = np.array([0.1, 0.3, 0.4]), np.array([0.2, -0.1, 0.05])
+    assert np.all(np.abs(qd) > 20 * COULOMB_SMOOTHING)
+    np.testing.assert_allclose(
+        bias_forces(arm, q, qd), arm.inverse_dynamics(q, qd, np.zeros(3)), rtol=1e-12
+    )

@@ -25,7 +25,43 @@ from rplik.drives.transmission import Transmission
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
 
-__all__ = ["JointDrives", "arm_plant", "joint_accelerations"]
+__all__ = ["COULOMB_SMOOTHING", "JointDrives", "arm_plant", "bias_forces", "joint_accelerations"]
+
+#: Velocity scale (rad/s, m/s) of the Coulomb friction the *simulated* arm feels:
+#: ``Fc tanh(qd / COULOMB_SMOOTHING)`` instead of ``Fc sign(qd)``. A discontinuous right-hand
+#: side makes implicit integrators chatter or stall at every velocity reversal; 1 mm/s
+#: (1 mrad/s) is below the encoders' velocity resolution at 1 kHz, so the logs cannot tell.
+COULOMB_SMOOTHING = 1e-3
+
+
+def bias_forces(arm: CylindricalManipulator, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+    """``C qd + G + Fv qd + Fc tanh(qd / COULOMB_SMOOTHING)``: the arm's bias as simulated.
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator
+        The arm.
+    q, qd : array_like, shape (3,) or (n, 3)
+        Joint positions (rad, m, m) and velocities (rad/s, m/s, m/s).
+
+    Returns
+    -------
+    numpy.ndarray
+        Joint torque/forces (N·m, N, N); equal to ``arm.inverse_dynamics(q, qd, 0)``
+        wherever ``|qd| >> COULOMB_SMOOTHING`` or the arm has no Coulomb friction.
+
+    Examples
+    --------
+    >>> arm = CylindricalManipulator(coulomb_friction=[0.0, 5.0, 0.0])
+    >>> bias_forces(arm, [0.0, 0.3, 0.4], [0.0, 0.0, 0.0])[1] == arm.gravity([0, 0.3, 0.4])[1]
+    np.True_
+    """
+    qd_arr = np.asarray(qd, dtype=float)
+    h = arm.inverse_dynamics(q, qd_arr, np.zeros_like(qd_arr))
+    fc = arm.coulomb_friction
+    if np.any(fc):
+        h = h + fc * (np.tanh(qd_arr / COULOMB_SMOOTHING) - np.sign(qd_arr))
+    return h
 
 
 @dataclass(frozen=True)
@@ -132,7 +168,8 @@ def joint_accelerations(
         Joint accelerations (rad/s², m/s², m/s²), same shape as ``q``.
     tau : numpy.ndarray
         Torque/forces the transmissions apply to the arm (N·m, N, N), so that
-        ``arm.inverse_dynamics(q, qd, qdd) == tau``.
+        ``arm.inverse_dynamics(q, qd, qdd) == tau`` (up to the smoothing of Coulomb
+        friction, see :func:`bias_forces`).
 
     Examples
     --------
@@ -152,7 +189,7 @@ def joint_accelerations(
     eta = drives.efficiency(te * r * qd2)
     m = arm.inertia(q2)
     m = m.reshape(-1, 3, 3) + np.einsum("ni,ij->nij", eta * r**2 * jm, np.eye(3))
-    h = arm.inverse_dynamics(q2, qd2, np.zeros_like(q2)).reshape(-1, 3)
+    h = bias_forces(arm, q2, qd2).reshape(-1, 3)
     rhs = eta * r * te - (eta * r**2 * bm + bt) * qd2 - h
     qdd = np.linalg.solve(m, rhs[..., None])[..., 0]
     tau = eta * r * (te - jm * r * qdd - bm * r * qd2) - bt * qd2
