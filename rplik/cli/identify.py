@@ -7,6 +7,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+from rplik.cli._types import nonneg_float, positive_float
+
 __all__ = ["register"]
 
 MODELS = ("rpp", "prismatic-axis", "revolute-axis")
@@ -15,23 +17,6 @@ COLUMN_MAPS = {
     "tiago": "TIAGO_FIGAROH",
     "panda": "PANDA_GAZ2019",
 }
-
-
-def _nonneg_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value >= 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative number, got {text!r}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    value = _nonneg_float(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -82,13 +67,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     est.add_argument("--no-offsets", action="store_true", help="no constant effort offsets")
     est.add_argument(
         "--velocity-threshold",
-        type=_nonneg_float,
+        type=nonneg_float,
         default=0.01,
         help="exclude samples with |qd| below this, rad/s or m/s (default 0.01)",
     )
     est.add_argument(
         "--cutoff",
-        type=_positive_float,
+        type=positive_float,
         metavar="HZ",
         help="zero-phase low-pass of all signals before differentiation",
     )
@@ -98,8 +83,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="joint",
         help="RPP: per-joint noise weighting (Gautier) or none",
     )
-    est.add_argument("--lam", type=_positive_float, default=1.0, help="RLS forgetting factor")
-    est.add_argument("--P0", type=_positive_float, default=1e8, help="RLS initial covariance")
+    est.add_argument("--lam", type=positive_float, default=1.0, help="RLS forgetting factor")
+    est.add_argument("--P0", type=positive_float, default=1e8, help="RLS initial covariance")
     est.add_argument(
         "--regressor",
         choices=("affine", "cylindrical"),

@@ -7,27 +7,9 @@ import shlex
 import sys
 from pathlib import Path
 
+from rplik.cli._types import positive_float, positive_int
+
 __all__ = ["register"]
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -62,25 +44,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar=("X", "Y", "Z"),
         help="helix axis at the start height, m (default 0 0.7 0.4)",
     )
-    helix.add_argument("--radius", type=_positive_float, help="m (default 0.2)")
+    helix.add_argument("--radius", type=positive_float, help="m (default 0.2)")
     helix.add_argument("--pitch", type=float, help="rise per turn, m (default 0.1)")
-    helix.add_argument("--turns", type=_positive_float, help="default 3")
-    helix.add_argument("--duration", type=_positive_float, help="s (default 20)")
-    helix.add_argument("--rate", type=_positive_float, help="sample rate, Hz (default 1000)")
+    helix.add_argument("--turns", type=positive_float, help="default 3")
+    helix.add_argument("--duration", type=positive_float, help="s (default 20)")
+    helix.add_argument("--rate", type=positive_float, help="sample rate, Hz (default 1000)")
     method = parser.add_argument_group("identification")
     method.add_argument("--geometry", choices=("paper", "table2"), default="paper")
     method.add_argument("--regressor", choices=("affine", "cylindrical"), default="affine")
     method.add_argument("--noise-on", choices=("inputs", "outputs", "both"), default="both")
     method.add_argument(
         "--sigma",
-        type=_positive_float,
+        type=positive_float,
         default=0.05,
         help="white-noise standard deviation of the noisy case (default 0.05)",
     )
     method.add_argument("--pso-preset", choices=("paper", "stable"), default="paper")
-    method.add_argument("--particles", type=_positive_int, help="override the preset")
-    method.add_argument("--iterations", type=_positive_int, help="override the preset")
-    method.add_argument("--runs", type=_positive_int, help="override the preset")
+    method.add_argument("--particles", type=positive_int, help="override the preset")
+    method.add_argument("--iterations", type=positive_int, help="override the preset")
+    method.add_argument("--runs", type=positive_int, help="override the preset")
     parser.set_defaults(func=run)
 
 

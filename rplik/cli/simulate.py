@@ -6,36 +6,11 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from rplik.cli._types import nonneg_float, positive_float, positive_int
+
 __all__ = ["register"]
 
 CONTROLLERS = ("ff+pd", "ff+pid", "pd", "pid")
-
-
-def _nonneg_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value >= 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a finite non-negative number, got {text!r}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    value = _nonneg_float(text)
-    if value == 0:
-        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}")
-    return value
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -60,10 +35,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--out", type=Path, required=True, metavar="LOG.csv", help="output CSV")
     parser.add_argument(
-        "--duration", type=_positive_float, default=20.0, help="helix duration, s (default 20)"
+        "--duration", type=positive_float, default=20.0, help="helix duration, s (default 20)"
     )
     parser.add_argument(
-        "--rate", type=_positive_float, default=1000.0, help="helix sample rate, Hz (default 1000)"
+        "--rate", type=positive_float, default=1000.0, help="helix sample rate, Hz (default 1000)"
     )
     parser.add_argument("--controller", choices=CONTROLLERS, default="ff+pd")
     parser.add_argument(
@@ -73,10 +48,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--motor", default="Imc112M04", help="motor parameter set (rplik.drives.list_motors())"
     )
     parser.add_argument(
-        "--bandwidth-hz", type=_positive_float, default=2.0, help="feedback bandwidth, Hz"
+        "--bandwidth-hz", type=positive_float, default=2.0, help="feedback bandwidth, Hz"
     )
     parser.add_argument(
-        "--counts-per-rev", type=_positive_int, default=8192, help="encoder counts per motor rev"
+        "--counts-per-rev", type=positive_int, default=8192, help="encoder counts per motor rev"
     )
     parser.add_argument("--seed", type=int, default=None, help="noise seed")
     for name, unit in (
@@ -88,7 +63,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     ):
         parser.add_argument(
             f"--noise-{name}",
-            type=_nonneg_float,
+            type=nonneg_float,
             default=0.0,
             metavar="STD",
             help=f"sensor noise standard deviation, {unit} (default 0)",
