@@ -10,9 +10,12 @@ import argparse
 import json
 import os
 import platform
+import sys
 import tempfile
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
 
 from rplik.reproduce.experiment import ExperimentConfig, run_experiment
 from rplik.reproduce.figures import write_figures
