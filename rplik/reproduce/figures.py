@@ -30,6 +30,30 @@ def _stride(n: int) -> slice:
     return slice(None, None, max(1, n // MAX_POINTS))
 
 
+#: The one-step-ahead predictions of RLS start from x0 = 0; their first second is a start-up
+#: transient whose derivatives dwarf the rest. Axes are scaled to the signals after it.
+SETTLE_S = 1.0
+
+
+def _scale_to_settled(ax, t: np.ndarray, *signals: np.ndarray) -> None:  # type: ignore[no-untyped-def]
+    """Clip the y axis to the signals after :data:`SETTLE_S` when the transient dwarfs them."""
+    late = t > min(SETTLE_S, 0.1 * t[-1])
+    full = np.concatenate([np.ravel(x) for x in signals])
+    settled = np.concatenate([np.ravel(x[late]) for x in signals])
+    low, high = float(settled.min()), float(settled.max())
+    span = max(high - low, 1e-12)
+    if full.max() - full.min() > 3 * span:
+        ax.set_ylim(low - 0.15 * span, high + 0.15 * span)
+        ax.text(
+            0.01,
+            0.02,
+            f"start-up transient (t < {SETTLE_S:g} s) clipped",
+            transform=ax.transAxes,
+            fontsize=6,
+            color="0.4",
+        )
+
+
 def write_figures(result: ExperimentResult, folder: Path) -> list[Path]:
     """Write every figure into ``folder`` (created if needed); returns the paths.
 
@@ -90,14 +114,18 @@ def _method(plt, result: ExperimentResult, label: str, name: str, path: Path) ->
             if real is not None:
                 ax.plot(t, real[s, j], "k", lw=1.0, label="real")
             ax.plot(t, ident[s, j], lw=0.8, label="error" if real is None else "identified")
+            shown = [ident[s, j]] if real is None else [real[s, j], ident[s, j]]
             if kind == "torque":
                 ax.plot(t, res.tau_paper[s, j], ":", lw=0.8, label="paper Eq. 17-19")
+                shown.append(res.tau_paper[s, j])
+            _scale_to_settled(ax, t, *shown)
             ax.set_ylabel(f"{kind} {labels[j]}")
             if i == 0 or kind == "torque":
                 ax.legend(fontsize=7, loc="upper right")
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")
-    fig.suptitle(f"{name}, {label}: {result.cases[label].noise.describe()}")
+    described = result.cases[label].noise.describe()
+    fig.suptitle(f"{name}, {label}" + ("" if described == label else f": {described}"))
     return _save(plt, fig, path)
 
 
@@ -127,8 +155,11 @@ def _compare(plt, result: ExperimentResult, label: str, quantity: str, path: Pat
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     for j, ax in enumerate(axes):
         ax.plot(traj.t[s], real[s, j], "k", lw=1.2, label="real")
+        shown = [real[s, j]]
         for name, res in case.methods.items():
             ax.plot(traj.t[s], getattr(res, attr)[s, j], lw=0.8, label=name)
+            shown.append(getattr(res, attr)[s, j])
+        _scale_to_settled(ax, traj.t[s], *shown)
         ax.set_ylabel(labels[j])
         ax.legend(fontsize=7, loc="upper right")
     axes[-1].set_xlabel("t [s]")
