@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["PSO_SETTINGS", "P_MATRICES", "TABLE3", "TABLE4", "TABLE5_COUNTS", "TABLE5_FORMULAS"]
+__all__ = ["PSO_SETTINGS", "P_MATRICES", "TABLE3", "TABLE4", "TABLE5_FORMULAS"]
 
 #: Table 3 (noise-free): method -> (R² joint 1, joint 2, joint 3, cost in s).
 TABLE3: dict[str, tuple[float, float, float, float]] = {
@@ -37,16 +37,9 @@ PSO_SETTINGS = {
     "bounds": (0.01, 50.0),
 }
 
-#: Table 5: per-sample operation counts as functions of the regressor length M.
+#: Table 5: per-sample operation counts as printed (evaluated by rplik.metrics.paper_operation_counts).
 TABLE5_FORMULAS: dict[str, dict[str, str]] = {
     "LS": {"additions": "2M² + 2M", "multiplications": "4M² + 6M + 1", "divisions": "1"},
     "RLS": {"additions": "3M² + 4M − 1", "multiplications": "6M² + 11M + 1", "divisions": "1"},
     "RLSPSO": {"additions": "2M² + 3M − 1", "multiplications": "4M² + 8M + 1", "divisions": "1"},
-}
-
-#: Table 5 evaluated: method -> (additions, multiplications, divisions) as functions of M.
-TABLE5_COUNTS = {
-    "LS": (lambda m: 2 * m**2 + 2 * m, lambda m: 4 * m**2 + 6 * m + 1, lambda m: 1),
-    "RLS": (lambda m: 3 * m**2 + 4 * m - 1, lambda m: 6 * m**2 + 11 * m + 1, lambda m: 1),
-    "RLSPSO": (lambda m: 2 * m**2 + 3 * m - 1, lambda m: 4 * m**2 + 8 * m + 1, lambda m: 1),
 }

@@ -49,7 +49,8 @@ def table5_rows(m: int) -> list[dict[str, int | str]]:
     ours_by_method = {**counts["rplik"], "LS": _ls_counts(m, 3)}
     rows = []
     for method in ("LS", "RLS", "RLSPSO"):
-        paper = [f(m) for f in paper_values.TABLE5_COUNTS[method]]
+        printed = counts["paper"][method]
+        paper = (printed.additions, printed.multiplications, printed.divisions)
         ours = ours_by_method[method]
         rows.append(
             {
