@@ -285,3 +285,25 @@ class FilterResult:
         frame = pd.DataFrame(cols)
         frame.index.name = "k"
         return frame
+
+
+def reset_protocol_attributes(est: Any, X: NDArray[np.float64], P: NDArray[np.float64]) -> None:
+    """Set filterpy's attribute vocabulary on ``est`` for a fresh start from ``X``, ``P``.
+
+    ``x``, ``P`` and their prior/posterior copies; zero gain, innovation and ``S``; NaN ``z``
+    (no measurement yet); zero ``H``; log-likelihood 0. Shared by every estimator's ``reset``.
+    """
+    lay = est._layout
+    est.x = X.reshape(lay.x_shape)
+    est.P = P
+    est.x_prior = est.x.copy()
+    est.P_prior = P.copy()
+    est.x_post = est.x.copy()
+    est.P_post = P.copy()
+    est.K = np.zeros((lay.M, lay.r))
+    est.y = np.zeros(lay.z_shape)
+    est.S = np.zeros((lay.r, lay.r))
+    est.z = np.full(lay.z_shape, np.nan)  # NaN: no measurement (yet)
+    est.H = np.zeros(lay.h_shape)
+    est._has_H = False
+    est.log_likelihood = 0.0

@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array
 from rplik.exceptions import ParameterError
-from rplik.filters.base import FilterResult, Layout, covariance_from
+from rplik.filters.base import FilterResult, Layout, covariance_from, reset_protocol_attributes
 
 __all__ = ["BatchLeastSquares"]
 
@@ -83,7 +83,7 @@ class BatchLeastSquares:
     def reset(self) -> None:
         """Forget every sample; return to the prior."""
         lay = self._layout
-        M, r, q = lay.M, lay.r, lay.q
+        M, q = lay.M, lay.q
         if self._P0 is None:
             self._info = np.zeros((M, M))
             self._eta = np.zeros((M, q))
@@ -95,19 +95,7 @@ class BatchLeastSquares:
             self._eta = self._info @ self._x0
             X = self._x0.copy()
             P = self._P0.copy()
-        self.x = X.reshape(lay.x_shape)
-        self.P = P
-        self.x_prior = self.x.copy()
-        self.P_prior = P.copy()
-        self.x_post = self.x.copy()
-        self.P_post = P.copy()
-        self.K = np.zeros((M, r))
-        self.y = np.zeros(lay.z_shape)
-        self.S = np.zeros((r, r))
-        self.z = np.full(lay.z_shape, np.nan)  # NaN: no measurement (yet)
-        self.H = np.zeros(lay.h_shape)
-        self._has_H = False
-        self.log_likelihood = 0.0
+        reset_protocol_attributes(self, X, P)
         self.n_samples_ = 0
 
     def get_params(self) -> dict[str, Any]:

@@ -16,6 +16,7 @@ from rplik.filters.base import (
     Layout,
     check_finite_or_raise,
     covariance_from,
+    reset_protocol_attributes,
 )
 
 __all__ = ["RecursiveLeastSquares"]
@@ -139,23 +140,10 @@ class RecursiveLeastSquares:
     def reset(self) -> None:
         """Return to ``x0`` and ``P0`` and forget the last step's quantities."""
         lay = self._layout
-        M, r = lay.M, lay.r
-        self.x = self._x0.copy()
-        self.P = self._P0.copy()
-        self.x_prior = self.x.copy()
-        self.P_prior = self.P.copy()
-        self.x_post = self.x.copy()
-        self.P_post = self.P.copy()
-        self.K = np.zeros((M, r))
-        self.y = np.zeros(lay.z_shape)
-        self.S = np.zeros((r, r))
-        self.z = np.full(lay.z_shape, np.nan)  # NaN: no measurement (yet)
-        self.H = np.zeros(lay.h_shape)
-        self._has_H = False
-        self.log_likelihood = 0.0
+        reset_protocol_attributes(self, self._x0.copy(), self._P0.copy())
         self.lam_k = self._lam
         self._predicted = False
-        self._x_before = np.zeros((M, lay.q))
+        self._x_before = np.zeros((lay.M, lay.q))
         self._P_before = self.P.copy()
 
     def get_params(self) -> dict[str, Any]:
