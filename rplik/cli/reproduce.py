@@ -59,6 +59,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=0.05,
         help="white-noise standard deviation of the noisy case (default 0.05)",
     )
+    method.add_argument(
+        "--smoothing",
+        type=positive_float,
+        default=None,
+        metavar="S",
+        help="Savitzky-Golay window that differentiates identified trajectories, s (default 0.5)",
+    )
     method.add_argument("--pso-preset", choices=("paper", "stable"), default="paper")
     method.add_argument("--particles", type=positive_int, help="override the preset")
     method.add_argument("--iterations", type=positive_int, help="override the preset")
@@ -121,6 +128,7 @@ def _config(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         noise_on=args.noise_on,
         p0_grid=base.p0_grid,
         pso_preset=args.pso_preset,
+        savgol_window=args.smoothing if args.smoothing is not None else base.savgol_window,
         seed=args.seed,
         **{k: (v if v is not None else getattr(base, k)) for k, v in overrides.items()},
     )

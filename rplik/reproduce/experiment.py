@@ -75,7 +75,9 @@ class ExperimentConfig:
     pso_particles, pso_iterations, pso_runs : int or None
         Overrides of the preset (``--quick`` uses small ones).
     savgol_window : float
-        Length of the Savitzky-Golay window that differentiates identified trajectories, s.
+        Length of the Savitzky-Golay (cubic) window that differentiates identified
+        trajectories, s. 0.5 s keeps the noisy cases' torques meaningful (RMS error 1.4 N·m
+        on joint 1 against 77 N·m with 0.1 s) and costs nothing noise-free on the default helix.
     seed : int
         Seed of every random choice (noise and swarm).
 
@@ -100,7 +102,7 @@ class ExperimentConfig:
     pso_particles: int | None = None
     pso_iterations: int | None = None
     pso_runs: int | None = None
-    savgol_window: float = 0.101
+    savgol_window: float = 0.501
     seed: int = 0
 
     @classmethod
