@@ -703,8 +703,11 @@ def demo_helix(
 ) -> tuple[NDArray[np.float64], ...]:
     """A helix in joint space, with a quintic time scaling (rest to rest).
 
-    The cylindrical arm draws a helix when ``theta1`` turns, ``d2`` rises and ``d3`` is
-    constant.  Stand-in for the reference trajectory of :mod:`rplik.trajectory`.
+    The cylindrical arm draws a helix about its own base axis when ``theta1`` turns, ``d2``
+    rises and ``d3`` is constant: a quick joint-space reference for the drives. The
+    reproduction's Cartesian helix (off the base axis, inside the joint limits) is
+    :func:`rplik.trajectory.helix`. With ``turns = 1`` ``theta1`` runs from 0 to 2 pi,
+    beyond the default joint-1 limits of ``ikine``; the dynamics do not depend on ``theta1``.
 
     Parameters
     ----------
