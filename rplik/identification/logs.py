@@ -94,24 +94,20 @@ def _joint(
     q = df[name].to_numpy(dtype=float)
     tau = _effort(df, j, eff_unit, source, notes)
     vel, acc = f"qd{j}_{pos_unit}_s", f"qdd{j}_{pos_unit}_s2"
-    if cutoff_hz is not None:
-        q, tau = _lowpass(t, q, cutoff_hz), _lowpass(t, tau, cutoff_hz)
-    if vel in df.columns:
-        qd = df[vel].to_numpy(dtype=float)
-        if cutoff_hz is not None:
-            qd = _lowpass(t, qd, cutoff_hz)
-        notes.append(f"joint {j} velocity: {vel}")
-    else:
-        qd = np.gradient(q, t)
-        notes.append(f"joint {j} velocity: central differences of {name}")
-    if acc in df.columns:
-        qdd = df[acc].to_numpy(dtype=float)
-        if cutoff_hz is not None:
-            qdd = _lowpass(t, qdd, cutoff_hz)
-        notes.append(f"joint {j} acceleration: {acc}")
-    else:
-        qdd = np.gradient(qd, t)
-        notes.append(f"joint {j} acceleration: central differences of the velocity")
+
+    def smooth(x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return x if cutoff_hz is None else _lowpass(t, x, cutoff_hz)
+
+    def logged_or_derived(column: str, integral: NDArray[np.float64], what: str, of: str):  # type: ignore[no-untyped-def]
+        if column in df.columns:
+            notes.append(f"joint {j} {what}: {column}")
+            return smooth(df[column].to_numpy(dtype=float))
+        notes.append(f"joint {j} {what}: central differences of {of}")
+        return np.gradient(integral, t)
+
+    q, tau = smooth(q), smooth(tau)
+    qd = logged_or_derived(vel, q, "velocity", name)
+    qdd = logged_or_derived(acc, qd, "acceleration", "the velocity")
     return t, q, qd, qdd, tau
 
 

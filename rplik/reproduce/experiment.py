@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import savgol_filter
 
 from rplik.exceptions import ParameterError
 from rplik.filters import (
@@ -31,6 +30,7 @@ from rplik.filters import (
 from rplik.manipulator import CylindricalManipulator
 from rplik.metrics import r2_score
 from rplik.noise import NOISE_TARGETS, PAPER_NOISE_CASES, NoiseSpec, case_seed, measure
+from rplik.preprocess import savgol_derivatives
 from rplik.regressors import get_regressor
 from rplik.trajectory import HelixSpec, Trajectory, helix
 
@@ -124,42 +124,43 @@ class ExperimentConfig:
 class MethodResult:
     """One method on one noise case.
 
-    Attributes
-    ----------
-    method : {"LS", "RLS", "RLSPSO"}
-        The method.
-    theta : numpy.ndarray, shape (M, 3)
-        Final identified parameters, one column per joint.
-    q_hat : numpy.ndarray, shape (n, 3)
-        Identified joint trajectory (rad, m, m): the batch fit for LS, the one-step-ahead
-        predictions for RLS and RLSPSO.
-    r2 : numpy.ndarray, shape (3,)
-        R² against the measured joint values (Eq. 29), dimensionless.
-    r2_truth : numpy.ndarray, shape (3,)
-        R² against the noise-free joint values.
-    cost_s : float
-        Wall-clock time of the whole method (search or swarm included), s.
-    p0 : numpy.ndarray or None
-        Diagonal of the initial covariance (RLS methods).
-    pso_history : numpy.ndarray or None
-        Best cost per iteration of the best swarm run (RLSPSO).
-    p0_search : (numpy.ndarray, numpy.ndarray) or None
-        Grid and costs of the scalar-P0 search (RLS).
-    qd_hat, qdd_hat : numpy.ndarray or None
-        Speeds (rad/s, m/s) and accelerations (rad/s², m/s²) of ``q_hat``, shape (n, 3).
-    tau, tau_paper : numpy.ndarray or None
-        Efforts of ``q_hat`` by the correct dynamics and by the paper's Eq. 17-19
-        (N·m, N, N), shape (n, 3).
+        Attributes
+        ----------
+        method : {"LS", "RLS", "RLSPSO"}
+            The method.
+        theta : numpy.ndarray, shape (M, 3)
+            Final identified parameters, one column per joint.
+        q_hat : numpy.ndarray, shape (n, 3)
+            Identified joint trajectory (rad, m, m): the batch fit for LS, the one-step-ahead
+            predictions for RLS and RLSPSO.
+        r2 : numpy.ndarray, shape (3,)
+            R² against the measured joint values (Eq. 29), dimensionless.
+        r2_truth : numpy.ndarray, shape (3,)
+            R² against the noise-free joint values.
+        cost_s : float
+            Wall-clock time of the whole method (search or swarm included), s.
+        p0 : numpy.ndarray or None
+            Diagonal of the initial covariance (RLS methods).
+        pso_history : numpy.ndarray or None
+            Best cost per iteration of the best swarm run (RLSPSO).
+        p0_search : (numpy.ndarray, numpy.ndarray) or None
+            Grid and costs of the scalar-P0 search (RLS).
+        qd_hat, qdd_hat : numpy.ndarray or None
+            Speeds (rad/s, m/s) and accelerations (rad/s², m/s²) of ``q_hat``, shape (n, 3).
+        tau, tau_paper : numpy.ndarray or None
+            Efforts of ``q_hat`` by the correct dynamics and by the paper's Eq. 17-19
+            (N·m, N, N), shape (n, 3).
 
-    Examples
-    --------
-    >>> from rplik.noise import NoiseSpec
-    >>> from rplik.reproduce import ExperimentConfig, run_experiment
-    >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
-    >>> result = run_experiment(config)
-    >>> ls = result.cases["noise-free"].methods["LS"]
-    >>> ls.theta.shape, ls.q_hat.shape == result.trajectory.q.shape, ls.tau.shape[1]
-    ((4, 3), True, 3)
+        Examples
+        --------
+        >>> from rplik.preprocess import savgol_derivatives
+    from rplik.noise import NoiseSpec
+        >>> from rplik.reproduce import ExperimentConfig, run_experiment
+        >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
+        >>> result = run_experiment(config)
+        >>> ls = result.cases["noise-free"].methods["LS"]
+        >>> ls.theta.shape, ls.q_hat.shape == result.trajectory.q.shape, ls.tau.shape[1]
+        ((4, 3), True, 3)
     """
 
     method: str
@@ -181,30 +182,31 @@ class MethodResult:
 class CaseResult:
     """All methods on one noise case.
 
-    Attributes
-    ----------
-    label : str
-        The case's label (``"noise-free"``, ``"noisy"``, ...).
-    noise : NoiseSpec
-        Its noise model.
-    z_measured : numpy.ndarray, shape (n, 3)
-        Measured joint values (rad, m, m).
-    p_measured : numpy.ndarray, shape (n, 3)
-        Measured tip positions, m.
-    methods : dict of str to MethodResult
-        ``"LS"``, ``"RLS"``, ``"RLSPSO"`` with the configured regressor.
-    informed : dict of str to MethodResult
-        ``"LS"`` and ``"RLS"`` with the physically informed regressor.
+        Attributes
+        ----------
+        label : str
+            The case's label (``"noise-free"``, ``"noisy"``, ...).
+        noise : NoiseSpec
+            Its noise model.
+        z_measured : numpy.ndarray, shape (n, 3)
+            Measured joint values (rad, m, m).
+        p_measured : numpy.ndarray, shape (n, 3)
+            Measured tip positions, m.
+        methods : dict of str to MethodResult
+            ``"LS"``, ``"RLS"``, ``"RLSPSO"`` with the configured regressor.
+        informed : dict of str to MethodResult
+            ``"LS"`` and ``"RLS"`` with the physically informed regressor.
 
-    Examples
-    --------
-    >>> from rplik.noise import NoiseSpec
-    >>> from rplik.reproduce import ExperimentConfig, run_experiment
-    >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
-    >>> result = run_experiment(config)
-    >>> case = result.cases["noise-free"]
-    >>> list(case.methods), list(case.informed)
-    (['LS', 'RLS', 'RLSPSO'], ['LS', 'RLS'])
+        Examples
+        --------
+        >>> from rplik.preprocess import savgol_derivatives
+    from rplik.noise import NoiseSpec
+        >>> from rplik.reproduce import ExperimentConfig, run_experiment
+        >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
+        >>> result = run_experiment(config)
+        >>> case = result.cases["noise-free"]
+        >>> list(case.methods), list(case.informed)
+        (['LS', 'RLS', 'RLSPSO'], ['LS', 'RLS'])
     """
 
     label: str
@@ -219,32 +221,33 @@ class CaseResult:
 class ExperimentResult:
     """Everything the report, the tables and the figures need.
 
-    Attributes
-    ----------
-    config : ExperimentConfig
-        The settings.
-    arm : CylindricalManipulator
-        The arm.
-    trajectory : Trajectory
-        The exact helix.
-    tau_true, tau_paper_true : numpy.ndarray, shape (n, 3)
-        Efforts of the exact trajectory by the correct dynamics and by the paper's Eq. 17-19
-        (N·m, N, N).
-    cases : dict of str to CaseResult
-        One entry per noise case.
-    wall_s : float
-        Wall-clock time of the whole run, s.
+        Attributes
+        ----------
+        config : ExperimentConfig
+            The settings.
+        arm : CylindricalManipulator
+            The arm.
+        trajectory : Trajectory
+            The exact helix.
+        tau_true, tau_paper_true : numpy.ndarray, shape (n, 3)
+            Efforts of the exact trajectory by the correct dynamics and by the paper's Eq. 17-19
+            (N·m, N, N).
+        cases : dict of str to CaseResult
+            One entry per noise case.
+        wall_s : float
+            Wall-clock time of the whole run, s.
 
-    Examples
-    --------
-    >>> from rplik.noise import NoiseSpec
-    >>> from rplik.reproduce import ExperimentConfig, run_experiment
-    >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
-    >>> result = run_experiment(config)
-    >>> list(result.cases), result.tau_true.shape == result.trajectory.q.shape
-    (['noise-free'], True)
-    >>> [row["method"] for row in result.table("noise-free")]
-    ['LS', 'RLS', 'RLSPSO']
+        Examples
+        --------
+        >>> from rplik.preprocess import savgol_derivatives
+    from rplik.noise import NoiseSpec
+        >>> from rplik.reproduce import ExperimentConfig, run_experiment
+        >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
+        >>> result = run_experiment(config)
+        >>> list(result.cases), result.tau_true.shape == result.trajectory.q.shape
+        (['noise-free'], True)
+        >>> [row["method"] for row in result.table("noise-free")]
+        ['LS', 'RLS', 'RLSPSO']
     """
 
     config: ExperimentConfig
@@ -268,10 +271,9 @@ class ExperimentResult:
 
 def _differentiate(q: NDArray[np.float64], dt: float, window_s: float) -> tuple[NDArray, NDArray]:
     """Speeds and accelerations of a sampled trajectory by Savitzky-Golay (cubic) filtering."""
-    window = max(5, round(window_s / dt) | 1)
-    window = min(window, (len(q) - 1) | 1 if len(q) % 2 == 0 else len(q))
-    qd = savgol_filter(q, window, 3, deriv=1, delta=dt, axis=0, mode="interp")
-    qdd = savgol_filter(q, window, 3, deriv=2, delta=dt, axis=0, mode="interp")
+    longest = len(q) if len(q) % 2 else len(q) - 1  # the window must be odd and fit the log
+    window = min(max(5, round(window_s / dt) | 1), longest)
+    _, qd, qdd = savgol_derivatives(q, dt, window, polyorder=3)
     return qd, qdd
 
 
@@ -343,30 +345,31 @@ def run_experiment(
 ) -> ExperimentResult:
     """Run the whole reproduction.
 
-    Parameters
-    ----------
-    config : ExperimentConfig, optional
-        The settings (default: the paper's experiment as rplik reads it).
-    progress : callable, optional
-        ``progress(stage, done, total)`` is called as the swarm runs (the CLI
-        draws a progress bar with it).
+        Parameters
+        ----------
+        config : ExperimentConfig, optional
+            The settings (default: the paper's experiment as rplik reads it).
+        progress : callable, optional
+            ``progress(stage, done, total)`` is called as the swarm runs (the CLI
+            draws a progress bar with it).
 
-    Returns
-    -------
-    ExperimentResult
-        Tables, identified trajectories, torques and costs. Every number except
-        the costs is a function of ``config`` alone (``config.seed`` included).
+        Returns
+        -------
+        ExperimentResult
+            Tables, identified trajectories, torques and costs. Every number except
+            the costs is a function of ``config`` alone (``config.seed`` included).
 
-    Examples
-    --------
-    >>> from rplik.noise import NoiseSpec
-    >>> from rplik.reproduce import ExperimentConfig, run_experiment
-    >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
-    >>> result = run_experiment(config)
-    >>> again = run_experiment(config)
-    >>> row = result.table("noise-free")[0]
-    >>> row["method"], bool(row["r2_joint1"] == again.table("noise-free")[0]["r2_joint1"])
-    ('LS', True)
+        Examples
+        --------
+        >>> from rplik.preprocess import savgol_derivatives
+    from rplik.noise import NoiseSpec
+        >>> from rplik.reproduce import ExperimentConfig, run_experiment
+        >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
+        >>> result = run_experiment(config)
+        >>> again = run_experiment(config)
+        >>> row = result.table("noise-free")[0]
+        >>> row["method"], bool(row["r2_joint1"] == again.table("noise-free")[0]["r2_joint1"])
+        ('LS', True)
     """
     config = config if config is not None else ExperimentConfig()
     if config.noise_on not in NOISE_TARGETS:
