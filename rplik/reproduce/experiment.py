@@ -124,43 +124,42 @@ class ExperimentConfig:
 class MethodResult:
     """One method on one noise case.
 
-        Attributes
-        ----------
-        method : {"LS", "RLS", "RLSPSO"}
-            The method.
-        theta : numpy.ndarray, shape (M, 3)
-            Final identified parameters, one column per joint.
-        q_hat : numpy.ndarray, shape (n, 3)
-            Identified joint trajectory (rad, m, m): the batch fit for LS, the one-step-ahead
-            predictions for RLS and RLSPSO.
-        r2 : numpy.ndarray, shape (3,)
-            R² against the measured joint values (Eq. 29), dimensionless.
-        r2_truth : numpy.ndarray, shape (3,)
-            R² against the noise-free joint values.
-        cost_s : float
-            Wall-clock time of the whole method (search or swarm included), s.
-        p0 : numpy.ndarray or None
-            Diagonal of the initial covariance (RLS methods).
-        pso_history : numpy.ndarray or None
-            Best cost per iteration of the best swarm run (RLSPSO).
-        p0_search : (numpy.ndarray, numpy.ndarray) or None
-            Grid and costs of the scalar-P0 search (RLS).
-        qd_hat, qdd_hat : numpy.ndarray or None
-            Speeds (rad/s, m/s) and accelerations (rad/s², m/s²) of ``q_hat``, shape (n, 3).
-        tau, tau_paper : numpy.ndarray or None
-            Efforts of ``q_hat`` by the correct dynamics and by the paper's Eq. 17-19
-            (N·m, N, N), shape (n, 3).
+    Attributes
+    ----------
+    method : {"LS", "RLS", "RLSPSO"}
+        The method.
+    theta : numpy.ndarray, shape (M, 3)
+        Final identified parameters, one column per joint.
+    q_hat : numpy.ndarray, shape (n, 3)
+        Identified joint trajectory (rad, m, m): the batch fit for LS, the one-step-ahead
+        predictions for RLS and RLSPSO.
+    r2 : numpy.ndarray, shape (3,)
+        R² against the measured joint values (Eq. 29), dimensionless.
+    r2_truth : numpy.ndarray, shape (3,)
+        R² against the noise-free joint values.
+    cost_s : float
+        Wall-clock time of the whole method (search or swarm included), s.
+    p0 : numpy.ndarray or None
+        Diagonal of the initial covariance (RLS methods).
+    pso_history : numpy.ndarray or None
+        Best cost per iteration of the best swarm run (RLSPSO).
+    p0_search : (numpy.ndarray, numpy.ndarray) or None
+        Grid and costs of the scalar-P0 search (RLS).
+    qd_hat, qdd_hat : numpy.ndarray or None
+        Speeds (rad/s, m/s) and accelerations (rad/s², m/s²) of ``q_hat``, shape (n, 3).
+    tau, tau_paper : numpy.ndarray or None
+        Efforts of ``q_hat`` by the correct dynamics and by the paper's Eq. 17-19
+        (N·m, N, N), shape (n, 3).
 
-        Examples
-        --------
-        >>> from rplik.preprocess import savgol_derivatives
-    from rplik.noise import NoiseSpec
-        >>> from rplik.reproduce import ExperimentConfig, run_experiment
-        >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
-        >>> result = run_experiment(config)
-        >>> ls = result.cases["noise-free"].methods["LS"]
-        >>> ls.theta.shape, ls.q_hat.shape == result.trajectory.q.shape, ls.tau.shape[1]
-        ((4, 3), True, 3)
+    Examples
+    --------
+    >>> from rplik.noise import NoiseSpec
+    >>> from rplik.reproduce import ExperimentConfig, run_experiment
+    >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
+    >>> result = run_experiment(config)
+    >>> ls = result.cases["noise-free"].methods["LS"]
+    >>> ls.theta.shape, ls.q_hat.shape == result.trajectory.q.shape, ls.tau.shape[1]
+    ((4, 3), True, 3)
     """
 
     method: str
@@ -182,31 +181,30 @@ class MethodResult:
 class CaseResult:
     """All methods on one noise case.
 
-        Attributes
-        ----------
-        label : str
-            The case's label (``"noise-free"``, ``"noisy"``, ...).
-        noise : NoiseSpec
-            Its noise model.
-        z_measured : numpy.ndarray, shape (n, 3)
-            Measured joint values (rad, m, m).
-        p_measured : numpy.ndarray, shape (n, 3)
-            Measured tip positions, m.
-        methods : dict of str to MethodResult
-            ``"LS"``, ``"RLS"``, ``"RLSPSO"`` with the configured regressor.
-        informed : dict of str to MethodResult
-            ``"LS"`` and ``"RLS"`` with the physically informed regressor.
+    Attributes
+    ----------
+    label : str
+        The case's label (``"noise-free"``, ``"noisy"``, ...).
+    noise : NoiseSpec
+        Its noise model.
+    z_measured : numpy.ndarray, shape (n, 3)
+        Measured joint values (rad, m, m).
+    p_measured : numpy.ndarray, shape (n, 3)
+        Measured tip positions, m.
+    methods : dict of str to MethodResult
+        ``"LS"``, ``"RLS"``, ``"RLSPSO"`` with the configured regressor.
+    informed : dict of str to MethodResult
+        ``"LS"`` and ``"RLS"`` with the physically informed regressor.
 
-        Examples
-        --------
-        >>> from rplik.preprocess import savgol_derivatives
-    from rplik.noise import NoiseSpec
-        >>> from rplik.reproduce import ExperimentConfig, run_experiment
-        >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
-        >>> result = run_experiment(config)
-        >>> case = result.cases["noise-free"]
-        >>> list(case.methods), list(case.informed)
-        (['LS', 'RLS', 'RLSPSO'], ['LS', 'RLS'])
+    Examples
+    --------
+    >>> from rplik.noise import NoiseSpec
+    >>> from rplik.reproduce import ExperimentConfig, run_experiment
+    >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
+    >>> result = run_experiment(config)
+    >>> case = result.cases["noise-free"]
+    >>> list(case.methods), list(case.informed)
+    (['LS', 'RLS', 'RLSPSO'], ['LS', 'RLS'])
     """
 
     label: str
@@ -221,33 +219,32 @@ class CaseResult:
 class ExperimentResult:
     """Everything the report, the tables and the figures need.
 
-        Attributes
-        ----------
-        config : ExperimentConfig
-            The settings.
-        arm : CylindricalManipulator
-            The arm.
-        trajectory : Trajectory
-            The exact helix.
-        tau_true, tau_paper_true : numpy.ndarray, shape (n, 3)
-            Efforts of the exact trajectory by the correct dynamics and by the paper's Eq. 17-19
-            (N·m, N, N).
-        cases : dict of str to CaseResult
-            One entry per noise case.
-        wall_s : float
-            Wall-clock time of the whole run, s.
+    Attributes
+    ----------
+    config : ExperimentConfig
+        The settings.
+    arm : CylindricalManipulator
+        The arm.
+    trajectory : Trajectory
+        The exact helix.
+    tau_true, tau_paper_true : numpy.ndarray, shape (n, 3)
+        Efforts of the exact trajectory by the correct dynamics and by the paper's Eq. 17-19
+        (N·m, N, N).
+    cases : dict of str to CaseResult
+        One entry per noise case.
+    wall_s : float
+        Wall-clock time of the whole run, s.
 
-        Examples
-        --------
-        >>> from rplik.preprocess import savgol_derivatives
-    from rplik.noise import NoiseSpec
-        >>> from rplik.reproduce import ExperimentConfig, run_experiment
-        >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
-        >>> result = run_experiment(config)
-        >>> list(result.cases), result.tau_true.shape == result.trajectory.q.shape
-        (['noise-free'], True)
-        >>> [row["method"] for row in result.table("noise-free")]
-        ['LS', 'RLS', 'RLSPSO']
+    Examples
+    --------
+    >>> from rplik.noise import NoiseSpec
+    >>> from rplik.reproduce import ExperimentConfig, run_experiment
+    >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
+    >>> result = run_experiment(config)
+    >>> list(result.cases), result.tau_true.shape == result.trajectory.q.shape
+    (['noise-free'], True)
+    >>> [row["method"] for row in result.table("noise-free")]
+    ['LS', 'RLS', 'RLSPSO']
     """
 
     config: ExperimentConfig
@@ -345,31 +342,30 @@ def run_experiment(
 ) -> ExperimentResult:
     """Run the whole reproduction.
 
-        Parameters
-        ----------
-        config : ExperimentConfig, optional
-            The settings (default: the paper's experiment as rplik reads it).
-        progress : callable, optional
-            ``progress(stage, done, total)`` is called as the swarm runs (the CLI
-            draws a progress bar with it).
+    Parameters
+    ----------
+    config : ExperimentConfig, optional
+        The settings (default: the paper's experiment as rplik reads it).
+    progress : callable, optional
+        ``progress(stage, done, total)`` is called as the swarm runs (the CLI
+        draws a progress bar with it).
 
-        Returns
-        -------
-        ExperimentResult
-            Tables, identified trajectories, torques and costs. Every number except
-            the costs is a function of ``config`` alone (``config.seed`` included).
+    Returns
+    -------
+    ExperimentResult
+        Tables, identified trajectories, torques and costs. Every number except
+        the costs is a function of ``config`` alone (``config.seed`` included).
 
-        Examples
-        --------
-        >>> from rplik.preprocess import savgol_derivatives
-    from rplik.noise import NoiseSpec
-        >>> from rplik.reproduce import ExperimentConfig, run_experiment
-        >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
-        >>> result = run_experiment(config)
-        >>> again = run_experiment(config)
-        >>> row = result.table("noise-free")[0]
-        >>> row["method"], bool(row["r2_joint1"] == again.table("noise-free")[0]["r2_joint1"])
-        ('LS', True)
+    Examples
+    --------
+    >>> from rplik.noise import NoiseSpec
+    >>> from rplik.reproduce import ExperimentConfig, run_experiment
+    >>> config = ExperimentConfig.quick(cases=(("noise-free", NoiseSpec("none")),))
+    >>> result = run_experiment(config)
+    >>> again = run_experiment(config)
+    >>> row = result.table("noise-free")[0]
+    >>> row["method"], bool(row["r2_joint1"] == again.table("noise-free")[0]["r2_joint1"])
+    ('LS', True)
     """
     config = config if config is not None else ExperimentConfig()
     if config.noise_on not in NOISE_TARGETS:
