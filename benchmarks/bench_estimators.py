@@ -216,7 +216,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="smaller sizes (smoke test)")
     args = ap.parse_args(argv)
     n = 2000 if args.quick else 20000
-    reps = 1 if args.quick else 3
+    reps = 1 if args.quick else 5
     results = {
         "machine": {
             "python": platform.python_version(),

@@ -15,10 +15,65 @@ from rplik.exceptions import NonFiniteError, ParameterError, ShapeError
 
 __all__ = [
     "as_finite_array",
+    "as_float_array",
     "as_trajectory",
     "check_in_interval",
     "check_positive",
 ]
+
+
+def as_float_array(
+    value: ArrayLike,
+    name: str,
+    shape: Sequence[int | None] | None = None,
+    owner: str | None = None,
+) -> NDArray[np.float64]:
+    """Convert ``value`` to a float array and check its shape (not its values).
+
+    For callers that detect non-finite values themselves, e.g. inside a compiled loop that
+    would propagate them anyway; everyone else uses :func:`as_finite_array`.
+
+    Parameters
+    ----------
+    value : array_like
+        The user's argument.
+    name : str
+        The argument's name, used in error messages.
+    shape : sequence of int or None, optional
+        Expected shape; ``None`` entries match any length.
+    owner : str, optional
+        Function or class the argument belongs to, used in error messages.
+
+    Returns
+    -------
+    numpy.ndarray
+        A float64 array (a copy when conversion was needed).
+
+    Raises
+    ------
+    ShapeError
+        If the value is not numeric or its shape differs from ``shape``.
+    """
+    where = f" of {owner}" if owner else ""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:  # non-numeric or ragged
+        raise ShapeError(
+            f"The '{name}' argument{where} must be an array of numbers. Got {value!r} instead."
+        ) from exc
+    if shape is not None:
+        ok = arr.ndim == len(shape) and all(
+            s is None or s == n for s, n in zip(shape, arr.shape, strict=False)
+        )
+        if not ok:
+            expected = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
+            if len(shape) == 1:
+                expected = expected[:-1] + ",)"
+            raise ShapeError(
+                f"The '{name}' argument{where} must have shape {expected}. "
+                f"Got shape {arr.shape} instead."
+            )
+    return arr
 
 
 def as_finite_array(
@@ -52,25 +107,8 @@ def as_finite_array(
     NonFiniteError
         If the array holds NaN or infinity.
     """
+    arr = as_float_array(value, name, shape, owner)
     where = f" of {owner}" if owner else ""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:  # non-numeric or ragged
-        raise ShapeError(
-            f"The '{name}' argument{where} must be an array of numbers. Got {value!r} instead."
-        ) from exc
-    if shape is not None:
-        ok = arr.ndim == len(shape) and all(
-            s is None or s == n for s, n in zip(shape, arr.shape, strict=False)
-        )
-        if not ok:
-            expected = "(" + ", ".join("n" if s is None else str(s) for s in shape) + ")"
-            if len(shape) == 1:
-                expected = expected[:-1] + ",)"
-            raise ShapeError(
-                f"The '{name}' argument{where} must have shape {expected}. "
-                f"Got shape {arr.shape} instead."
-            )
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))
         first = tuple(int(i) for i in bad[0]) if arr.ndim else ()

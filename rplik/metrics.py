@@ -120,8 +120,8 @@ class OperationCount:
 
     Examples
     --------
-    >>> OperationCount(additions=38, multiplications=52, divisions=2).total
-    92
+    >>> OperationCount(additions=38, multiplications=56, divisions=2).total
+    96
     """
 
     additions: int
@@ -144,9 +144,10 @@ def rls_operation_counts(M: int, n_outputs: int = 1) -> OperationCount:
     """Operations of one rplik RLS update with one regressor row, counted from its code.
 
     The kernel (``rplik.filters._kernels._step_r1``) does, per sample, with ``q = n_outputs``:
-    ``P h`` (M² mult, M² add, accumulating from 0), ``s = λ + hᵀ(P h)`` (M, M),
-    ``1/s`` and ``1/λ`` (2 div), the innovations (qM, qM), the gains (M mult), the estimate
-    update (qM, qM) and the upper triangle of ``P`` (M(M+1) mult, M(M+1)/2 add).
+    ``P h`` (M² mult, M² add, accumulating from 0), ``P h / λ`` (M mult),
+    ``s = λ + hᵀ(P h)`` (M, M), ``1/s`` and ``1/λ`` (2 div), the innovations (qM, qM), the
+    gains (M mult), the estimate update (qM, qM) and the upper triangle of ``P``
+    (M(M+1) mult, M(M+1)/2 add).
 
     Parameters
     ----------
@@ -158,20 +159,20 @@ def rls_operation_counts(M: int, n_outputs: int = 1) -> OperationCount:
     Returns
     -------
     OperationCount
-        ``additions = (3M² + 3M)/2 + 2qM``, ``multiplications = 2M² + 3M + 2qM``,
+        ``additions = (3M² + 3M)/2 + 2qM``, ``multiplications = 2M² + 4M + 2qM``,
         ``divisions = 2``. Bookkeeping (history, log-likelihood) is not counted.
 
     Examples
     --------
     >>> from rplik.metrics import rls_operation_counts
     >>> rls_operation_counts(4)
-    OperationCount(additions=38, multiplications=52, divisions=2)
+    OperationCount(additions=38, multiplications=56, divisions=2)
     """
     M = _check_m(M)
     q = _check_m(n_outputs, "n_outputs")
     return OperationCount(
         additions=(3 * M * M + 3 * M) // 2 + 2 * q * M,
-        multiplications=2 * M * M + 3 * M + 2 * q * M,
+        multiplications=2 * M * M + 4 * M + 2 * q * M,
         divisions=2,
     )
 
@@ -226,7 +227,7 @@ def operation_counts(M: int, n_outputs: int = 1) -> dict[str, dict[str, Operatio
     --------
     >>> from rplik.metrics import operation_counts
     >>> operation_counts(4)["rplik"]["RLSPSO"].multiplications
-    52
+    56
     """
     ours = rls_operation_counts(M, n_outputs)
     return {"rplik": {"RLS": ours, "RLSPSO": ours}, "paper": paper_operation_counts(M)}

@@ -85,7 +85,7 @@ def test_operation_counts_match_the_kernel(M, q):
     P = obj(A @ A.T + np.eye(M))
     Z = obj(g.normal(size=(1, q)))
     H = obj(g.normal(size=(1, M)))
-    Ph = np.empty(M, dtype=object)
+    Ph = np.empty((2, M), dtype=object)
     E = np.empty((1, q), dtype=object)
     Counted.ops = {"add": 0, "mul": 0, "div": 0}
     _kernels._step_r1.py_func(X, P, Counted(0.98), Z, H, 0, Ph, E, 0)

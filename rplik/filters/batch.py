@@ -9,11 +9,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array
 from rplik.exceptions import ParameterError
-from rplik.filters.base import FilterResult, Layout, covariance_from, reset_protocol_attributes
+from rplik.filters.base import (
+    FilterResult,
+    Layout,
+    covariance_from,
+    innovation_log_likelihood,
+    reset_protocol_attributes,
+)
 
 __all__ = ["BatchLeastSquares"]
-
-_LOG_2PI = float(np.log(2.0 * np.pi))
 
 
 class BatchLeastSquares:
@@ -278,18 +282,6 @@ class BatchLeastSquares:
         Ht = np.swapaxes(Hm, -1, -2)
         S = Hm @ Pp @ Ht + np.eye(r)[None] / w[:, None, None]
         K = P @ Ht * w[:, None, None]
-        with np.errstate(invalid="ignore"):
-            if r == 1:
-                s = S[:, 0, 0]
-                maha = np.sum(Y[:, 0, :] ** 2, axis=-1) / s
-                logdet = np.log(s)
-            else:
-                ok = np.all(np.isfinite(S), axis=(1, 2))
-                Ssafe = np.where(ok[:, None, None], S, np.eye(r)[None])
-                _, logdet = np.linalg.slogdet(Ssafe)
-                maha = np.einsum("nrc,nrc->n", Y, np.linalg.solve(Ssafe, Y))
-                logdet = np.where(ok, logdet, np.nan)
-        ll = -0.5 * (q * (r * _LOG_2PI + logdet) + maha)
         y_pub = lay.z_public(Y)
         return FilterResult(
             x=lay.x_public(X),
@@ -299,7 +291,6 @@ class BatchLeastSquares:
             y=y_pub,
             S=S,
             zs=lay.z_public(Zs),
-            log_likelihood=ll,
             meta={
                 "estimator": repr(self),
                 "_P_last": P[-1],
@@ -325,5 +316,5 @@ class BatchLeastSquares:
         self.z = lay.z_public(Z).copy()
         self.H = Hm.reshape(lay.h_shape).copy()
         self._has_H = True
-        self.log_likelihood = float(res.log_likelihood[-1])
+        self.log_likelihood = float(innovation_log_likelihood(res.y[-1:], res.S[-1:])[0])
         self.n_samples_ += res.n_steps

@@ -16,6 +16,7 @@ from rplik.filters.base import (
     Layout,
     check_finite_or_raise,
     covariance_from,
+    history_arrays,
     reset_protocol_attributes,
 )
 
@@ -291,8 +292,9 @@ class RecursiveLeastSquares:
         self.K = K
         self.S = S
         self.y = Y.reshape(lay.z_shape)
-        self.z = Z.reshape(lay.z_shape).copy()  # never alias the caller's buffers
-        self.H = Hm.reshape(lay.h_shape).copy()
+        # never alias the caller's buffers (asarray of a scalar or a list is already a new array)
+        self.z = Z.reshape(lay.z_shape) if Z is not z else Z.reshape(lay.z_shape).copy()
+        self.H = Hm.reshape(lay.h_shape) if Hm is not H else Hm.reshape(lay.h_shape).copy()
         self._has_H = True
         self.log_likelihood = self._out[0]
 
@@ -330,9 +332,11 @@ class RecursiveLeastSquares:
             On a wrong shape or NaN/inf anywhere in ``zs`` or ``Hs`` (nothing is run).
         """
         lay = self._layout
-        Zs = lay.zs_internal(zs)
+        # NaN or inf in the data reaches s, x or P at its own sample, so the kernel stops
+        # there; the full check runs only then, to say where (a pass over the data saved)
+        Zs = lay.zs_internal(zs, check_finite=False)
         n = Zs.shape[0]
-        Hm = lay.hs_internal(Hs, n)
+        Hm = lay.hs_internal(Hs, n, check_finite=False)
         X, P = self._state()
         if self._predicted:  # restart the pending step from the state before predict()
             X, P = self._x_before, self._P_before
@@ -340,23 +344,34 @@ class RecursiveLeastSquares:
         P = np.ascontiguousarray(P, dtype=float).copy()
         X_start = X.copy()
         M, r, q = lay.M, lay.r, lay.q
-        xs = np.empty((n, M, q))
+        xs, Ks, Ys, Ss = history_arrays(n, (M, q), (M, r), (r, q), (r, r))
         Ps = np.empty((n if store_covariance else 0, M, M))
-        Ks = np.empty((n, M, r))
-        Ys = np.empty((n, r, q))
-        Ss = np.empty((n, r, r))
-        ll = np.empty(n)
         Pp_last = np.empty((M, M))
-        lam_last = np.empty(1)
+        last = np.empty(2)  # lam_k and log-likelihood of the last sample
         failed = _kernels.rls_run(
-            X, P, self._lam, self._max_trace, Zs, Hm, xs, Ps, Ks, Ys, Ss, ll, Pp_last, lam_last
+            X,
+            P,
+            self._lam,
+            self._max_trace,
+            Zs,
+            Hm,
+            xs,
+            Ps,
+            Ks,
+            Ys,
+            Ss,
+            Pp_last,
+            last,
+            _kernels.static_dim(M),
         )
         if failed >= 0:
+            lay.zs_internal(zs)  # raise NonFiniteError naming the first bad value, if any
+            lay.hs_internal(Hs, n)
             raise ConvergenceError(
                 WINDUP_MESSAGE.format(owner=type(self).__name__, where=f"sample {failed}")
             )
         self._predicted = False
-        self.lam_k = float(lam_last[0])
+        self.lam_k = float(last[0])
         self.x_prior = (lay.x_public(xs[-2]) if n > 1 else X_start.reshape(lay.x_shape)).copy()
         self.P_prior = Pp_last
         self.x = X.reshape(lay.x_shape)
@@ -369,8 +384,8 @@ class RecursiveLeastSquares:
         self.z = lay.z_public(Zs[-1]).copy()
         self.H = Hm[-1].reshape(lay.h_shape).copy()
         self._has_H = True
-        self.log_likelihood = float(ll[-1])
         y_pub = lay.z_public(Ys)
+        self.log_likelihood = float(last[1])
         return FilterResult(
             x=lay.x_public(xs),
             x_start=X_start.reshape(lay.x_shape),
@@ -379,6 +394,5 @@ class RecursiveLeastSquares:
             y=y_pub,
             S=Ss,
             zs=lay.z_public(Zs),
-            log_likelihood=ll,
             meta={"estimator": repr(self)},
         )

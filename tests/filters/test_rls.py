@@ -95,7 +95,9 @@ def test_batch_filter_equals_update_loop(rng, dim_z, shared):
     np.testing.assert_array_equal(saver.K, res.K)
     np.testing.assert_array_equal(saver.S, res.S)
     np.testing.assert_array_equal(saver.y, res.y)
-    np.testing.assert_array_equal(saver.log_likelihood, res.log_likelihood)
+    # update() evaluates the log-likelihood per step in the kernel; batch_filter derives it
+    # afterwards from y and S with numpy's vectorised log: equal to rounding, not bit for bit
+    np.testing.assert_allclose(saver.log_likelihood, res.log_likelihood, rtol=1e-14, atol=0)
     np.testing.assert_allclose(res.z_pred + res.y, zs.reshape(n, dim_z), rtol=1e-13, atol=1e-14)
     Xp = res.x_prior.reshape(n, M, -1)
     pred = (
@@ -140,6 +142,29 @@ def test_nonfinite_sample_is_refused_and_state_kept():
     with pytest.raises(NonFiniteError, match="'zs'"):
         rls.batch_filter([1.0, np.nan], [[1.0, 0.0], [0.0, 1.0]])
     np.testing.assert_array_equal(rls.x, before["x"])
+
+
+@pytest.mark.parametrize(("dim_z", "shared"), LAYOUTS)
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("where", ["zs", "Hs"])
+def test_batch_filter_refuses_any_nonfinite_value_and_names_it(rng, dim_z, shared, bad, where):
+    """batch_filter leaves the finiteness check to its kernel: every position must still be
+    caught, with the argument and index named and the estimator untouched."""
+    M, n = 3, 30
+    zs, Hs, _ = make_problem(rng, n, M, dim_z, shared)
+    rls = RecursiveLeastSquares(M, dim_z, lam=0.97, P0=10.0, shared_regressor=shared)
+    rls.batch_filter(zs[:5], Hs[:5])
+    before = {k: np.copy(getattr(rls, k)) for k in ("x", "P", "K", "y", "x_prior", "P_prior")}
+    data = {"zs": zs.copy(), "Hs": Hs.copy()}
+    for _ in range(8):
+        arr = data[where].copy()
+        index = tuple(int(rng.integers(0, s)) for s in arr.shape)
+        arr[index] = bad
+        args = {**data, where: arr}
+        with pytest.raises(NonFiniteError, match=rf"'{where}'.*index \({index[0]}, "):
+            rls.batch_filter(args["zs"], args["Hs"])
+        for k, v in before.items():
+            np.testing.assert_array_equal(getattr(rls, k), v)
 
 
 def test_trace_bound_holds(rng):
