@@ -98,6 +98,10 @@ class RecursiveLeastSquares:
     array([ 1.5, -0.5])
     """
 
+    # The internal (M, q) view of the last x, kept out of __dict__: filterpy's Saver records
+    # every instance attribute, and this one is a cache, not state.
+    __slots__ = ("__dict__", "__weakref__", "_state_cache")
+
     def __init__(
         self,
         dim_x: int,
@@ -146,6 +150,7 @@ class RecursiveLeastSquares:
         self._predicted = False
         self._x_before = np.zeros((lay.M, lay.q))
         self._P_before = self.P.copy()
+        self._state_cache: tuple[Any, Any, Any] = (None, None, None)  # (x, X (M, q), P)
 
     def get_params(self) -> dict[str, Any]:
         """Return the constructor parameters, unchanged, by name."""
@@ -169,8 +174,11 @@ class RecursiveLeastSquares:
     # -- state access ---------------------------------------------------------------------------
     def _state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(X (M, q), P (M, M))`` from the public attributes, checked (fast when unchanged)."""
-        lay = self._layout
         x, P = self.x, self.P
+        cached = self._state_cache
+        if x is cached[0] and P is cached[2]:  # the arrays the last update() set
+            return cached[1], P
+        lay = self._layout
         if not (
             type(x) is np.ndarray
             and x.dtype == np.float64
@@ -285,6 +293,7 @@ class RecursiveLeastSquares:
             self.P_prior = Pp
         self.x = x = Xn.reshape(lay.x_shape)
         self.P = Pn
+        self._state_cache = (x, Xn, Pn)
         # x_post/P_post are the same (never mutated in place) arrays as x/P, as the next
         # update allocates new ones; filterpy copies here, which is what costs it time.
         self.x_post = x

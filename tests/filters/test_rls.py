@@ -237,3 +237,27 @@ def test_batch_filter_keeps_covariances_only_when_asked() -> None:
     assert plain.P is None
     assert kept.P.shape == (30, 3, 3)
     np.testing.assert_array_equal(plain.x, kept.x)
+
+
+def test_state_set_between_updates_is_used(rng):
+    """update() reuses its own last x and P without re-checking them; anything the user
+    assigns or writes in place in between must still be what the next update starts from."""
+    M, n = 3, 12
+    zs, Hs, _ = make_problem(rng, n, M, 1, False)
+    a = RecursiveLeastSquares(M, P0=5.0)
+    b = RecursiveLeastSquares(M, P0=5.0)
+    for k in range(n):
+        a.update(zs[k], Hs[k])
+        if k == 3:
+            a.x = a.x[::-1]  # a reversed view of the same memory
+        if k == 6:
+            a.x[0] += 1.0  # in place
+            a.P = 2.0 * a.P
+        if k == 9:
+            a.P[1, 1] += 0.5  # in place (stays SPD)
+        b.x, b.P = np.array(a.x), np.array(a.P)  # b always starts from a's public state
+        if k + 1 < n:
+            a.update(zs[k + 1], Hs[k + 1])
+            b.update(zs[k + 1], Hs[k + 1])
+            np.testing.assert_array_equal(a.x, b.x)
+            np.testing.assert_array_equal(a.P, b.P)
