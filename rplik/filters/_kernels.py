@@ -43,6 +43,7 @@ __all__ = [
     "STATUS_OK",
     "rls_bank_sse",
     "rls_run",
+    "rls_run_r1",
     "rls_step",
     "static_dim",
     "textbook_rls_run",
@@ -58,7 +59,7 @@ MAX_STATIC_DIM = 12
 
 
 def static_dim(M: int) -> tuple[int, ...]:
-    """The ``m_static`` argument of :func:`rls_run`: ``M`` zeros, or ``()`` above 12.
+    """The ``m_static`` argument of :func:`rls_run_r1`: ``M`` zeros, or ``()`` above 12.
 
     A tuple's length is part of its numba type, so passing ``static_dim(M)`` makes numba
     compile (and cache on disk) one specialisation of the kernel per ``M`` with ``M`` a
@@ -323,8 +324,9 @@ def rls_step(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, out):
 
 
 @njit(cache=True, error_model="numpy")
-def _run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, Pp_last, last, m_static):
-    """:func:`rls_run` for one regressor row per sample (2-D ``Z2`` (n, q), ``H2`` (n, M)).
+def rls_run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, Pp_last, last, m_static):
+    """:func:`rls_run` for one regressor row per sample (2-D ``Z2`` (n, q), ``H2`` (n, M), ``Y2``
+    (n, q)), compiled once per ``M`` (``RecursiveLeastSquares.batch_filter`` calls it directly).
 
     The same arithmetic as :func:`_step_r1`, in the same order (so the results are
     bit-identical to ``update``), written out flat: this loop is the hot path of
@@ -414,7 +416,7 @@ def _run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, Pp_last, last, m_s
 
 
 @njit(cache=True, error_model="numpy")
-def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last, m_static):
+def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last):
     """Run the RLS recursion over ``n`` samples, updating ``X`` and ``P`` in place.
 
     ``Zs`` (n, r, q) and ``Hs`` (n, r, M) are the data: a NaN or infinity in them reaches
@@ -428,7 +430,6 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last, m_s
     ``Pp_last`` (M, M) receives the last step's ``P_prior``, ``last`` (2,) its ``lam_k`` and
     log-likelihood (computed as :func:`rls_step` does, so ``update`` and ``batch_filter``
     leave the same value on the estimator).
-    ``m_static`` is ``static_dim(M)`` (see :func:`_run_r1`).
     Returns -1, or the index of the first sample after which ``x`` or ``P`` was not finite
     (then ``X`` and ``P`` are left as they were).
     """
@@ -447,7 +448,7 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last, m_s
     W = np.empty((M, r))
     lam_k = lam
     if r == 1:
-        return _run_r1(
+        return rls_run_r1(
             X,
             P,
             lam,
@@ -461,7 +462,7 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last, m_s
             Ss,
             Pp_last,
             last,
-            m_static,
+            (),  # one generic compilation here; see rls_run_r1 for the per-M one
         )
     ll = 0.0
     for k in range(n):

@@ -357,22 +357,27 @@ class RecursiveLeastSquares:
         Ps = np.empty((n if store_covariance else 0, M, M))
         Pp_last = np.empty((M, M))
         last = np.empty(2)  # lam_k and log-likelihood of the last sample
-        failed = _kernels.rls_run(
-            X,
-            P,
-            self._lam,
-            self._max_trace,
-            Zs,
-            Hm,
-            xs,
-            Ps,
-            Ks,
-            Ys,
-            Ss,
-            Pp_last,
-            last,
-            _kernels.static_dim(M),
-        )
+        if r == 1:  # the hot path, compiled per M
+            failed = _kernels.rls_run_r1(
+                X,
+                P,
+                self._lam,
+                self._max_trace,
+                Zs.reshape(n, q),
+                Hm.reshape(n, M),
+                xs,
+                Ps,
+                Ks,
+                Ys.reshape(n, q),
+                Ss,
+                Pp_last,
+                last,
+                _kernels.static_dim(M),
+            )
+        else:
+            failed = _kernels.rls_run(
+                X, P, self._lam, self._max_trace, Zs, Hm, xs, Ps, Ks, Ys, Ss, Pp_last, last
+            )
         if failed >= 0:
             lay.zs_internal(zs)  # raise NonFiniteError naming the first bad value, if any
             lay.hs_internal(Hs, n)
