@@ -2,9 +2,10 @@
 
     python benchmarks/bench_estimators.py [--out benchmarks/results/estimators.json] [--quick]
 
-Every figure is the best of a few repeats (wall-clock, after a warm-up so numba compile time is
-excluded). Ratios compare runs made in the same process on the same data, so they hold on a
-loaded machine better than the absolute times do.
+Every figure is the best of at least a few repeats and a quarter of a second of runs
+(wall-clock, after a warm-up so numba compile time is excluded). Ratios compare runs made in
+the same process on the same data, so they hold on a loaded machine better than the absolute
+times do.
 """
 
 from __future__ import annotations
@@ -24,10 +25,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from rplik.filters import PredictionCost, PSOTunedRLS, RecursiveLeastSquares
 
 
-def best_time(fn, repeats: int = 3) -> float:
+def best_time(fn, repeats: int = 3, min_total: float = 0.25) -> float:
+    """Best wall-clock time of ``fn`` over at least ``repeats`` runs and ``min_total`` seconds.
+
+    The same rule for every method: a fast one gets more runs (as ``timeit``'s autorange
+    does), so its best is as close to its noise-free time as a slow one's is.
+    """
     fn()  # warm-up (JIT, caches)
-    times = []
-    for _ in range(repeats):
+    times: list[float] = []
+    while len(times) < repeats or sum(times) < min_total:
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
