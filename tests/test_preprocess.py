@@ -85,11 +85,31 @@ def test_lowpass_is_zero_phase():
     np.testing.assert_allclose(y[inner], x[inner], atol=1e-4)
 
 
+@given(
+    coeffs=st.lists(st.floats(-3.0, 3.0), min_size=4, max_size=4),
+    cutoff=st.floats(2.0, 40.0),
+)
+@settings(max_examples=30, deadline=None)
+def test_extrapolated_edges_pass_any_cubic_unchanged(coeffs, cutoff):
+    """A zero-phase Butterworth passes polynomials of degree < 2 x order unchanged; with the
+    ends continued by their cubic, so does the finite record, its ends and second derivative
+    included (the odd reflection flips the curvature there)."""
+    t = np.arange(2000) * DT
+    x = np.polynomial.polynomial.polyval(t, coeffs)
+    y = lowpass(np.column_stack([x, -x]), DT, cutoff, edges="extrapolate")
+    np.testing.assert_allclose(y[:, 0], x, atol=1e-6 * (1.0 + np.abs(x).max()))
+    np.testing.assert_array_equal(y[:, 1], -y[:, 0])
+    curvature = np.gradient(np.gradient(y[:, 0], DT), DT)[2:-2]
+    exact = 2.0 * coeffs[2] + 6.0 * coeffs[3] * t[2:-2]
+    np.testing.assert_allclose(curvature, exact, atol=1e-2 * (1.0 + np.abs(exact).max()))
+
+
 @pytest.mark.parametrize(
     ("call", "match"),
     [
         (lambda: lowpass(Q, DT, 600.0), "below the Nyquist frequency 500"),
         (lambda: lowpass(Q[:10], DT, 10.0), "needs more than"),
+        (lambda: lowpass(Q, DT, 10.0, edges="even"), "'edges' parameter"),
         (lambda: savgol_derivatives(Q, DT, window=20), "odd integer 'window'"),
         (lambda: central_difference(Q, -1.0), "'dt_s' parameter"),
         (lambda: lowpass(np.array([1.0, np.nan] * 50), DT, 10.0), "must be finite"),

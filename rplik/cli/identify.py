@@ -75,7 +75,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--cutoff",
         type=positive_float,
         metavar="HZ",
-        help="zero-phase low-pass of all signals before differentiation",
+        help="zero-phase low-pass of the motion before differentiation (efforts stay as logged)",
     )
     est.add_argument(
         "--weighting",

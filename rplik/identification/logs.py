@@ -11,11 +11,21 @@ Where each signal comes from, in order of preference (the choice is recorded in 
   error, never assumed). Gear efficiency is not modelled (it ends up in the friction).
 
 Derivatives are central differences on the logged time stamps (:func:`numpy.gradient`, so
-irregular sampling is handled). With ``cutoff_hz`` every signal entering the regression — the
-positions before differentiation, logged velocities and the efforts — first goes through the same
-zero-phase 4th-order Butterworth low-pass (:func:`rplik.preprocess.lowpass`; filtering effort and
-regressor alike keeps them consistent). The filter needs uniform sampling
-(:func:`rplik.preprocess.resample` irregular logs first).
+irregular sampling is handled). With ``cutoff_hz`` the motion — the positions before
+differentiation and any logged velocity or acceleration — first goes through a zero-phase
+4th-order Butterworth low-pass (:func:`rplik.preprocess.lowpass` with ``edges="extrapolate"``,
+so the accelerations near the ends carry no reflection transient), which needs
+uniform sampling (:func:`rplik.preprocess.resample` irregular logs first).
+
+The efforts are used as logged, never filtered. The regressor is a nonlinear function of the
+motion (``sign(qd)`` above all), so a low-pass applied to the efforts does not match one applied
+to the motion: the filtered effort holds the filtered ``sign(qd)``, a smooth ramp, while the
+regressor holds ``sign`` of the filtered velocity, a sharp step, and the fit biases friction and
+the inertia next to it (docs/identification.md has the figures). Noise in the efforts is output
+noise, which least squares averages without bias, and left white it keeps the standard
+deviations of :func:`identify_rpp` valid. To low-pass efforts and regressor consistently, filter
+the regressor columns instead: :func:`rplik.preprocess.dynamic_regressors` (parallel filtering
+and decimation).
 """
 
 from __future__ import annotations
@@ -42,7 +52,7 @@ def _lowpass(
         dt = uniform_step(t, "identification with a cut-off")
     except ParameterError as exc:
         raise DataFormatError(f"{exc} Or identify without a cut-off.") from None
-    return lowpass(x, dt, cutoff_hz)
+    return lowpass(x, dt, cutoff_hz, edges="extrapolate")
 
 
 def _joint_meta(df: Any, j: int) -> dict[str, Any]:
@@ -105,7 +115,7 @@ def _joint(
         notes.append(f"joint {j} {what}: central differences of {of}")
         return np.gradient(integral, t)
 
-    q, tau = smooth(q), smooth(tau)
+    q = smooth(q)  # the effort stays as logged: see the module notes
     qd = logged_or_derived(vel, q, "velocity", name)
     qdd = logged_or_derived(acc, qd, "acceleration", "the velocity")
     return t, q, qd, qdd, tau
@@ -119,7 +129,8 @@ def rpp_signals(df: Any, *, cutoff_hz: float | None = None) -> tuple[NDArray[np.
     df : pandas.DataFrame
         A log with ``q1_rad``, ``q2_m``, ``q3_m`` and efforts (see the module notes).
     cutoff_hz : float, optional
-        Low-pass cut-off applied to every signal before differentiation (Hz).
+        Low-pass cut-off applied to the positions before differentiation and to logged
+        velocities and accelerations (Hz); the efforts are not filtered (see the module notes).
 
     Returns
     -------
@@ -160,7 +171,7 @@ def axis_signals(
     kind : {"prismatic", "revolute"}
         Joint type: position column ``q{joint}_m`` or ``q{joint}_rad``.
     cutoff_hz : float, optional
-        Low-pass cut-off (Hz).
+        Low-pass cut-off of the motion signals (Hz); the effort is not filtered.
 
     Returns
     -------

@@ -40,7 +40,9 @@ def _signal(x: ArrayLike, name: str, owner: str) -> NDArray[np.float64]:
     return arr
 
 
-def lowpass(x: ArrayLike, dt_s: float, cutoff_hz: float, order: int = 4) -> NDArray[np.float64]:
+def lowpass(
+    x: ArrayLike, dt_s: float, cutoff_hz: float, order: int = 4, *, edges: str = "odd"
+) -> NDArray[np.float64]:
     """Zero-phase Butterworth low-pass along time (axis 0).
 
     Parameters
@@ -54,6 +56,15 @@ def lowpass(x: ArrayLike, dt_s: float, cutoff_hz: float, order: int = 4) -> NDAr
         The forward-backward pass squares the magnitude response (-6 dB at the cut-off).
     order : int, optional
         Butterworth order of the single pass (the zero-phase result has twice that slope).
+    edges : {"odd", "extrapolate"}, optional
+        How the signal is extended past its ends for the forward-backward pass. ``"odd"``
+        (scipy's default) reflects it about each end point, which keeps the value and slope
+        continuous but flips the curvature: a second derivative taken afterwards has a
+        transient of the order of the signal's own curvature for about ``1 / cutoff_hz``
+        seconds at each end. ``"extrapolate"`` continues each end with the least-squares cubic
+        through its last ``1 / cutoff_hz`` seconds (at least 5 samples, at most a quarter of
+        the record) for ``6 / cutoff_hz`` seconds, so curvature is continuous too; positions
+        that will be differentiated twice should use it.
 
     Returns
     -------
@@ -65,6 +76,14 @@ def lowpass(x: ArrayLike, dt_s: float, cutoff_hz: float, order: int = 4) -> NDAr
     >>> t = np.arange(1000) * 1e-3
     >>> y = lowpass(np.sin(2 * np.pi * t) + np.sin(2 * np.pi * 200 * t), 1e-3, 20.0)
     >>> bool(np.max(np.abs(y - np.sin(2 * np.pi * t))[100:-100]) < 1e-3)
+    True
+
+    A cubic passes a zero-phase Butterworth unchanged; only the extrapolated ends keep it so:
+
+    >>> cubic = 1.0 + t - 3.0 * t**2 + 2.0 * t**3
+    >>> bool(np.max(np.abs(lowpass(cubic, 1e-3, 5.0, edges="extrapolate") - cubic)) < 1e-6)
+    True
+    >>> bool(np.max(np.abs(lowpass(cubic, 1e-3, 5.0) - cubic)) > 1e-4)
     True
     """
     owner = "lowpass"
@@ -79,11 +98,34 @@ def lowpass(x: ArrayLike, dt_s: float, cutoff_hz: float, order: int = 4) -> NDAr
         )
     if int(order) != order or order < 1:
         raise ParameterError(f"The 'order' parameter of {owner} must be a positive integer.")
+    if edges not in ("odd", "extrapolate"):
+        raise ParameterError(
+            f"The 'edges' parameter of {owner} must be 'odd' or 'extrapolate'. Got {edges!r}."
+        )
     sos = signal.butter(int(order), fc, btype="low", fs=1.0 / dt, output="sos")
     padlen = 3 * (2 * len(sos) + 1)
     if arr.shape[0] <= padlen:
         raise ParameterError(f"{owner} needs more than {padlen} samples, got {arr.shape[0]}.")
-    return signal.sosfiltfilt(sos, arr, axis=0)
+    if edges == "odd":
+        return signal.sosfiltfilt(sos, arr, axis=0)
+    return _lowpass_extrapolated(arr, dt, fc, sos, owner)
+
+
+def _lowpass_extrapolated(
+    arr: NDArray[np.float64], dt: float, fc: float, sos: NDArray[np.float64], owner: str
+) -> NDArray[np.float64]:
+    """:func:`lowpass` with each end continued by its least-squares cubic (``edges="extrapolate"``)."""
+    n = arr.shape[0]
+    n_fit = min(max(5, round(1.0 / (fc * dt))), n // 4)
+    if n_fit < 5:
+        raise ParameterError(f"{owner} with edges='extrapolate' needs at least 20 samples.")
+    n_pad = max(1, round(6.0 / (fc * dt)))  # the start-up transient decays to ~1e-7 by then
+    poly = np.polynomial.polynomial
+    tau = np.arange(n_fit) * dt  # local time of each end window, s
+    head = poly.polyval(-dt * np.arange(n_pad, 0, -1), poly.polyfit(tau, arr[:n_fit], 3))
+    tail = poly.polyval(tau[-1] + dt * np.arange(1, n_pad + 1), poly.polyfit(tau, arr[-n_fit:], 3))
+    padded = np.concatenate([head.T, arr, tail.T]) if arr.ndim == 2 else np.r_[head, arr, tail]
+    return signal.sosfiltfilt(sos, padded, axis=0, padtype=None)[n_pad : n_pad + n]
 
 
 def central_difference(x: ArrayLike, dt_s: float) -> NDArray[np.float64]:

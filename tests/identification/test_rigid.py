@@ -242,3 +242,29 @@ def test_signals_of_different_lengths_are_rejected(true_arm, excitation):  # typ
     q, qd, qdd = excitation.trajectory.evaluate(np.arange(0, 2, 0.01))
     with pytest.raises(ShapeError, match="same length"):
         identify_rpp(q, qd, qdd[:-1], true_arm.inverse_dynamics(q, qd, qdd))
+
+
+@pytest.mark.parametrize("cutoff_hz", [3.0, 5.0, 8.0])
+def test_a_low_cutoff_does_not_bias_friction(tmp_path, true_arm, excitation, cutoff_hz):  # type: ignore[no-untyped-def]
+    """Positions only, quantised like an encoder, noisy efforts: the derivatives need the
+    low-pass, and the fit must stay unbiased however low the cut-off (above the motion's
+    bandwidth). Filtering the efforts as well put FV2 and FC2 27-29 σ off at 5 Hz, because
+    the filtered sign(qd) in the efforts is not the sign of the filtered velocity."""
+    df = simulate_rpp_log(
+        true_arm,
+        excitation.trajectory,
+        duration=30.0,
+        rate_hz=200.0,
+        effort_noise_std=NOISE,
+        offsets=TRUE_OFFSETS,
+        seed=5,
+    )
+    df = df.drop(columns=[c for c in df.columns if c.startswith("qd")])
+    for name, step in (("q1_rad", np.radians(0.01)), ("q2_m", 1e-5), ("q3_m", 1e-5)):
+        df[name] = np.round(df[name] / step) * step
+    log = load_encoder_log(save_encoder_log(df, tmp_path / "positions_only.csv"))
+    _, q, qd, qdd, tau, notes = rpp_signals(log, cutoff_hz=cutoff_hz)
+    assert "joint 2 acceleration: central differences of the velocity" in notes
+    res = identify_rpp(q, qd, qdd, tau, arm=CylindricalManipulator())
+    z = (res.estimate - np.concatenate([TRUE_BETA, TRUE_OFFSETS])) / res.std
+    assert np.max(np.abs(z)) < 4.0, dict(zip(res.names, np.round(z, 1), strict=True))
