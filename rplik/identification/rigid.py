@@ -167,11 +167,21 @@ class RPPModel:
         """Computed efforts ``Y_b beta + offsets`` ``(n, 3)`` (N·m, N, N)."""
         return self.regressor(q, qd, qdd) @ self.parameters
 
-    def manipulator(self) -> CylindricalManipulator:
+    def manipulator(self, *, negative_friction: str = "raise") -> CylindricalManipulator:
         """The identified arm as a :class:`CylindricalManipulator` (for feedforward).
 
         Offsets are not part of the arm; add :attr:`offsets` to its torques (as
         :meth:`predict` does).
+
+        Parameters
+        ----------
+        negative_friction : {"raise", "zero"}, default "raise"
+            A negative friction estimate is refused, or with ``"zero"`` set to zero with a
+            warning (check first that it is zero within its standard deviation).
+
+        Returns
+        -------
+        CylindricalManipulator
 
         Raises
         ------
@@ -179,7 +189,9 @@ class RPPModel:
             If the identified base parameters describe no physical arm (see
             :meth:`CylindricalManipulator.with_base_parameters`).
         """
-        return self.arm.with_base_parameters(self.base_parameters)
+        return self.arm.with_base_parameters(
+            self.base_parameters, negative_friction=negative_friction
+        )
 
 
 def identify_rpp(

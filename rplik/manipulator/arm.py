@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array, as_trajectory, check_positive
-from rplik.exceptions import ParameterError, ShapeError
+from rplik.exceptions import ParameterError, RplikWarning, ShapeError
 from rplik.manipulator import dynamics, kinematics
 from rplik.manipulator.links import TABLE1_LENGTHS, Link, default_links
 from rplik.manipulator.paper import paper_torques_eq17_19
@@ -332,7 +333,9 @@ class CylindricalManipulator:
         (qq, qqd, qqdd), single = _trajectories("base_regressor", q=q, qd=qd, qdd=qdd)
         return _squeeze(dynamics.base_regressor(qq, qqd, qqdd, self._geo, self.g), single)
 
-    def with_base_parameters(self, beta: ArrayLike) -> CylindricalManipulator:
+    def with_base_parameters(
+        self, beta: ArrayLike, *, negative_friction: str = "raise"
+    ) -> CylindricalManipulator:
         """A manipulator whose base parameters are ``beta`` (e.g. identified ones).
 
         Link 3's mass and centre of mass, link 2's mass and the friction come
@@ -340,15 +343,60 @@ class CylindricalManipulator:
         base parameters cannot tell links 1-3 apart there). Everything that does
         not enter the dynamics is kept.
 
+        Parameters
+        ----------
+        beta : array_like, shape (11,)
+            ``ZZR, MX3R, MZ3, M2, M3, FV1-3, FC1-3`` (SI units).
+        negative_friction : {"raise", "zero"}, default "raise"
+            What to do with a negative friction coefficient, which no physical arm has but an
+            estimate of a coefficient that is zero within its uncertainty often is. ``"raise"``
+            refuses it; ``"zero"`` sets it to zero and says so with an :class:`RplikWarning`.
+            Only choose ``"zero"`` after checking that the estimate is insignificant (e.g. its
+            relative standard deviation).
+
+        Returns
+        -------
+        CylindricalManipulator
+
         Raises
         ------
         ParameterError
             If ``beta`` describes no physical arm (non-positive masses, negative
-            friction, or a remainder of ``ZZR`` that makes link 1's inertia negative).
+            friction unless ``negative_friction="zero"``, or a remainder of ``ZZR`` that makes
+            link 1's inertia negative).
+
+        Examples
+        --------
+        >>> import warnings
+        >>> arm = CylindricalManipulator()
+        >>> beta = arm.base_parameters.copy()
+        >>> beta[10] = -0.02  # FC3 estimated slightly below zero
+        >>> with warnings.catch_warnings(record=True) as caught:
+        ...     warnings.simplefilter("always")
+        ...     rebuilt = arm.with_base_parameters(beta, negative_friction="zero")
+        >>> rebuilt.coulomb_friction.tolist(), str(caught[0].message)
+        ([0.0, 0.0, 0.0], 'Negative friction set to zero: FC3 = -0.02.')
         """
-        b = as_finite_array(beta, "beta", (11,), "CylindricalManipulator.with_base_parameters")
+        owner = "CylindricalManipulator.with_base_parameters"
+        if negative_friction not in ("raise", "zero"):
+            raise ParameterError(
+                f"The 'negative_friction' parameter of {owner} must be 'raise' or 'zero'. "
+                f"Got {negative_friction!r} instead."
+            )
+        b = as_finite_array(beta, "beta", (11,), owner)
         zzr, mx3r, mz3, m2, m3 = b[:5]
-        fv, fc = b[5:8], b[8:11]
+        fv, fc = b[5:8].copy(), b[8:11].copy()
+        names = self.base_parameter_names[5:11]
+        negative = [(names[k], v) for k, v in enumerate(np.r_[fv, fc]) if v < 0]
+        if negative:
+            listed = ", ".join(f"{n} = {v:.6g}" for n, v in negative)
+            if negative_friction == "raise":
+                raise ParameterError(
+                    f"The friction in 'beta' must be non-negative. Got {listed}. If these are "
+                    "zero within their uncertainty, pass negative_friction='zero'."
+                )
+            warnings.warn(f"Negative friction set to zero: {listed}.", RplikWarning, stacklevel=2)
+            fv, fc = np.maximum(fv, 0.0), np.maximum(fc, 0.0)
         a = self.a2
         base, carriage, arm3 = self.links
         if m2 <= 0 or m3 <= 0:

@@ -268,3 +268,17 @@ def test_a_low_cutoff_does_not_bias_friction(tmp_path, true_arm, excitation, cut
     res = identify_rpp(q, qd, qdd, tau, arm=CylindricalManipulator())
     z = (res.estimate - np.concatenate([TRUE_BETA, TRUE_OFFSETS])) / res.std
     assert np.max(np.abs(z)) < 4.0, dict(zip(res.names, np.round(z, 1), strict=True))
+
+
+def test_identified_model_with_negative_friction_needs_an_explicit_choice(true_arm):  # type: ignore[no-untyped-def]
+    from rplik.exceptions import RplikWarning
+    from rplik.identification import RPPModel
+
+    beta = TRUE_BETA.copy()
+    beta[9] = -0.01  # FC2, as noise can make an estimate of zero friction
+    model = RPPModel(CylindricalManipulator(), beta, TRUE_OFFSETS)
+    with pytest.raises(ParameterError, match="FC2 = -0.01"):
+        model.manipulator()
+    with pytest.warns(RplikWarning, match="FC2"):
+        arm = model.manipulator(negative_friction="zero")
+    assert arm.coulomb_friction[1] == 0.0

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from rplik.exceptions import ParameterError, RplikError, ShapeError
+from rplik.exceptions import ParameterError, RplikError, RplikWarning, ShapeError
 from rplik.manipulator import CylindricalManipulator, Link, default_links
 
 from .conftest import random_arm, random_states
@@ -295,3 +295,21 @@ def test_manipulator_is_immutable() -> None:
         arm.joint_limits[0, 0] = 0.0
     assert arm == CylindricalManipulator()
     assert arm != arm.replace(g=9.0)
+
+
+def test_negative_friction_is_refused_or_zeroed_on_request() -> None:
+    arm = CylindricalManipulator(viscous_friction=[1.0, 2.0, 3.0], coulomb_friction=[4, 5, 6])
+    beta = arm.base_parameters.copy()
+    beta[6], beta[10] = -0.5, -0.02  # FV2, FC3
+    with pytest.raises(ParameterError, match=r"FV2 = -0\.5, FC3 = -0\.02.*negative_friction"):
+        arm.with_base_parameters(beta)
+    with pytest.warns(RplikWarning, match=r"FV2 = -0\.5, FC3 = -0\.02"):
+        rebuilt = arm.with_base_parameters(beta, negative_friction="zero")
+    np.testing.assert_array_equal(rebuilt.viscous_friction, [1.0, 0.0, 3.0])
+    np.testing.assert_array_equal(rebuilt.coulomb_friction, [4.0, 5.0, 0.0])
+    expected = beta.copy()
+    expected[6] = expected[10] = 0.0
+    np.testing.assert_allclose(rebuilt.base_parameters, expected, rtol=1e-12, atol=1e-12)
+    assert beta[6] == -0.5  # the caller's array is untouched
+    with pytest.raises(ParameterError, match="'negative_friction'"):
+        arm.with_base_parameters(beta, negative_friction="clip")
