@@ -46,6 +46,7 @@ __all__ = [
     "rls_run_r1",
     "rls_step",
     "static_dim",
+    "static_dims",
     "textbook_rls_run",
 ]
 
@@ -54,12 +55,22 @@ STATUS_NONFINITE_Z = 1
 STATUS_NONFINITE_H = 2
 STATUS_NONFINITE_STATE = 3
 _LOG_2PI = math.log(2.0 * math.pi)
-MAX_STATIC_DIM = 12
+MAX_STATIC_DIM = 16
 """Largest number of parameters for which the batch kernel is compiled with ``M`` fixed."""
 
 
+def static_dims(M: int, r: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """The ``dims_static`` argument of :func:`rls_run`: :func:`static_dim` of ``M`` and ``r``.
+
+    Both are fixed at compile time only when both are at most 16 (one compilation per pair).
+    """
+    if M <= MAX_STATIC_DIM and r <= MAX_STATIC_DIM:
+        return (0,) * M, (0,) * r
+    return (), ()
+
+
 def static_dim(M: int) -> tuple[int, ...]:
-    """The ``m_static`` argument of :func:`rls_run_r1`: ``M`` zeros, or ``()`` above 12.
+    """The ``m_static`` argument of :func:`rls_run_r1`: ``M`` zeros, or ``()`` above 16.
 
     A tuple's length is part of its numba type, so passing ``static_dim(M)`` makes numba
     compile (and cache on disk) one specialisation of the kernel per ``M`` with ``M`` a
@@ -144,14 +155,15 @@ def _loglik_S(S, E2, k):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W):
+def _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, v, want_ll, M, r):
     """One RLS step from (X, P) into the output arrays; returns the log-likelihood.
 
     ``L`` (r, r) receives the Cholesky factor of ``S``; ``W`` (M, r) is workspace for
-    ``P_prior H^T``. Inputs are not modified (outputs may not alias inputs).
+    ``P_prior H^T`` and ``v`` (r,) for the Mahalanobis term. Inputs are not modified (outputs
+    may not alias inputs). With ``want_ll`` False the log-likelihood is skipped (returns 0).
+    ``M`` and ``r`` are ``P.shape[0]`` and ``H.shape[0]``, passed in so that a caller that
+    knows them at compile time (see :func:`rls_run`) gets this function inlined and unrolled.
     """
-    M = P.shape[0]
-    r = H.shape[0]
     q = X.shape[1]
     inv_lam = 1.0 / lam_k
     for i in range(M):
@@ -244,18 +256,19 @@ def _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W):
                 acc -= K[i, a] * W[j, a]
             Pn[i, j] = acc
             Pn[j, i] = acc
+    if not want_ll:
+        return 0.0
     # Mahalanobis term: sum_c y_c^T S^-1 y_c via forward substitution with L
     maha = 0.0
     for c in range(q):
-        maha += _maha_col(L, Y, c)
+        maha += _maha_col(L, Y, c, v)
     return -0.5 * (q * (r * _LOG_2PI + logdet) + maha)
 
 
 @njit(cache=True, error_model="numpy")
-def _maha_col(L, Y, c):
-    """``y^T S^-1 y`` for column ``c`` of ``Y`` with ``S = L L^T``."""
+def _maha_col(L, Y, c, v):
+    """``y^T S^-1 y`` for column ``c`` of ``Y`` with ``S = L L^T``; ``v`` (r,) is workspace."""
     r = L.shape[0]
-    v = np.empty(r)
     total = 0.0
     for a in range(r):
         acc = Y[a, c]
@@ -316,7 +329,10 @@ def rls_step(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, out):
         S[0, 0] = sval / lam_k
         out[0] = _loglik_r1(sval, lam_k, Y, 0)
     else:
-        out[0] = _core(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W)
+        r = H.shape[0]
+        out[0] = _core(
+            X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, np.empty(r), True, P.shape[0], r
+        )
     out[1] = lam_k
     if not _state_finite(Xn, Pn):
         return STATUS_NONFINITE_STATE
@@ -416,7 +432,7 @@ def rls_run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, Pp_last, last, 
 
 
 @njit(cache=True, error_model="numpy")
-def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last):
+def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last, dims_static):
     """Run the RLS recursion over ``n`` samples, updating ``X`` and ``P`` in place.
 
     ``Zs`` (n, r, q) and ``Hs`` (n, r, M) are the data: a NaN or infinity in them reaches
@@ -429,13 +445,16 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last):
     skip storing covariances).
     ``Pp_last`` (M, M) receives the last step's ``P_prior``, ``last`` (2,) its ``lam_k`` and
     log-likelihood (computed as :func:`rls_step` does, so ``update`` and ``batch_filter``
-    leave the same value on the estimator).
+    leave the same value on the estimator). ``dims_static`` is :func:`static_dims` of
+    ``(M, r)``: with non-empty tuples, ``M`` and ``r`` are compile-time constants of this
+    compilation (as in :func:`rls_run_r1`).
     Returns -1, or the index of the first sample after which ``x`` or ``P`` was not finite
     (then ``X`` and ``P`` are left as they were).
     """
     n = Zs.shape[0]
-    M = P.shape[0]
-    r = Hs.shape[1]
+    m_static, r_static = dims_static
+    M = len(m_static) if len(m_static) > 0 else P.shape[0]
+    r = len(r_static) if len(r_static) > 0 else Hs.shape[1]
     q = X.shape[1]
     store_P = Ps.shape[0] == n
     Xa = X.copy()
@@ -446,6 +465,7 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last):
     Xp = np.empty_like(Xa)
     L = np.empty((r, r))
     W = np.empty((M, r))
+    v = np.empty(r)
     lam_k = lam
     if r == 1:
         return rls_run_r1(
@@ -467,7 +487,26 @@ def rls_run(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last):
     ll = 0.0
     for k in range(n):
         lam_k = _effective_lambda(Pa, lam, max_trace)
-        ll = _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, Xp, Pp, Ks[k], Ys[k], Ss[k], L, W)
+        ll = _core(
+            Xa,
+            Pa,
+            lam_k,
+            Zs[k],
+            Hs[k],
+            Xb,
+            Pb,
+            Xp,
+            Pp,
+            Ks[k],
+            Ys[k],
+            Ss[k],
+            L,
+            W,
+            v,
+            k == n - 1,
+            M,
+            r,
+        )
         Xa, Xb = Xb, Xa
         Pa, Pb = Pb, Pa
         if not _state_finite(Xa, Pa):
@@ -532,10 +571,11 @@ def _bank_one_general(p0, lam, X0, Zs, Hs, max_trace, out):
     S = np.empty((r, r))
     L = np.empty((r, r))
     W = np.empty((M, r))
+    v = np.empty(r)
     acc = np.zeros((r, q))
     for k in range(n):
         lam_k = _effective_lambda(Pa, lam, max_trace)
-        _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, Xp, Pp, K, Y, S, L, W)
+        _core(Xa, Pa, lam_k, Zs[k], Hs[k], Xb, Pb, Xp, Pp, K, Y, S, L, W, v, False, M, r)
         Xa, Xb = Xb, Xa
         Pa, Pb = Pb, Pa
         for a in range(r):

@@ -376,7 +376,20 @@ class RecursiveLeastSquares:
             )
         else:
             failed = _kernels.rls_run(
-                X, P, self._lam, self._max_trace, Zs, Hm, xs, Ps, Ks, Ys, Ss, Pp_last, last
+                X,
+                P,
+                self._lam,
+                self._max_trace,
+                Zs,
+                Hm,
+                xs,
+                Ps,
+                Ks,
+                Ys,
+                Ss,
+                Pp_last,
+                last,
+                _kernels.static_dims(M, r),
             )
         if failed >= 0:
             lay.zs_internal(zs)  # raise NonFiniteError naming the first bad value, if any

@@ -277,7 +277,7 @@ def test_identified_model_with_negative_friction_needs_an_explicit_choice(true_a
     beta = TRUE_BETA.copy()
     beta[9] = -0.01  # FC2, as noise can make an estimate of zero friction
     model = RPPModel(CylindricalManipulator(), beta, TRUE_OFFSETS)
-    with pytest.raises(ParameterError, match="FC2 = -0.01"):
+    with pytest.raises(ParameterError, match=r"FC2 = -0\.01"):
         model.manipulator()
     with pytest.warns(RplikWarning, match="FC2"):
         arm = model.manipulator(negative_friction="zero")
