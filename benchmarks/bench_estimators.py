@@ -128,6 +128,50 @@ def bench_batch(n: int, M: int, repeats: int) -> dict:
     }
 
 
+def bench_layouts(n: int, repeats: int) -> dict:
+    """The two multi-output shapes, each against statsmodels fed the same information.
+
+    Several rows per sample (``tau = Y pi``, identify_rpp's 3 joints x 14 parameters): one
+    ``batch_filter`` over ``(n, 3, 14)`` against statsmodels on the ``3n`` stacked rows (the
+    same estimate at lambda = 1). Several outputs sharing one regressor row (the paper's three
+    joints, ``M = 4``): one ``batch_filter`` with one shared P against three statsmodels runs.
+    """
+    g = np.random.default_rng(3)
+    H3 = g.normal(size=(n, 3, 14))
+    z3 = H3 @ g.normal(size=14) + 0.1 * g.normal(size=(n, 3))
+    rows = RecursiveLeastSquares(14, 3, P0=1e3)
+    Hs4 = g.normal(size=(n, 4))
+    z4 = Hs4 @ g.normal(size=(4, 3)) + 0.1 * g.normal(size=(n, 3))
+    shared = RecursiveLeastSquares(4, 3, P0=1e3, shared_regressor=True)
+
+    def rows_ours():
+        rows.reset()
+        rows.batch_filter(z3, H3)
+
+    def shared_ours():
+        shared.reset()
+        shared.batch_filter(z4, Hs4)
+
+    t = {
+        "rows: rplik batch_filter (n, 3, 14)": best_time(rows_ours, repeats),
+        "rows: statsmodels on 3n stacked rows": best_time(
+            lambda: statsmodels_rls(z3.reshape(-1), H3.reshape(-1, 14)), repeats
+        ),
+        "shared: rplik batch_filter, 3 outputs": best_time(shared_ours, repeats),
+        "shared: statsmodels, 3 runs": best_time(
+            lambda: [statsmodels_rls(z4[:, j], Hs4) for j in range(3)], repeats
+        ),
+    }
+    return {
+        "n": n,
+        "seconds": t,
+        "speedup_rows": t["rows: statsmodels on 3n stacked rows"]
+        / t["rows: rplik batch_filter (n, 3, 14)"],
+        "speedup_shared": t["shared: statsmodels, 3 runs"]
+        / t["shared: rplik batch_filter, 3 outputs"],
+    }
+
+
 def bench_update(M: int, n_calls: int) -> dict:
     from filterpy.kalman import KalmanFilter
 
@@ -231,6 +275,7 @@ def main(argv: list[str] | None = None) -> int:
         },
         "batch_filter_M4": bench_batch(n, 4, reps),
         "batch_filter_M20": bench_batch(n, 20, reps),
+        "layouts": bench_layouts(n, reps),
         "update_M4": bench_update(4, 2000 if args.quick else 20000),
         "swarm_60": bench_swarm(n, 4, 60),
         "paper_preset": bench_paper_preset(n),
@@ -244,6 +289,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {'method':46s} {'samples/s':>12s} {'rplik is x faster':>18s}")
         for name, tp in r["throughput_samples_per_s"].items():
             print(f"  {name:46s} {tp:12.3g} {r['speedup_of_rplik_vs'][name]:18.1f}")
+    lay = results["layouts"]
+    print(f"\nmulti-output layouts, n={lay['n']}:")
+    for name, sec in lay["seconds"].items():
+        print(f"  {name:46s} {1e3 * sec:9.2f} ms")
+    print(
+        f"  rplik is {lay['speedup_rows']:.1f}x (rows) and {lay['speedup_shared']:.1f}x "
+        "(shared regressor) faster"
+    )
     u = results["update_M4"]
     print(f"\nupdate() M=4: {u['us_per_call']}  speedup vs filterpy {u['speedup']:.1f}x")
     s = results["swarm_60"]
