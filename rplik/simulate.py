@@ -355,7 +355,7 @@ def closed_loop(
 def _unused_outputs(drive: str) -> list[str]:
     if drive == "reduced":
         return [f"arm.omega_m{j}" for j in (1, 2, 3)]
-    names = ("omega_m", "i_sd", "psi_rd", "psi_rq", "T_cmd")
+    names = ("omega_m", "i_sd", "psi_rd", "psi_rq", "T_cmd", "v_sd", "v_sq")
     return [f"drive{j}.{n}" for j in (1, 2, 3) for n in names]
 
 

@@ -14,6 +14,16 @@ so the controller adds the decoupling voltages and closes two PI current loops w
 loop is then ``w_c / (s + w_c)``.  The torque command becomes a q-current command
 ``i_sq* = T* / (1.5 p (Lm/Lr) psi_hat)``, the d-current command holds the flux at
 ``psi_ref``.  In speed mode an outer PI loop turns a speed error into ``T*``.
+
+Inverter limits (:class:`FocTuning` ``i_max``, ``v_max``; none by default, an ideal
+inverter).  The current command is limited to ``|i_s*| <= i_max`` with the d axis first
+(flux is kept, ``i_sq*`` gets what is left), so ``T_cmd`` is the torque actually asked for.
+The voltage vector is limited to ``|v_s| <= v_max`` by scaling it (its direction is kept;
+``v_max = V_dc / sqrt(3)`` is the linear range of space-vector modulation).  While a limit
+acts, the integrators are corrected by back-calculation (Åström and Hägglund): each
+integrator also integrates ``(limited - unlimited) / (K_i T_t)`` with the tracking time
+``T_t`` equal to the loop's own time constant (``1 / w_c`` for the current loops,
+``1 / w_w`` for the speed loop), so they do not wind up.
 """
 
 from __future__ import annotations
@@ -69,25 +79,43 @@ class FocTuning:
         Rotor-flux reference, Wb (None: :func:`rated_flux`).
     J_speed : float or None
         Inertia the speed PI is designed for, kg·m² (None: the rotor inertia).
+    i_max : float or None
+        Largest stator current magnitude ``|i_s|`` the inverter may ask for, A (dq amplitude,
+        the phase peak; None: no limit). Must exceed the magnetising current ``psi_ref / Lm``.
+    v_max : float or None
+        Largest stator voltage magnitude ``|v_s|``, V (dq amplitude, the phase peak; e.g.
+        ``V_dc / sqrt(3)``; None: no limit).
+    anti_windup : bool
+        Correct the integrators by back-calculation while a limit acts (default True; False
+        only to show what wind-up does).
 
     Examples
     --------
     >>> FocTuning().current_bandwidth > 0
     True
+    >>> FocTuning(i_max=25.0, v_max=325.0).v_max
+    325.0
     """
 
     current_bandwidth: float = 2.0 * math.pi * 300.0
     speed_bandwidth: float = 2.0 * math.pi * 5.0
     psi_ref: float | None = None
     J_speed: float | None = None
+    i_max: float | None = None
+    v_max: float | None = None
+    anti_windup: bool = True
 
     def __post_init__(self) -> None:
         check_positive(self.current_bandwidth, "current_bandwidth", "FocTuning")
         check_positive(self.speed_bandwidth, "speed_bandwidth", "FocTuning")
-        if self.psi_ref is not None:
-            check_positive(self.psi_ref, "psi_ref", "FocTuning")
-        if self.J_speed is not None:
-            check_positive(self.J_speed, "J_speed", "FocTuning")
+        for name in ("psi_ref", "J_speed", "i_max", "v_max"):
+            if getattr(self, name) is not None:
+                check_positive(getattr(self, name), name, "FocTuning")
+        if not isinstance(self.anti_windup, bool):
+            raise ParameterError(
+                f"The 'anti_windup' parameter of FocTuning must be a bool. "
+                f"Got {self.anti_windup!r} instead."
+            )
 
     def gains(self, params: InductionMotorParams) -> dict[str, float]:
         """Numerical gains for ``params``: current PI, speed PI, flux and torque constant."""
@@ -133,7 +161,7 @@ def foc_controller(
     -------
     control.NonlinearIOSystem
         Inputs ``T_ref`` or ``omega_ref``, ``i_sd, i_sq`` (A), ``omega_m`` (rad/s);
-        outputs ``v_sd, v_sq`` (V), ``w_frame`` (rad/s), ``T_cmd`` (N·m);
+        outputs ``v_sd, v_sq`` (V, limited), ``w_frame`` (rad/s), ``T_cmd`` (N·m, limited);
         states ``psi_hat`` (Wb), ``xi_d, xi_q`` (A·s) [, ``xi_w`` (rad)].
 
     Examples
@@ -155,29 +183,47 @@ def foc_controller(
     kp, ki, psi_ref = g["kp_i"], g["ki_i"], g["psi_ref"]
     k_flux = 1.5 * p * lm / lr
     speed = mode == "speed"
+    i_d_ref = psi_ref / lm
+    i_max = math.inf if tuning.i_max is None else float(tuning.i_max)
+    v_max = math.inf if tuning.v_max is None else float(tuning.v_max)
+    if i_max <= i_d_ref:
+        raise ParameterError(
+            f"The 'i_max' parameter of FocTuning ({i_max:g} A) must exceed the magnetising "
+            f"current psi_ref / Lm = {i_d_ref:.4g} A, or no torque current is left."
+        )
+    i_q_max = math.sqrt(i_max**2 - i_d_ref**2)
+    # back-calculation gains: 1 / (K_i T_t), T_t the loop's time constant
+    aw_i = tuning.current_bandwidth / ki if tuning.anti_windup else 0.0
+    aw_w = tuning.speed_bandwidth / g["ki_w"] if tuning.anti_windup else 0.0
 
     def parts(x, u):
         psi = max(x[0], 1e-3 * psi_ref)
-        t_cmd = g["kp_w"] * (u[0] - u[3]) + g["ki_w"] * x[3] if speed else u[0]
-        i_d_ref = psi_ref / lm
-        i_q_ref = t_cmd / (k_flux * psi)
+        t_free = g["kp_w"] * (u[0] - u[3]) + g["ki_w"] * x[3] if speed else u[0]
+        i_q_free = t_free / (k_flux * psi)
+        i_q_ref = min(max(i_q_free, -i_q_max), i_q_max)
+        t_cmd = i_q_ref * k_flux * psi
         e_d, e_q = i_d_ref - u[1], i_q_ref - u[2]
-        return psi, t_cmd, e_d, e_q
-
-    def updfcn(t, x, u, prm):
-        _, _, e_d, e_q = parts(x, u)
-        d = [rr / lr * (lm * u[1] - x[0]), e_d, e_q]
-        if speed:
-            d.append(u[0] - u[3])
-        return np.array(d)
-
-    def outfcn(t, x, u, prm):
-        psi, t_cmd, e_d, e_q = parts(x, u)
         i_sd, i_sq, w_m = u[1], u[2], u[3]
         w = p * w_m + rr * lm * i_sq / (lr * psi)
         v_d = kp * e_d + ki * x[1] - w * sig_ls * i_sq - lm * rr / lr**2 * psi
         v_q = kp * e_q + ki * x[2] + w * sig_ls * i_sd + lm / lr * p * w_m * psi
-        return np.array([v_d, v_q, w, t_cmd])
+        scale = min(1.0, v_max / max(math.hypot(v_d, v_q), 1e-300))
+        return psi, t_free, t_cmd, e_d, e_q, w, v_d, v_q, scale
+
+    def updfcn(t, x, u, prm):
+        _, t_free, t_cmd, e_d, e_q, _, v_d, v_q, scale = parts(x, u)
+        d = [
+            rr / lr * (lm * u[1] - x[0]),
+            e_d + aw_i * (scale - 1.0) * v_d,
+            e_q + aw_i * (scale - 1.0) * v_q,
+        ]
+        if speed:
+            d.append(u[0] - u[3] + aw_w * (t_cmd - t_free))
+        return np.array(d)
+
+    def outfcn(t, x, u, prm):
+        _, _, t_cmd, _, _, w, v_d, v_q, scale = parts(x, u)
+        return np.array([scale * v_d, scale * v_q, w, t_cmd])
 
     states = ["psi_hat", "xi_d", "xi_q"] + (["xi_w"] if speed else [])
     return control.nlsys(
@@ -218,7 +264,8 @@ def foc_drive(
     -------
     control.InterconnectedSystem
         Inputs ``(T_ref | omega_ref, tau_load | omega_m)``; outputs ``omega_m`` (rad/s),
-        ``T_e`` (N·m), ``i_sd, i_sq`` (A), ``psi_rd, psi_rq`` (Wb), ``T_cmd`` (N·m).
+        ``T_e`` (N·m), ``i_sd, i_sq`` (A), ``psi_rd, psi_rq`` (Wb), ``T_cmd`` (N·m, after the
+        current limit) and the applied voltages ``v_sd, v_sq`` (V, after the voltage limit).
         States: the motor's (``motor_psi_sd``, ...) then the controller's.
 
     Examples
@@ -251,8 +298,8 @@ def foc_drive(
         inplist = [["foc." + cmd], ["motor.tau_load"]]
     else:
         inplist = [["foc." + cmd], ["motor.omega_m", "foc.omega_m"]]
-    outputs = ["omega_m", "T_e", "i_sd", "i_sq", "psi_rd", "psi_rq", "T_cmd"]
-    outlist = ["motor." + o for o in outputs[:-1]] + ["foc.T_cmd"]
+    outputs = ["omega_m", "T_e", "i_sd", "i_sq", "psi_rd", "psi_rq", "T_cmd", "v_sd", "v_sq"]
+    outlist = ["motor." + o for o in outputs[:6]] + ["foc.T_cmd", "foc.v_sd", "foc.v_sq"]
     return control.interconnect(
         [motor, ctrl],
         connections=conns,

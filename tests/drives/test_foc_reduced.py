@@ -14,6 +14,7 @@ from rplik.drives import (
     reduced_speed_drive,
     reduced_torque_drive,
 )
+from rplik.exceptions import ParameterError
 
 MOTOR = load_motor("Imc112M04", temperature_C=95.0)
 IVP = {"rtol": 1e-9, "atol": 1e-10}
@@ -84,3 +85,58 @@ def test_bad_mode_and_tuning_are_refused():
         foc_drive(MOTOR, mode="position")
     with pytest.raises(ParameterError, match="current_bandwidth"):
         FocTuning(current_bandwidth=-1.0)
+
+
+def _speed_step(tuning, w_ref=150.0, duration=0.8):  # type: ignore[no-untyped-def]
+    drv = foc_drive(MOTOR, tuning, mode="speed")
+    x0 = foc_initial_state(drv, MOTOR, tuning)
+    t = np.linspace(0.0, duration, 8001)
+    u = np.vstack([np.full(t.size, w_ref), np.zeros(t.size)])
+    res = control.input_output_response(
+        drv, t, u, x0, solve_ivp_method="LSODA", solve_ivp_kwargs={"rtol": 1e-8, "atol": 1e-9}
+    )
+    y = {name: np.asarray(res.outputs[k]) for k, name in enumerate(drv.output_labels)}
+    return y, np.hypot(y["i_sd"], y["i_sq"]), np.hypot(y["v_sd"], y["v_sq"])
+
+
+def test_current_limit_holds_and_back_calculation_prevents_windup():
+    """0 -> 150 rad/s with |i_s| <= 8 A (the magnetising current is 6.3 A): the speed PI
+    saturates for most of the run-up. Measured: overshoot 0.97 rad/s with anti-windup,
+    71 rad/s without; 20.8 rad/s with no limit (the PI's own zero)."""
+    with_aw, i_aw, _ = _speed_step(FocTuning(i_max=8.0))
+    without, i_no, _ = _speed_step(FocTuning(i_max=8.0, anti_windup=False))
+    for i in (i_aw, i_no):
+        assert np.max(i) <= 8.0 * (1.0 + 1e-3)
+    assert np.max(with_aw["omega_m"]) - 150.0 < 2.0
+    assert np.max(without["omega_m"]) - 150.0 > 30.0
+    assert with_aw["omega_m"][-1] == pytest.approx(150.0, abs=0.05)
+    # T_cmd reports the limited torque: k_t sqrt(i_max^2 - i_d^2) while saturated
+    gains = FocTuning().gains(MOTOR)
+    i_d = gains["psi_ref"] / MOTOR.Lm
+    assert np.max(with_aw["T_cmd"]) == pytest.approx(
+        gains["k_t"] * np.sqrt(64.0 - i_d**2), rel=1e-3
+    )
+
+
+def test_voltage_limit_holds():
+    _, _, v_free = _speed_step(FocTuning())
+    limited, _, v_lim = _speed_step(FocTuning(v_max=400.0))
+    assert np.max(v_free) > 700.0  # the run-up asks for 777 V without a limit
+    assert np.max(v_lim) <= 400.0 * (1.0 + 1e-12)
+    assert limited["omega_m"][-1] == pytest.approx(150.0, abs=0.05)
+
+
+def test_limits_that_never_bind_change_nothing():
+    free, _, _ = _speed_step(FocTuning(), duration=0.2)
+    loose, _, _ = _speed_step(FocTuning(i_max=1e4, v_max=1e6), duration=0.2)
+    for name, value in free.items():
+        np.testing.assert_allclose(loose[name], value, rtol=1e-9, atol=1e-9, err_msg=name)
+
+
+def test_bad_limits_are_refused():
+    with pytest.raises(ParameterError, match="magnetising current"):
+        foc_drive(MOTOR, FocTuning(i_max=5.0))
+    with pytest.raises(ParameterError, match="'v_max'"):
+        FocTuning(v_max=-1.0)
+    with pytest.raises(ParameterError, match="'anti_windup'"):
+        FocTuning(anti_windup="yes")  # type: ignore[arg-type]
