@@ -11,8 +11,9 @@ The default drive is the reduced linear model of the torque-controlled field-ori
 drive (first-order lag of the closed current loop, :func:`rplik.drives.reduced_torque_drive`);
 ``drive="foc"`` puts the full dq machine and its field-oriented controller in each joint
 (slow: electrical time constants of milliseconds).  The controller sees the exact simulated
-joint state (a continuous-time controller); encoder quantisation and sensor noise are
-applied to the logged measurements, from a seeded generator.
+joint state; it is continuous-time, or with ``controller_rate_hz`` sampled at that rate with
+its commands held between samples (zero-order hold).  Encoder quantisation and sensor noise
+are applied to the logged measurements, from a seeded generator.
 """
 
 from __future__ import annotations
@@ -389,6 +390,7 @@ def simulate(
     drive: str = "reduced",
     tuning: FocTuning | None = None,
     ff_arm: CylindricalManipulator | None = None,
+    controller_rate_hz: float | None = None,
     counts_per_rev: int = 8192,
     noise: SensorNoise | None = None,
     seed: int | None = None,
@@ -420,6 +422,12 @@ def simulate(
         Drive gains.
     ff_arm : CylindricalManipulator, optional
         Model used by the feedforward (default: exact, ``arm``).
+    controller_rate_hz : float, optional
+        Run the PD/PID and the feedforward as a sampled-data controller at this rate, Hz
+        (``drive="reduced"`` only). It samples the joint state every ``1 / rate`` s from
+        ``t[0]``, computes the torque commands, and holds them (zero-order hold, no computation
+        delay) until the next sample. The integral term accumulates ``e_k / rate``. Default:
+        a continuous-time controller.
     counts_per_rev : int, optional
         Encoder counts per MOTOR revolution (after quadrature), default 8192.
     noise : SensorNoise, optional
@@ -483,6 +491,14 @@ def simulate(
             f"Got {counts_per_rev!r} instead."
         )
     check_positive(counts_per_rev, "counts_per_rev", owner)
+    if controller_rate_hz is not None:
+        controller_rate_hz = check_positive(controller_rate_hz, "controller_rate_hz", owner)
+        if drive != "reduced":
+            raise ParameterError(
+                f"The 'controller_rate_hz' argument of {owner} needs drive='reduced' "
+                f"(a sampled controller around the full FOC drives is not modelled). "
+                f"Got drive={drive!r}."
+            )
     arm = CylindricalManipulator() if arm is None else arm
     drives = default_drives() if drives is None else drives
     tuning = FocTuning() if tuning is None else tuning
@@ -496,7 +512,24 @@ def simulate(
     t_hold = feedforward_torque(ff_arm or arm, drives, qr[0], np.zeros(3), np.zeros(3))
     x0 = _initial_state(sys, drives, tuning, drive, qr[0], qdr[0], t_hold)
     u = np.hstack([qr, qdr] + ([qddr] if use_ff else [])).T
-    if drive == "reduced":
+    t_cmd_held = None
+    if controller_rate_hz is not None:
+        y, t_cmd_held = _integrate_sampled(
+            arm,
+            drives,
+            gains,
+            tuning,
+            tt,
+            qr,
+            qdr,
+            qddr,
+            x0,
+            sys.state_labels,
+            use_ff,
+            ff_arm,
+            controller_rate_hz,
+        )
+    elif drive == "reduced":
         y = _integrate_reduced(
             arm,
             drives,
@@ -529,8 +562,11 @@ def simulate(
         raise SimulationError("The closed-loop simulation diverged (non-finite outputs).")
     q, qd, t_e, i_q = y[:, 0:3], y[:, 3:6], y[:, 6:9], y[:, 9:12]
     qdd, tau = joint_accelerations(arm, drives, q, qd, t_e)
-    t_fb = (gains.kp * (qr - q) + gains.kd * (qdr - qd)) + gains.ki * _cumtrapz(qr - q, tt)
-    t_cmd = t_fb + (feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else 0.0)
+    if t_cmd_held is not None:
+        t_cmd = t_cmd_held
+    else:
+        t_fb = (gains.kp * (qr - q) + gains.kd * (qdr - qd)) + gains.ki * _cumtrapz(qr - q, tt)
+        t_cmd = t_fb + (feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else 0.0)
 
     rng = np.random.default_rng(seed)
     trs = drives.transmissions
@@ -578,6 +614,7 @@ def simulate(
         "generator": "rplik.simulate",
         "controller": controller,
         "drive_model": drive,
+        "controller_rate_Hz": None if controller_rate_hz is None else float(controller_rate_hz),
         "sample_rate_Hz": float(1.0 / np.median(np.diff(tt))),
         "seed": seed,
         "current_bandwidth_rad_s": float(tuning.current_bandwidth),
@@ -651,21 +688,26 @@ class _ReducedLoop:
     def refs(self, t):
         return self.spline(t)
 
-    def rhs_at(self, x, ref):
-        q, qd, te = x[0:3], x[3:6], x[6:9]
-        e, ed = ref[0:3] - q, ref[3:6] - qd
-        t_ref = self.kp * e + self.kd * ed + ref[6:9]
-        if self.pid:
-            t_ref = t_ref + self.ki * x[9:12]
+    def accelerations(self, q, qd, te):
+        """Joint accelerations of the arm and its transmissions under motor torques ``te``."""
         r = self.r
         eta = np.exp(self.log_eta * np.tanh(te * r * qd / self.p0))
         m = self.arm.inertia(q) + np.diag(eta * r**2 * self.jm)
         h = bias_forces(self.arm, q, qd)
         rhs = eta * r * te - (eta * r**2 * self.bm + self.bt) * qd - h
-        qdd = np.linalg.solve(m, rhs)
-        parts = [qd, qdd, self.wc * (t_ref - te)]
+        return np.linalg.solve(m, rhs)
+
+    def command(self, q, qd, ref, xi):
+        """Torque commands of the PD/PID plus feedforward for state ``q, qd``, integral ``xi``."""
+        t_ref = self.kp * (ref[0:3] - q) + self.kd * (ref[3:6] - qd) + ref[6:9]
+        return t_ref + self.ki * xi if self.pid else t_ref
+
+    def rhs_at(self, x, ref):
+        q, qd, te = x[0:3], x[3:6], x[6:9]
+        t_ref = self.command(q, qd, ref, x[9:12] if self.pid else None)
+        parts = [qd, self.accelerations(q, qd, te), self.wc * (t_ref - te)]
         if self.pid:
-            parts.append(e)
+            parts.append(ref[0:3] - q)
         return np.concatenate(parts)
 
     def __call__(self, t, x):
@@ -684,6 +726,81 @@ def _integrate_reduced(
     x = sol.y.T
     k_t = np.array([tuning.gains(m)["k_t"] for m in drives.motors])
     return np.hstack([x[:, 0:9], x[:, 6:9] / k_t])
+
+
+_SAMPLED_STEP = 0.5
+"""Largest Runge-Kutta step of :func:`_integrate_sampled`, in units of ``1 / w_c``."""
+
+
+def _integrate_sampled(
+    arm, drives, gains, tuning, tt, qr, qdr, qddr, x0, state_labels, use_ff, ff_arm, rate_hz
+):
+    """:func:`simulate` with the controller sampled at ``rate_hz`` and its output held.
+
+    Between two instants of the union of controller and log times the command ``u`` is
+    constant, so each drive's lag ``T_e' = w_c (u - T_e)`` is solved exactly
+    (``T_e = u + (T_e0 - u) exp(-w_c t)``) and only the arm, which is not stiff, is
+    integrated: classical Runge-Kutta with steps of at most ``0.5 / w_c`` (0.27 ms for the
+    default drives). Against scipy at rtol 1e-11 the positions then agree to better than 1e-7
+    (2e-7 with ``1 / w_c`` steps, 1e-10 with ``0.1 / w_c``), while holding the commands for
+    2 ms moves them by about 2e-4.
+    Returns the outputs at ``tt`` (as :func:`_integrate_reduced`) and the held commands.
+    """
+    t_ff = feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else np.zeros_like(qr)
+    loop = _ReducedLoop(arm, drives, gains, tuning, tt, qr, qdr, t_ff)
+    x = loop.from_interconnect_state(x0, state_labels)
+    q, qd, te = x[0:3].copy(), x[3:6].copy(), x[6:9].copy()
+    xi = np.zeros(3)  # integral of the sampled error, rad·s or m·s
+    period = 1.0 / rate_hz
+    snap = 1e-9 * period
+    n_ctrl = int(np.floor((tt[-1] - tt[0]) / period * (1.0 + 1e-12))) + 1
+    t_ctrl = tt[0] + period * np.arange(n_ctrl)
+    wc = loop.wc
+    h_max = _SAMPLED_STEP / wc  # s
+
+    def arm_rhs(qq, vv, t_local, te0, u):
+        return vv, loop.accelerations(qq, vv, u + (te0 - u) * math.exp(-wc * t_local))
+
+    out = np.empty((tt.size, 9))
+    held = np.empty((tt.size, 3))
+    i_log = 0
+    for k in range(n_ctrl):
+        t_k = t_ctrl[k]
+        ref = loop.refs(t_k)
+        if loop.pid and k > 0:
+            xi = xi + (ref[0:3] - q) * period
+        u = loop.command(q, qd, ref, xi)
+        last = k + 1 == n_ctrl
+        t_end = tt[-1] if last else t_ctrl[k + 1]
+        # log times of this hold interval [t_k, t_end) (the last one includes its end); a log
+        # time within rounding of t_end (0.036 against 9 * 0.004) belongs to the next one
+        stops = []
+        while i_log < tt.size and (last or tt[i_log] < t_end - snap):
+            stops.append(i_log)
+            i_log += 1
+        t_now = t_k
+        for target in [*(tt[j] for j in stops), t_end]:
+            span = target - t_now
+            if span > 0.0:
+                steps = max(1, math.ceil(span / h_max))
+                h = span / steps
+                te0 = te  # the lag's exact solution runs from its value at t_now
+                for step in range(steps):
+                    a = step * h
+                    k1q, k1v = arm_rhs(q, qd, a, te0, u)
+                    k2q, k2v = arm_rhs(q + 0.5 * h * k1q, qd + 0.5 * h * k1v, a + 0.5 * h, te0, u)
+                    k3q, k3v = arm_rhs(q + 0.5 * h * k2q, qd + 0.5 * h * k2v, a + 0.5 * h, te0, u)
+                    k4q, k4v = arm_rhs(q + h * k3q, qd + h * k3v, a + h, te0, u)
+                    q = q + h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
+                    qd = qd + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+                te = u + (te0 - u) * math.exp(-wc * span)
+                t_now = target
+            if stops and target == tt[stops[0]]:
+                j = stops.pop(0)
+                out[j] = np.concatenate([q, qd, te])
+                held[j] = u
+    k_t = np.array([tuning.gains(m)["k_t"] for m in drives.motors])
+    return np.hstack([out, out[:, 6:9] / k_t]), held
 
 
 def _cumtrapz(y: NDArray[np.float64], t: NDArray[np.float64]) -> NDArray[np.float64]:

@@ -189,3 +189,68 @@ def test_coulomb_friction_simulates_smoothly_and_feedforward_still_wins():
     np.testing.assert_allclose(
         bias_forces(arm, q, qd), arm.inverse_dynamics(q, qd, np.zeros(3)), rtol=1e-12
     )
+
+
+def test_sampled_controller_matches_an_independent_integration():
+    """ff+PID at 500 Hz, log at 1 kHz: the held commands re-computed here and the closed loop
+    integrated with scipy's DOP853 over each hold interval, on rplik.ctrl.joint_accelerations
+    (not the simulator's own right-hand side), give the same motion. The tolerances are the
+    simulator's Runge-Kutta error at its 0.5 / w_c steps; holding the commands itself moves
+    the positions by about 2e-4."""
+    from scipy.integrate import solve_ivp
+
+    from rplik.ctrl import feedforward_torque, joint_accelerations
+
+    t, q_ref, qd_ref, qdd_ref = demo_helix(0.2, 1000.0, turns=0.1, rise=0.05)
+    gains = design_gains(ARM, DRIVES, bandwidth=2 * np.pi * 2.0, integral=True)
+    res = simulate(t, q_ref, qd_ref, qdd_ref, controller="ff+pid", controller_rate_hz=500.0)
+    wc = FocTuning().current_bandwidth
+    ff = feedforward_torque(ARM, DRIVES, q_ref, qd_ref, qdd_ref)
+
+    def rhs(_t, x, u):  # type: ignore[no-untyped-def]
+        qdd, _ = joint_accelerations(ARM, DRIVES, x[0:3], x[3:6], x[6:9])
+        return np.concatenate([x[3:6], qdd, wc * (u - x[6:9])])
+
+    x = np.concatenate([q_ref[0], qd_ref[0], ff[0]])  # at rest on the reference, holding
+    xi = np.zeros(3)
+    q_check = [x[0:3]]
+    for k in range(0, t.size - 1, 2):  # controller instants: every other log sample
+        e = q_ref[k] - x[0:3]
+        if k > 0:
+            xi = xi + e / 500.0
+        u = gains.kp * e + gains.kd * (qd_ref[k] - x[3:6]) + gains.ki * xi + ff[k]
+        np.testing.assert_allclose(res.T_cmd[k], u, rtol=0, atol=5e-4)  # N·m, of 1-20
+        sol = solve_ivp(
+            rhs,
+            (t[k], t[k + 2]),
+            x,
+            method="DOP853",
+            t_eval=t[k + 1 : k + 3],
+            args=(u,),
+            rtol=1e-11,
+            atol=1e-13,
+        )
+        q_check += [sol.y[0:3, 0], sol.y[0:3, 1]]
+        x = sol.y[:, -1]
+    np.testing.assert_allclose(res.q, np.array(q_check), rtol=0, atol=2e-7)
+
+
+def test_sampled_controller_holds_its_commands_and_converges_to_the_continuous_one():
+    t, q_ref, qd_ref, qdd_ref = demo_helix(1.0, 1000.0, turns=0.25, rise=0.1)
+    cont = simulate(t, q_ref, qd_ref, qdd_ref)
+    slow = simulate(t, q_ref, qd_ref, qdd_ref, controller_rate_hz=250.0)
+    fast = simulate(t, q_ref, qd_ref, qdd_ref, controller_rate_hz=1000.0)
+    groups = slow.T_cmd[:-1].reshape(-1, 4, 3)  # four log samples per hold interval
+    np.testing.assert_array_equal(groups, np.repeat(groups[:, :1], 4, axis=1))
+    assert np.all(np.diff(fast.T_cmd, axis=0) != 0.0)
+    d_slow, d_fast = (np.max(np.abs(r.q - cont.q)) for r in (slow, fast))
+    assert 0.15 < d_fast / d_slow < 0.4  # the hold's error is first order in the period
+    assert slow.metadata["controller_rate_Hz"] == 250.0
+
+
+def test_sampled_controller_is_refused_with_the_full_drives():
+    t, q, qd, qdd = demo_helix(0.1, 100.0)
+    with pytest.raises(ParameterError, match=r"controller_rate_hz.*drive='reduced'"):
+        simulate(t, q, qd, qdd, drive="foc", controller_rate_hz=1000.0)
+    with pytest.raises(ParameterError, match="'controller_rate_hz'"):
+        simulate(t, q, qd, qdd, controller_rate_hz=-5.0)

@@ -86,3 +86,14 @@ def test_bad_options_exit_2(argv):
     with pytest.raises(SystemExit) as info:
         run(argv)
     assert info.value.code == 2
+
+
+def test_sampled_controller_option(tmp_path, capsys):
+    from rplik.cli import main
+
+    out = tmp_path / "sampled.csv"
+    argv = ["simulate", "--duration", "3", "--rate", "200", "--out", str(out)]
+    assert main([*argv, "--controller-rate", "100"]) == 0
+    assert load_encoder_log(out).attrs["controller_rate_Hz"] == 100.0
+    assert main([*argv, "--controller-rate", "100", "--drive", "foc"]) == 2
+    assert "drive='reduced'" in capsys.readouterr().err

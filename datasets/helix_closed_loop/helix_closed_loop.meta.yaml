@@ -2,6 +2,7 @@ robot: RPP cylindrical arm (joint 1 revolute, joints 2-3 prismatic)
 generator: rplik.datasets.helix_logs.closed_loop_log('helix')
 controller: ff+pd
 drive_model: reduced
+controller_rate_Hz: null
 sample_rate_Hz: 1000.0000000001102
 seed: 0
 current_bandwidth_rad_s: 1884.9555921538758

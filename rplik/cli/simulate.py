@@ -51,6 +51,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--bandwidth-hz", type=positive_float, default=2.0, help="feedback bandwidth, Hz"
     )
     parser.add_argument(
+        "--controller-rate",
+        type=positive_float,
+        default=None,
+        metavar="HZ",
+        help="run the controller sampled at this rate with a zero-order hold (reduced drive "
+        "only; default: continuous-time)",
+    )
+    parser.add_argument(
         "--counts-per-rev", type=positive_int, default=8192, help="encoder counts per motor rev"
     )
     parser.add_argument("--seed", type=int, default=None, help="noise seed")
@@ -155,6 +163,7 @@ def run(args: argparse.Namespace) -> int:
         controller=args.controller,
         bandwidth=2.0 * math.pi * args.bandwidth_hz,
         drive=args.drive,
+        controller_rate_hz=args.controller_rate,
         counts_per_rev=args.counts_per_rev,
         noise=noise,
         seed=args.seed,
