@@ -57,7 +57,7 @@ def bias_forces(arm: CylindricalManipulator, q: ArrayLike, qd: ArrayLike) -> NDA
     np.True_
     """
     qd_arr = np.asarray(qd, dtype=float)
-    h = arm.inverse_dynamics(q, qd_arr, np.zeros_like(qd_arr))
+    h = arm.bias_torques(q, qd_arr)
     fc = arm.coulomb_friction
     if np.any(fc):
         h = h + fc * (np.tanh(qd_arr / COULOMB_SMOOTHING) - np.sign(qd_arr))

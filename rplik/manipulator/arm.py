@@ -271,15 +271,43 @@ class CylindricalManipulator:
         tau = self._inverse_dynamics(qq, qqd, qqdd)
         return _squeeze(tau, single)
 
-    def _inverse_dynamics(self, q, qd, qdd):  # type: ignore[no-untyped-def]
-        m = dynamics.inertia(q, self._pi, self._geo)
+    def bias_torques(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+        """``C(q, qd) qd + G(q) + friction(qd)``, the inverse dynamics at zero acceleration.
+
+        The same as ``inverse_dynamics(q, qd, 0)`` without forming ``M`` (a simulator calls
+        it at every step).
+
+        Parameters
+        ----------
+        q, qd : array_like, shape (3,) or (n, 3)
+            Joint positions (rad, m, m) and velocities (rad/s, m/s, m/s).
+
+        Returns
+        -------
+        numpy.ndarray
+            Joint torque/forces (N·m, N, N), shape of ``q``.
+
+        Examples
+        --------
+        >>> arm = CylindricalManipulator()
+        >>> q, qd = [0.1, 0.3, 0.4], [0.2, -0.1, 0.05]
+        >>> bool(np.allclose(arm.bias_torques(q, qd), arm.inverse_dynamics(q, qd, [0, 0, 0])))
+        True
+        """
+        (qq, qqd), single = _trajectories("bias_torques", q=q, qd=qd)
+        return _squeeze(self._bias_torques(qq, qqd), single)
+
+    def _bias_torques(self, q, qd):  # type: ignore[no-untyped-def]
         c = dynamics.coriolis(q, qd, self._pi, self._geo)
         return (
-            np.einsum("nij,nj->ni", m, qdd)
-            + np.einsum("nij,nj->ni", c, qd)
+            np.einsum("nij,nj->ni", c, qd)
             + dynamics.gravity(q, self._pi, self.g)
             + dynamics.friction(qd, self._pi)
         )
+
+    def _inverse_dynamics(self, q, qd, qdd):  # type: ignore[no-untyped-def]
+        m = dynamics.inertia(q, self._pi, self._geo)
+        return np.einsum("nij,nj->ni", m, qdd) + self._bias_torques(q, qd)
 
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]:
         """Joint accelerations ``qdd = M^-1 (tau - C qd - G - friction)`` (rad/s², m/s²)."""

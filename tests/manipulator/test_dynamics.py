@@ -313,3 +313,17 @@ def test_negative_friction_is_refused_or_zeroed_on_request() -> None:
     assert beta[6] == -0.5  # the caller's array is untouched
     with pytest.raises(ParameterError, match="'negative_friction'"):
         arm.with_base_parameters(beta, negative_friction="clip")
+
+
+@given(
+    q=st.tuples(st.floats(-3.0, 3.0), st.floats(0.05, 0.6), st.floats(0.1, 0.6)),
+    qd=st.tuples(*[st.floats(-2.0, 2.0)] * 3),
+)
+@settings(max_examples=50, deadline=None)
+def test_bias_torques_are_the_inverse_dynamics_at_zero_acceleration(q, qd) -> None:  # type: ignore[no-untyped-def]
+    arm = CylindricalManipulator(viscous_friction=[1.0, 2.0, 3.0], coulomb_friction=[4, 5, 6])
+    np.testing.assert_allclose(
+        arm.bias_torques(q, qd), arm.inverse_dynamics(q, qd, np.zeros(3)), rtol=1e-13, atol=1e-12
+    )
+    with pytest.raises(ShapeError, match="bias_torques"):
+        arm.bias_torques(np.zeros((2, 3)), np.zeros(3))
