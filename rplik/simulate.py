@@ -33,7 +33,12 @@ from scipy.interpolate import CubicSpline
 from rplik._validation import as_finite_array, check_positive
 from rplik.ctrl.feedforward import computed_torque, feedforward_torque
 from rplik.ctrl.pid import PidGains, design_gains, pid_controller
-from rplik.ctrl.plant import JointDrives, arm_plant, bias_forces, joint_accelerations
+from rplik.ctrl.plant import (
+    JointDrives,
+    arm_plant,
+    coulomb_smoothing_correction,
+    joint_accelerations,
+)
 from rplik.datasets.units import EncoderResolution
 from rplik.drives.foc import FocTuning, foc_drive, foc_initial_state
 from rplik.drives.params import load_motor
@@ -692,8 +697,9 @@ class _ReducedLoop:
         """Joint accelerations of the arm and its transmissions under motor torques ``te``."""
         r = self.r
         eta = np.exp(self.log_eta * np.tanh(te * r * qd / self.p0))
-        m = self.arm.inertia(q) + np.diag(eta * r**2 * self.jm)
-        h = bias_forces(self.arm, q, qd)
+        m_arm, h = self.arm._inertia_and_bias(q[None], qd[None])  # trusted: skip the checks
+        m = m_arm[0] + np.diag(eta * r**2 * self.jm)
+        h = h[0] + coulomb_smoothing_correction(self.arm, qd)  # = bias_forces(arm, q, qd)
         rhs = eta * r * te - (eta * r**2 * self.bm + self.bt) * qd - h
         return np.linalg.solve(m, rhs)
 

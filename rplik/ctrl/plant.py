@@ -25,7 +25,14 @@ from rplik.drives.transmission import Transmission
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
 
-__all__ = ["COULOMB_SMOOTHING", "JointDrives", "arm_plant", "bias_forces", "joint_accelerations"]
+__all__ = [
+    "COULOMB_SMOOTHING",
+    "JointDrives",
+    "arm_plant",
+    "bias_forces",
+    "coulomb_smoothing_correction",
+    "joint_accelerations",
+]
 
 #: Velocity scale (rad/s, m/s) of the Coulomb friction the *simulated* arm feels:
 #: ``Fc tanh(qd / COULOMB_SMOOTHING)`` instead of ``Fc sign(qd)``. A discontinuous right-hand
@@ -57,11 +64,36 @@ def bias_forces(arm: CylindricalManipulator, q: ArrayLike, qd: ArrayLike) -> NDA
     np.True_
     """
     qd_arr = np.asarray(qd, dtype=float)
-    h = arm.bias_torques(q, qd_arr)
+    return arm.bias_torques(q, qd_arr) + coulomb_smoothing_correction(arm, qd_arr)
+
+
+def coulomb_smoothing_correction(
+    arm: CylindricalManipulator, qd: NDArray[np.float64]
+) -> NDArray[np.float64] | float:
+    """``Fc (tanh(qd / COULOMB_SMOOTHING) - sign(qd))``: the simulated minus the model's Coulomb term.
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator
+        The arm (its ``coulomb_friction``, N·m or N).
+    qd : numpy.ndarray, shape (3,) or (n, 3)
+        Joint velocities (rad/s, m/s, m/s).
+
+    Returns
+    -------
+    numpy.ndarray or float
+        Joint torque/forces (N·m, N, N); ``0.0`` when the arm has no Coulomb friction.
+
+    Examples
+    --------
+    >>> arm = CylindricalManipulator(coulomb_friction=[0.0, 5.0, 0.0])
+    >>> coulomb_smoothing_correction(arm, np.array([0.0, 1e-3, 1.0])).round(3).tolist()
+    [0.0, -1.192, 0.0]
+    """
     fc = arm.coulomb_friction
-    if np.any(fc):
-        h = h + fc * (np.tanh(qd_arr / COULOMB_SMOOTHING) - np.sign(qd_arr))
-    return h
+    if not np.any(fc):
+        return 0.0
+    return fc * (np.tanh(qd / COULOMB_SMOOTHING) - np.sign(qd))
 
 
 @dataclass(frozen=True)

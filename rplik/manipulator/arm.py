@@ -305,6 +305,10 @@ class CylindricalManipulator:
             + dynamics.friction(qd, self._pi)
         )
 
+    def _inertia_and_bias(self, q, qd):  # type: ignore[no-untyped-def]
+        """``M (n, 3, 3)`` and :meth:`bias_torques` ``(n, 3)`` of trusted ``(n, 3)`` arrays (no checks)."""
+        return dynamics.inertia(q, self._pi, self._geo), self._bias_torques(q, qd)
+
     def _inverse_dynamics(self, q, qd, qdd):  # type: ignore[no-untyped-def]
         m = dynamics.inertia(q, self._pi, self._geo)
         return np.einsum("nij,nj->ni", m, qdd) + self._bias_torques(q, qd)
