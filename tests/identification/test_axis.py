@@ -130,3 +130,52 @@ def test_kuka_kr300_axis_1_identified_on_a_validated_on_b_and_c(realdata, record
     assert np.all(res.rel_std_percent[:3] < 5.0)
     # the single-axis model explains most of the validation torque
     assert errors["B"] < 0.5 and errors["C"] < 0.5
+
+
+@pytest.mark.realdata
+def test_tiago_torso_lift_identified_on_one_half_validated_on_the_other(realdata, record_property):  # type: ignore[no-untyped-def]
+    """The real TIAGo's prismatic torso (FIGAROH's ROS log). Its driver reports the effort with
+    gravity already compensated, in N by FIGAROH's own conversion (ratio 1, motor constant 1),
+    so the model is M qdd + Fv qd + Fc sign(qd) + off with no gravity term. The log is
+    irregular (7.7-12.3 ms) and is resampled to 100 Hz first; FIGAROH's samples 921-6791 are
+    split in two halves: identify on the first, validate on the second."""
+    import warnings
+
+    from rplik.datasets import load_encoder_log
+    from rplik.datasets.maps import TIAGO_FIGAROH
+    from rplik.identification import axis_signals
+    from rplik.preprocess import resample
+
+    folder = realdata / "figaroh_tiago_tx40" / "tiago"
+    if not folder.is_dir():
+        pytest.skip(f"{folder} is absent")
+    files = [folder / f"tiago_{k}.csv" for k in ("position", "velocity", "effort")]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the ROS stamps' jitter is reported as a warning
+        df = load_encoder_log(files, column_map=TIAGO_FIGAROH)
+    log = resample(df[["q1_m", "qd1_m_s", "f1_N"]], 0.01)
+    first, second = log.iloc[921:3856], log.iloc[3856:6791]
+    fits = {}
+    for cutoff in (2.0, 10.0):
+        sig1 = axis_signals(first, 1, "prismatic", cutoff_hz=cutoff)
+        sig2 = axis_signals(second, 1, "prismatic", cutoff_hz=cutoff)
+        assert "joint 1 effort: f1_N" in sig1[5]
+        fit = identify_axis(*sig1[1:5], kind="prismatic")
+        fits[cutoff] = (fit, fit.validate(*sig2[1:5]))
+    fit, val = fits[10.0]
+    table = fit.to_frame()
+    for name, row in table.iterrows():
+        record_property(f"param_{name}", float(row["estimate"]))
+    record_property("rel_error_identification", float(fit.identification.rel_error[0]))
+    record_property("rel_error_validation", float(val.rel_error[0]))
+    print(
+        f"\nTIAGo torso: {table.round(4).to_dict()}; relative effort error "
+        f"{fit.identification.rel_error[0]:.3f} (identification), {val.rel_error[0]:.3f} (validation)"
+    )
+    # friction and offset are well determined and positive; the inertia barely (tiny accelerations)
+    assert table.loc["FC", "estimate"] > 0 and table.loc["FC", "rel_std_percent"] < 5.0
+    assert table.loc["FV", "estimate"] > 0 and table.loc["OFF", "rel_std_percent"] < 5.0
+    assert table.loc["M", "rel_std_percent"] > 5.0
+    # the model carries over to the half it has not seen, and does not hinge on the cut-off
+    assert val.rel_error[0] < 1.25 * fit.identification.rel_error[0] < 0.25
+    np.testing.assert_allclose(fits[2.0][0].estimate[1:], fit.estimate[1:], rtol=0.05)
