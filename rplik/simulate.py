@@ -516,42 +516,19 @@ def simulate(
     )
     t_hold = feedforward_torque(ff_arm or arm, drives, qr[0], np.zeros(3), np.zeros(3))
     x0 = _initial_state(sys, drives, tuning, drive, qr[0], qdr[0], t_hold)
-    u = np.hstack([qr, qdr] + ([qddr] if use_ff else [])).T
-    t_cmd_held = None
-    if controller_rate_hz is not None:
-        y, t_cmd_held = _integrate_sampled(
-            arm,
-            drives,
-            gains,
-            tuning,
-            tt,
-            qr,
-            qdr,
-            qddr,
-            x0,
-            sys.state_labels,
-            use_ff,
-            ff_arm,
-            controller_rate_hz,
-        )
-    elif drive == "reduced":
-        y = _integrate_reduced(
-            arm,
-            drives,
-            gains,
-            tuning,
-            tt,
-            qr,
-            qdr,
-            qddr,
-            x0,
-            sys.state_labels,
-            use_ff,
-            ff_arm,
-            rtol,
-            atol,
-        )
+    t_ff = feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else np.zeros_like(qr)
+    k_t = np.array([tuning.gains(m)["k_t"] for m in drives.motors])
+    t_cmd = None  # the sampled controller reports its held commands
+    if drive == "reduced":
+        loop = _ReducedLoop(arm, drives, gains, tuning, tt, qr, qdr, t_ff)
+        x_start = loop.from_interconnect_state(x0, sys.state_labels)
+        if controller_rate_hz is None:
+            x = _integrate_reduced(loop, tt, x_start, rtol, atol)
+        else:
+            x, t_cmd = _integrate_sampled(loop, tt, x_start, controller_rate_hz)
+        y = np.hstack([x[:, 0:9], x[:, 6:9] / k_t])  # q, qd, T_e, i_q
     else:
+        u = np.hstack([qr, qdr] + ([qddr] if use_ff else [])).T
         res = control.input_output_response(
             sys,
             tt,
@@ -567,11 +544,9 @@ def simulate(
         raise SimulationError("The closed-loop simulation diverged (non-finite outputs).")
     q, qd, t_e, i_q = y[:, 0:3], y[:, 3:6], y[:, 6:9], y[:, 9:12]
     qdd, tau = joint_accelerations(arm, drives, q, qd, t_e)
-    if t_cmd_held is not None:
-        t_cmd = t_cmd_held
-    else:
+    if t_cmd is None:
         t_fb = (gains.kp * (qr - q) + gains.kd * (qdr - qd)) + gains.ki * _cumtrapz(qr - q, tt)
-        t_cmd = t_fb + (feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else 0.0)
+        t_cmd = t_fb + t_ff
 
     rng = np.random.default_rng(seed)
     trs = drives.transmissions
@@ -591,7 +566,6 @@ def simulate(
     tau_meas = tau + rng.standard_normal(q.shape) * noise.torque
     i_meas = i_q + rng.standard_normal(q.shape) * noise.current
 
-    k_t = [tuning.gains(m)["k_t"] for m in drives.motors]
     joints: dict[int, dict[str, Any]] = {}
     for j, tr in enumerate(trs):
         entry: dict[str, Any] = {
@@ -720,28 +694,20 @@ class _ReducedLoop:
         return self.rhs_at(x, self.refs(t))
 
 
-def _integrate_reduced(
-    arm, drives, gains, tuning, tt, qr, qdr, qddr, x0, state_labels, use_ff, ff_arm, rtol, atol
-):
-    t_ff = feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else np.zeros_like(qr)
-    loop = _ReducedLoop(arm, drives, gains, tuning, tt, qr, qdr, t_ff)
-    x0 = loop.from_interconnect_state(x0, state_labels)
+def _integrate_reduced(loop, tt, x0, rtol, atol):  # type: ignore[no-untyped-def]
+    """The continuous closed loop with reduced drives, by Radau; states at ``tt`` ``(n, 9|12)``."""
     sol = solve_ivp(loop, (tt[0], tt[-1]), x0, method="Radau", t_eval=tt, rtol=rtol, atol=atol)
     if not sol.success:  # pragma: no cover - solver failure
         raise SimulationError(f"The closed-loop simulation failed: {sol.message}")
-    x = sol.y.T
-    k_t = np.array([tuning.gains(m)["k_t"] for m in drives.motors])
-    return np.hstack([x[:, 0:9], x[:, 6:9] / k_t])
+    return sol.y.T
 
 
 _SAMPLED_STEP = 0.5
 """Largest Runge-Kutta step of :func:`_integrate_sampled`, in units of ``1 / w_c``."""
 
 
-def _integrate_sampled(
-    arm, drives, gains, tuning, tt, qr, qdr, qddr, x0, state_labels, use_ff, ff_arm, rate_hz
-):
-    """:func:`simulate` with the controller sampled at ``rate_hz`` and its output held.
+def _integrate_sampled(loop, tt, x0, rate_hz):  # type: ignore[no-untyped-def]
+    """The closed loop of ``loop`` with its controller sampled at ``rate_hz`` and held.
 
     Between two instants of the union of controller and log times the command ``u`` is
     constant, so each drive's lag ``T_e' = w_c (u - T_e)`` is solved exactly
@@ -750,23 +716,14 @@ def _integrate_sampled(
     default drives). Against scipy at rtol 1e-11 the positions then agree to better than 1e-7
     (2e-7 with ``1 / w_c`` steps, 1e-10 with ``0.1 / w_c``), while holding the commands for
     2 ms moves them by about 2e-4.
-    Returns the outputs at ``tt`` (as :func:`_integrate_reduced`) and the held commands.
+    Returns the states ``q, qd, T_e`` at ``tt`` ``(n, 9)`` and the held commands ``(n, 3)``.
     """
-    t_ff = feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else np.zeros_like(qr)
-    loop = _ReducedLoop(arm, drives, gains, tuning, tt, qr, qdr, t_ff)
-    x = loop.from_interconnect_state(x0, state_labels)
-    q, qd, te = x[0:3].copy(), x[3:6].copy(), x[6:9].copy()
+    q, qd, te = x0[0:3].copy(), x0[3:6].copy(), x0[6:9].copy()
     xi = np.zeros(3)  # integral of the sampled error, rad·s or m·s
     period = 1.0 / rate_hz
     snap = 1e-9 * period
     n_ctrl = int(np.floor((tt[-1] - tt[0]) / period * (1.0 + 1e-12))) + 1
     t_ctrl = tt[0] + period * np.arange(n_ctrl)
-    wc = loop.wc
-    h_max = _SAMPLED_STEP / wc  # s
-
-    def arm_rhs(qq, vv, t_local, te0, u):
-        return vv, loop.accelerations(qq, vv, u + (te0 - u) * math.exp(-wc * t_local))
-
     out = np.empty((tt.size, 9))
     held = np.empty((tt.size, 3))
     i_log = 0
@@ -778,35 +735,39 @@ def _integrate_sampled(
         u = loop.command(q, qd, ref, xi)
         last = k + 1 == n_ctrl
         t_end = tt[-1] if last else t_ctrl[k + 1]
+        t_now = t_k
         # log times of this hold interval [t_k, t_end) (the last one includes its end); a log
         # time within rounding of t_end (0.036 against 9 * 0.004) belongs to the next one
-        stops = []
         while i_log < tt.size and (last or tt[i_log] < t_end - snap):
-            stops.append(i_log)
+            q, qd, te = _advance_held(loop, q, qd, te, u, tt[i_log] - t_now)
+            t_now = max(t_now, tt[i_log])  # a log time snapped to t_k leaves the state at t_k
+            out[i_log] = np.concatenate([q, qd, te])
+            held[i_log] = u
             i_log += 1
-        t_now = t_k
-        for target in [*(tt[j] for j in stops), t_end]:
-            span = target - t_now
-            if span > 0.0:
-                steps = max(1, math.ceil(span / h_max))
-                h = span / steps
-                te0 = te  # the lag's exact solution runs from its value at t_now
-                for step in range(steps):
-                    a = step * h
-                    k1q, k1v = arm_rhs(q, qd, a, te0, u)
-                    k2q, k2v = arm_rhs(q + 0.5 * h * k1q, qd + 0.5 * h * k1v, a + 0.5 * h, te0, u)
-                    k3q, k3v = arm_rhs(q + 0.5 * h * k2q, qd + 0.5 * h * k2v, a + 0.5 * h, te0, u)
-                    k4q, k4v = arm_rhs(q + h * k3q, qd + h * k3v, a + h, te0, u)
-                    q = q + h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
-                    qd = qd + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-                te = u + (te0 - u) * math.exp(-wc * span)
-                t_now = target
-            if stops and target == tt[stops[0]]:
-                j = stops.pop(0)
-                out[j] = np.concatenate([q, qd, te])
-                held[j] = u
-    k_t = np.array([tuning.gains(m)["k_t"] for m in drives.motors])
-    return np.hstack([out, out[:, 6:9] / k_t]), held
+        q, qd, te = _advance_held(loop, q, qd, te, u, t_end - t_now)
+    return out, held
+
+
+def _advance_held(loop, q, qd, te, u, span):  # type: ignore[no-untyped-def]
+    """Arm state and motor torques ``span`` seconds on, with the command ``u`` held."""
+    if span <= 0.0:
+        return q, qd, te
+    wc = loop.wc
+    steps = max(1, math.ceil(span / (_SAMPLED_STEP / wc)))
+    h = span / steps
+
+    def rhs(qq, vv, t):  # type: ignore[no-untyped-def]
+        return vv, loop.accelerations(qq, vv, u + (te - u) * math.exp(-wc * t))
+
+    for step in range(steps):
+        a = step * h
+        k1q, k1v = rhs(q, qd, a)
+        k2q, k2v = rhs(q + 0.5 * h * k1q, qd + 0.5 * h * k1v, a + 0.5 * h)
+        k3q, k3v = rhs(q + 0.5 * h * k2q, qd + 0.5 * h * k2v, a + 0.5 * h)
+        k4q, k4v = rhs(q + h * k3q, qd + h * k3v, a + h)
+        q = q + h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
+        qd = qd + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+    return q, qd, u + (te - u) * math.exp(-wc * span)
 
 
 def _cumtrapz(y: NDArray[np.float64], t: NDArray[np.float64]) -> NDArray[np.float64]:

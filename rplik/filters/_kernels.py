@@ -65,7 +65,7 @@ def static_dims(M: int, r: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
     Both are fixed at compile time only when both are at most 16 (one compilation per pair).
     """
     if M <= MAX_STATIC_DIM and r <= MAX_STATIC_DIM:
-        return (0,) * M, (0,) * r
+        return static_dim(M), static_dim(r)
     return (), ()
 
 
