@@ -338,7 +338,8 @@ class RecursiveLeastSquares:
         Raises
         ------
         ShapeError, NonFiniteError
-            On a wrong shape or NaN/inf anywhere in ``zs`` or ``Hs`` (nothing is run).
+            On a wrong shape or NaN/inf anywhere in ``zs`` or ``Hs`` (the estimator is left
+            as it was).
         """
         lay = self._layout
         # NaN or inf in the data reaches s, x or P at its own sample, so the kernel stops
