@@ -1,0 +1,138 @@
+"""``identify_many``: one table for a fleet of logs, serially or on Dask."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import Any
+
+from rplik.exceptions import ParameterError
+from rplik.fleet.models import parse_model
+from rplik.fleet.one import META_COLUMNS, Validate, check_validate, identify_log
+from rplik.fleet.runner import run_tasks
+
+__all__ = ["identify_many", "records_to_frame", "write_table"]
+
+
+def records_to_frame(records: list[dict[str, Any]]) -> Any:
+    """One DataFrame from per-log records: meta columns first, then the rest as first seen."""
+    import pandas as pd
+
+    cols = list(META_COLUMNS)
+    for rec in records:
+        cols.extend(k for k in rec if k not in cols)
+    frame = pd.DataFrame.from_records(records, columns=cols)
+    return frame.sort_values("index", kind="stable").reset_index(drop=True)
+
+
+def write_table(table: Any, path: str | Path, *, overwrite: bool = False) -> Path:
+    """Write a fleet table as Parquet (``.parquet``) or CSV (``.csv``).
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`identify_many` or :func:`rplik.fleet.sweep`.
+    path : str or Path
+        Destination; the suffix picks the format.
+    overwrite : bool, default False
+        Replace an existing file (refused otherwise).
+
+    Returns
+    -------
+    Path
+    """
+    path = Path(path)
+    if path.suffix not in (".parquet", ".csv"):
+        raise ParameterError(
+            f"The 'out' parameter must end in .parquet or .csv. Got {str(path)!r} instead."
+        )
+    if path.exists() and not overwrite:
+        raise FileExistsError(f"{path} exists; pass overwrite=True to replace it.")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.suffix == ".parquet":
+        table.to_parquet(path, index=False)
+    else:
+        table.to_csv(path, index=False)
+    return path
+
+
+def identify_many(
+    logs: str | Path | Iterable[str | Path],
+    *,
+    model: str | Callable[..., Any] = "rpp",
+    method: str = "ls",
+    client: Any = None,
+    validate: Validate = None,
+    progress: bool | None = None,
+    out: str | Path | None = None,
+    overwrite: bool = False,
+    column_map: Any = None,
+    **options: Any,
+) -> Any:
+    """Identify every log of a fleet: one row per log, failures included.
+
+    Parameters
+    ----------
+    logs : str, Path or iterable
+        Log files, glob patterns or folders (see :func:`rplik.fleet.resolve_logs`).
+    model : str or callable, default "rpp"
+        ``"rpp"``, ``"revolute-axis"``, ``"prismatic-axis"`` or a callable
+        (see :func:`rplik.fleet.parse_model`).
+    method : {"ls", "rls", "rlspso"}, default "ls"
+        Estimator.
+    client : distributed.Client, optional
+        Run on its Dask workers (each reads and identifies one log at a time: only paths
+        travel, so memory stays bounded by the largest log). None: serially, here.
+    validate : float, mapping or callable, optional
+        Hold-out fraction in (0, 1), or the validation log of each log (see
+        :func:`rplik.fleet.identify_log`).
+    progress : bool, optional
+        Progress bar; None shows it on a terminal only.
+    out : str or Path, optional
+        Also write the table (``.parquet`` or ``.csv``).
+    overwrite : bool, default False
+        Replace an existing ``out``.
+    column_map : optional
+        Passed to :func:`rplik.datasets.load_encoder_log`.
+    **options
+        Identification options (see :func:`rplik.fleet.identify_log`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per log in input order: ``index, log, file, status, error_type, error,
+        warnings, model, method``, the estimates and their ``_std``, condition numbers,
+        ``sigma2``, ``n_rows``, relative effort errors (and validation errors). A log that
+        failed has ``status == "error"``, its error and NaN numbers. The same inputs give the
+        same table serially and on any number of workers.
+
+    Examples
+    --------
+    >>> table = identify_many(["missing-1.csv", "missing-2.csv"], progress=False)
+    >>> table[["file", "status"]].values.tolist()
+    [['missing-1.csv', 'error'], ['missing-2.csv', 'error']]
+    """
+    from rplik.fleet.inputs import resolve_logs
+
+    spec = parse_model(model)
+    spec.check_options(options, "identify_many")
+    validate = check_validate(validate, "identify_many")
+    if out is not None and Path(out).exists() and not overwrite:
+        raise FileExistsError(f"{out} exists; pass overwrite=True to replace it.")
+    paths = resolve_logs(logs)
+    records = run_tasks(
+        identify_log,
+        paths,
+        client=client,
+        progress=progress,
+        desc="identify",
+        model=spec.fit if spec.fit is not None else spec.name,
+        method=method,
+        validate=validate,
+        column_map=column_map,
+        **options,
+    )
+    table = records_to_frame(records)
+    if out is not None:
+        write_table(table, out, overwrite=overwrite)
+    return table

@@ -1,0 +1,145 @@
+"""What "identify one log" means: the ``model=`` spec and the per-log identification.
+
+A model spec is one of
+
+* ``"rpp"`` -- the RPP arm (:func:`rplik.identification.identify_rpp`);
+* ``"revolute-axis"`` / ``"prismatic-axis"`` -- one joint
+  (:func:`rplik.identification.identify_axis`; options ``joint``, ``gravity``);
+* a callable ``model(df, *, method, **options)`` taking the loaded log (a DataFrame from
+  :func:`rplik.datasets.load_encoder_log`) and returning an
+  :class:`~rplik.identification.IdentificationResult` or a flat mapping of numbers. With
+  Dask worker processes it must be importable by the workers (a module-level function).
+
+The names are those of ``rplik identify --model``, so a whole-robot model can join the
+string specs later without changing the fleet code.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from rplik.exceptions import ParameterError
+
+__all__ = ["MODELS", "ModelSpec", "parse_model"]
+
+#: The model names understood as strings (those of ``rplik identify --model``).
+MODELS: tuple[str, ...] = ("rpp", "revolute-axis", "prismatic-axis")
+
+#: Options passed on to the identification functions, by model.
+_OPTIONS = {
+    "rpp": {"offsets", "velocity_threshold", "lam", "P0", "pso", "seed", "weighting", "arm"},
+    "axis": {"offset", "velocity_threshold", "lam", "P0", "pso", "seed", "gravity", "g"},
+}
+#: Options used to build the signals (not passed to the identification).
+_SIGNAL_OPTIONS = {"cutoff_hz", "joint", "window"}
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """A parsed ``model=`` spec.
+
+    Attributes
+    ----------
+    name : str
+        ``"rpp"``, ``"revolute-axis"``, ``"prismatic-axis"`` or the callable's name.
+    fit : callable or None
+        The user's callable, or None for a named model.
+    """
+
+    name: str
+    fit: Callable[..., Any] | None = None
+
+    @property
+    def kind(self) -> str | None:
+        """``"prismatic"`` / ``"revolute"`` for an axis model, else None."""
+        return self.name.split("-")[0] if self.name.endswith("-axis") else None
+
+    def check_options(self, options: Mapping[str, Any], owner: str) -> None:
+        """Refuse options the model does not take (named models only)."""
+        if self.fit is not None:
+            return
+        allowed = _OPTIONS["rpp" if self.kind is None else "axis"] | {"cutoff_hz", "window"}
+        if self.kind is not None:
+            allowed = allowed | {"joint"}
+        unknown = sorted(set(options) - allowed)
+        if unknown:
+            raise ParameterError(
+                f"{owner}: model {self.name!r} takes no option(s) {unknown}; it takes "
+                f"{sorted(allowed)}."
+            )
+
+    def signals(self, df: Any, options: Mapping[str, Any]) -> tuple[Any, ...]:
+        """``t, q, qd, qdd, tau, notes`` of the log for a named model."""
+        from rplik.identification import axis_signals, rpp_signals
+
+        cutoff = options.get("cutoff_hz")
+        if self.kind is None:
+            return rpp_signals(df, cutoff_hz=cutoff)
+        return axis_signals(df, int(options.get("joint", 1)), self.kind, cutoff_hz=cutoff)
+
+    def identify(self, sig: tuple[Any, ...], method: str, options: Mapping[str, Any]) -> Any:
+        """Identify a named model on signals ``sig``."""
+        from rplik.identification import identify_axis, identify_rpp
+
+        kw = {k: v for k, v in options.items() if k not in _SIGNAL_OPTIONS}
+        _, q, qd, qdd, tau, _ = sig
+        if self.kind is None:
+            return identify_rpp(q, qd, qdd, tau, method=method, **kw)
+        return identify_axis(q, qd, qdd, tau, kind=self.kind, method=method, **kw)
+
+
+def parse_model(
+    model: str | Callable[..., Any] | ModelSpec, owner: str = "identify_many"
+) -> ModelSpec:
+    """Check a ``model=`` argument.
+
+    Parameters
+    ----------
+    model : str or callable
+        See the module notes.
+    owner : str
+        Name used in error messages.
+
+    Returns
+    -------
+    ModelSpec
+
+    Examples
+    --------
+    >>> parse_model("revolute-axis").kind
+    'revolute'
+    >>> parse_model("scara")
+    Traceback (most recent call last):
+    ...
+    rplik.exceptions.ParameterError: The 'model' parameter of identify_many must be one of ['rpp', 'revolute-axis', 'prismatic-axis'] or a callable. Got 'scara' instead.
+    """
+    if isinstance(model, ModelSpec):
+        return model
+    if callable(model):
+        return ModelSpec(getattr(model, "__name__", type(model).__name__), model)
+    if isinstance(model, str) and model in MODELS:
+        return ModelSpec(model)
+    raise ParameterError(
+        f"The 'model' parameter of {owner} must be one of {list(MODELS)} or a callable. "
+        f"Got {model!r} instead."
+    )
+
+
+def flat_result(res: Any, prefix: str = "") -> dict[str, Any]:
+    """The numbers of an :class:`~rplik.identification.IdentificationResult`, flat."""
+    out: dict[str, Any] = {}
+    for n, e, s in zip(res.names, res.estimate, res.std, strict=True):
+        out[f"{prefix}{n}"] = float(e)
+        out[f"{prefix}{n}_std"] = float(s)
+    out["condition_number"] = float(res.condition_number)
+    out["condition_number_scaled"] = float(res.condition_number_scaled)
+    out["sigma2"] = float(res.sigma2)
+    out["n_rows"] = int(res.n_rows)
+    labels = res.model.joint_labels
+    for lab, err in zip(labels, np.asarray(res.identification.rel_error), strict=True):
+        out[f"rel_error_{lab}"] = float(err)
+    return out
