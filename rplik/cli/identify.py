@@ -92,6 +92,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="kinematics target: regressor rows",
     )
     est.add_argument("--seed", type=int, default=0, help="seed of the swarm")
+    from rplik.cli import fleet
+
+    fleet.add_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -238,6 +241,10 @@ def _kinematics(df: Any, args: argparse.Namespace) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Identify, print the table, write the files."""
+    from rplik.cli import fleet
+
+    if fleet.wanted(args):  # a glob, a folder, --workers or --scheduler: one row per log
+        return fleet.run(args)
     df = _load(args.log, args.column_map)
     if args.target == "kinematics":
         return _kinematics(df, args)

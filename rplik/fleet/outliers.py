@@ -4,7 +4,11 @@ The robust z-score of robot ``i`` for a parameter is Iglewicz and Hoaglin's modi
 ``z_i = 0.6745 (x_i - median) / MAD`` with ``MAD = median |x - median|`` (0.6745 makes it
 the usual z-score for normal data); ``|z| > 3.5`` flags an outlier. Median and MAD ignore up
 to half the fleet being faulty, where the mean and standard deviation are dragged by the
-faults they should find. When ``MAD == 0`` (more than half the robots share one value) the
+faults they should find. A flag also needs the deviation from the median to be significant
+against the log's own standard deviation (``|x_i - median| > min_sigma * std_i``, from the
+``<name>_std`` column): a parameter the logs barely excite (spread = estimation noise) then
+raises no flags. With ``p`` parameters and ``n`` healthy robots, about ``5e-4 n p`` flags on
+normal data remain at ``|z| > 3.5``. When ``MAD == 0`` (more than half the robots share one value) the
 mean absolute deviation times 1.2533 stands in; when that is 0 too, z is 0.
 """
 
@@ -67,7 +71,11 @@ def _ok(table: Any) -> Any:
 
 
 def fleet_outliers(
-    table: Any, columns: Sequence[str] | None = None, *, threshold: float = DEFAULT_THRESHOLD
+    table: Any,
+    columns: Sequence[str] | None = None,
+    *,
+    threshold: float = DEFAULT_THRESHOLD,
+    min_sigma: float = 3.0,
 ) -> Any:
     """Robots whose parameters stand out from the fleet, with their log.
 
@@ -79,12 +87,16 @@ def fleet_outliers(
         Parameters to check; default all estimates (:func:`parameter_columns`).
     threshold : float, default 3.5
         Flag ``|z| > threshold``.
+    min_sigma : float, default 3
+        ... and ``|value - median| > min_sigma * std`` where the table has ``<name>_std``
+        (0 turns this off).
 
     Returns
     -------
     pandas.DataFrame
         One row per (log, parameter) flagged: ``index, log, file, parameter, value, median,
-        mad, z``, sorted by log then ``|z|`` descending.
+        mad, z, sigma`` (``sigma``: the deviation in the log's standard deviations), sorted by
+        log then ``|z|`` descending.
     """
     import pandas as pd
 
@@ -103,7 +115,11 @@ def fleet_outliers(
         z = robust_z(x)
         med = float(np.nanmedian(x)) if np.isfinite(x).any() else np.nan
         mad = float(np.nanmedian(np.abs(x - med))) if np.isfinite(x).any() else np.nan
-        for i in np.flatnonzero(np.abs(z) > threshold):
+        std = ok[f"{c}_std"].to_numpy(dtype=float) if f"{c}_std" in ok else np.full(x.shape, np.nan)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sig = np.abs(x - med) / std
+        flag = (np.abs(z) > threshold) & ~(sig <= min_sigma)  # NaN std: the z-score decides
+        for i in np.flatnonzero(flag):
             r = ok.iloc[int(i)]
             rows.append(
                 {
@@ -115,9 +131,10 @@ def fleet_outliers(
                     "median": med,
                     "mad": mad,
                     "z": float(z[i]),
+                    "sigma": float(sig[i]),
                 }
             )
-    cols_out = ["index", "log", "file", "parameter", "value", "median", "mad", "z"]
+    cols_out = ["index", "log", "file", "parameter", "value", "median", "mad", "z", "sigma"]
     out = pd.DataFrame(rows, columns=cols_out)
     if len(out):
         out = out.assign(_a=-out["z"].abs()).sort_values(["index", "_a"], kind="stable")
@@ -125,16 +142,22 @@ def fleet_outliers(
     return out
 
 
-def fleet_summary(table: Any, *, threshold: float = DEFAULT_THRESHOLD) -> Any:
+def fleet_summary(
+    table: Any, *, threshold: float = DEFAULT_THRESHOLD, min_sigma: float = 3.0
+) -> Any:
     """Distribution of each parameter across the fleet.
 
     Returns
     -------
     pandas.DataFrame
         Index ``parameter``; columns ``n, median, mad, mean, std, min, q05, q25, q75, q95,
-        max, n_outliers`` (``n``: logs identified; ``n_outliers``: ``|z| > threshold``).
+        max, n_outliers`` (``n``: logs identified; ``n_outliers``: as flagged by
+        :func:`fleet_outliers` with the same ``threshold`` and ``min_sigma``).
     """
     import pandas as pd
+
+    flagged = fleet_outliers(table, threshold=threshold, min_sigma=min_sigma)
+    counts = flagged["parameter"].value_counts()
 
     ok = _ok(table)
     rows = {}
@@ -157,7 +180,7 @@ def fleet_summary(table: Any, *, threshold: float = DEFAULT_THRESHOLD) -> Any:
             "q75": float(q[2]),
             "q95": float(q[3]),
             "max": float(x.max()),
-            "n_outliers": int(np.sum(np.abs(robust_z(x)) > threshold)),
+            "n_outliers": int(counts.get(c, 0)),
         }
     out = pd.DataFrame.from_dict(rows, orient="index")
     out.index.name = "parameter"

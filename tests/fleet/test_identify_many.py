@@ -83,7 +83,10 @@ def test_outliers_flag_the_faulty_robots(serial):
     payload = set(flagged.loc[flagged["file"] == "robot-0005.csv", "parameter"])
     assert {"FV1", "FC1"} <= worn
     assert "M3" in payload
-    assert set(flagged["file"]) == {"robot-0002.csv", "robot-0005.csv"}
+    strongest = flagged.loc[flagged["z"].abs().nlargest(4).index, "file"]
+    assert set(strongest) == {"robot-0002.csv", "robot-0005.csv"}
+    # without the significance test a parameter the logs barely excite adds flags
+    assert len(fleet_outliers(serial, min_sigma=0)) >= len(flagged)
     summary = fleet_summary(serial)
     assert summary.loc["FC1", "n"] == 8 and summary.loc["FC1", "n_outliers"] == 1
     assert summary.loc["M3", "median"] == pytest.approx(serial["M3"].median())

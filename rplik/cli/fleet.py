@@ -1,0 +1,185 @@
+"""``rplik identify`` on a fleet: a glob, a folder, or ``--workers`` / ``--scheduler``.
+
+``rplik identify`` hands over here when a LOG argument is a folder or a glob pattern, or when
+``--workers`` or ``--scheduler`` is given (several plain files without them keep their
+meaning: one log joined column-wise). Writes ``fleet.parquet``, ``summary.csv``,
+``outliers.csv`` and ``parameters.png`` with ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from contextlib import ExitStack
+from pathlib import Path
+from typing import Any
+
+from rplik.exceptions import ParameterError
+
+__all__ = ["add_arguments", "run", "wanted"]
+
+#: Files written into ``--out``.
+OUTPUTS = ("fleet.parquet", "summary.csv", "outliers.csv", "parameters.png")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the fleet options to the ``identify`` parser."""
+    group = parser.add_argument_group(
+        "fleet (LOG is a glob such as 'logs/*.csv' or a folder: one row per log)"
+    )
+    group.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="identify the logs on a local Dask cluster of N worker processes (needs rplik[fleet])",
+    )
+    group.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="identify the logs on a running Dask scheduler, e.g. tcp://10.0.0.5:8786",
+    )
+
+
+def wanted(args: argparse.Namespace) -> bool:
+    """Whether the arguments describe a fleet run."""
+    from rplik.fleet.inputs import is_pattern
+
+    if getattr(args, "workers", None) is not None or getattr(args, "scheduler", None):
+        return True
+    return any(is_pattern(p) or Path(p).is_dir() for p in args.log)
+
+
+def _options(args: argparse.Namespace) -> dict[str, Any]:
+    opts: dict[str, Any] = {
+        "velocity_threshold": args.velocity_threshold,
+        "lam": args.lam,
+        "P0": args.P0,
+        "seed": args.seed,
+    }
+    if args.cutoff is not None:
+        opts["cutoff_hz"] = args.cutoff
+    if args.model == "rpp":
+        opts.update(offsets=not args.no_offsets, weighting=args.weighting)
+    else:
+        opts.update(joint=args.joint, gravity=args.gravity, offset=not args.no_offsets)
+    return opts
+
+
+def _check(args: argparse.Namespace) -> None:
+    if args.target != "dynamics":
+        raise ParameterError("rplik identify: a fleet run identifies dynamics only (--target).")
+    if args.validate:
+        raise ParameterError(
+            "rplik identify: --validate names one validation log; a fleet run has none "
+            "(use rplik.fleet.identify_many(validate=...) from Python)."
+        )
+    if args.workers is not None and args.scheduler:
+        raise ParameterError("rplik identify: give --workers or --scheduler, not both.")
+    if args.workers is not None and args.workers < 1:
+        raise ParameterError(f"rplik identify: --workers must be >= 1. Got {args.workers}.")
+    if args.out is not None and not getattr(args, "force", False):
+        existing = [n for n in OUTPUTS if (args.out / n).exists()]
+        if existing:
+            raise ParameterError(
+                f"rplik identify: {args.out} already holds {', '.join(existing)}; "
+                "choose another --out folder (nothing was overwritten)."
+            )
+
+
+def _client(args: argparse.Namespace, stack: ExitStack) -> Any:
+    if args.workers is None and not args.scheduler:
+        return None
+    from rplik.fleet.runner import import_distributed
+
+    distributed = import_distributed()
+    if args.scheduler:
+        return stack.enter_context(distributed.Client(args.scheduler))
+    cluster = stack.enter_context(
+        distributed.LocalCluster(
+            n_workers=args.workers, processes=True, threads_per_worker=1, dashboard_address=":0"
+        )
+    )
+    return stack.enter_context(distributed.Client(cluster))
+
+
+def figure(table: Any, outliers: Any, path: Path) -> Path:
+    """Each parameter across the logs (± one standard deviation), outliers in red."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from rplik.fleet.outliers import parameter_columns
+
+    ok = table[table["status"] == "ok"]
+    names = parameter_columns(table)
+    ncol = min(4, max(1, len(names)))
+    nrow = max(1, -(-len(names) // ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.6 * ncol, 2.4 * nrow), squeeze=False)
+    for ax, name in zip(axes.flat, names, strict=False):
+        x = ok["index"].to_numpy()
+        y = ok[name].to_numpy(dtype=float)
+        err = ok[f"{name}_std"].to_numpy(dtype=float) if f"{name}_std" in ok else None
+        ax.errorbar(x, y, yerr=err, fmt=".", ms=3, lw=0.6, color="C0")
+        ax.axhline(np.nanmedian(y), color="0.5", lw=0.8)
+        bad = outliers[outliers["parameter"] == name]
+        if len(bad):
+            ax.plot(bad["index"], bad["value"], "o", mfc="none", color="C3", ms=7)
+        ax.set_title(name, fontsize=9)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[len(names) :]:
+        ax.set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("log index", fontsize=8)
+    fig.suptitle("parameters across the fleet (red: outliers, grey: median)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def run(args: argparse.Namespace) -> int:
+    """Identify every log, print the summary and outliers, write the files."""
+    from rplik.datasets import maps as known
+    from rplik.fleet import fleet_outliers, fleet_summary, identify_many
+
+    _check(args)
+    from rplik.cli.identify import COLUMN_MAPS
+
+    cmap = getattr(known, COLUMN_MAPS[args.column_map]) if args.column_map else None
+    with ExitStack() as stack:
+        client = _client(args, stack)
+        table = identify_many(
+            [str(p) for p in args.log],
+            model=args.model,
+            method=args.method,
+            client=client,
+            column_map=cmap,
+            **_options(args),
+        )
+    ok = int((table["status"] == "ok").sum())
+    print(f"{len(table)} logs: {ok} identified, {len(table) - ok} failed")
+    for _, row in table[table["status"] != "ok"].iterrows():
+        print(f"  failed: {row['log']}: {row['error_type']}: {row['error'].splitlines()[0]}")
+    summary = fleet_summary(table) if ok else None
+    outliers = fleet_outliers(table) if ok else None
+    if summary is not None:
+        print("\n" + summary[["n", "median", "mad", "min", "max", "n_outliers"]].to_string())
+        if len(outliers):
+            print("\noutliers (|robust z| > 3.5):")
+            print(outliers[["file", "parameter", "value", "median", "z"]].to_string(index=False))
+        else:
+            print("\nno outliers (|robust z| > 3.5)")
+    if args.out:
+        from rplik.fleet import write_table
+
+        args.out.mkdir(parents=True, exist_ok=True)
+        force = bool(getattr(args, "force", False))
+        written = [write_table(table, args.out / "fleet.parquet", overwrite=force)]
+        if summary is not None:
+            summary.to_csv(args.out / "summary.csv")
+            outliers.to_csv(args.out / "outliers.csv", index=False)
+            written += [args.out / "summary.csv", args.out / "outliers.csv"]
+            written.append(figure(table, outliers, args.out / "parameters.png"))
+        print(f"\nWrote {', '.join(p.name for p in written)} to {args.out}")
+    return 0 if ok else 1
