@@ -20,6 +20,8 @@ from rplik.fleet.many import identify_many, write_table
 from rplik.fleet.models import MODELS, ModelSpec, parse_model
 from rplik.fleet.one import identify_log
 from rplik.fleet.outliers import fleet_outliers, fleet_summary, robust_z
+from rplik.fleet.swarm import tune_pso_dask
+from rplik.fleet.sweep import sweep
 
 __all__ = [
     "FAULTS",
@@ -33,5 +35,7 @@ __all__ = [
     "resolve_logs",
     "robust_z",
     "simulate_fleet",
+    "sweep",
+    "tune_pso_dask",
     "write_table",
 ]

@@ -1,0 +1,161 @@
+"""PSO-tuned RLS with the swarm's cost evaluations on Dask workers.
+
+:func:`tune_pso_dask` runs the same pyswarms global-best swarm as
+:meth:`rplik.filters.PSOTunedRLS.tune`, seeded the same way, but each iteration's particles
+are split into chunks evaluated as Dask tasks. The data (a
+:class:`~rplik.filters.search.PredictionCost`, i.e. the log's regressor rows) is scattered to
+every worker once; a task carries only its chunk of particle positions. Each particle's cost
+is computed independently of the others, so the result is identical to the serial tuning for
+the same seed (tested bit for bit). The swarm's own bookkeeping stays in this process, which is
+where pyswarms' global random generator lives (pyswarms' built-in multiprocessing evaluation
+is not used).
+
+Worth it when one evaluation of the swarm is long: many particles, long logs, many
+parameters. For a short log the round trip of a task costs more than the filters.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rplik.exceptions import ParameterError
+from rplik.fleet.runner import import_distributed
+
+__all__ = ["tune_pso_dask"]
+
+
+def _chunk_cost(cost: Any, P0diag: NDArray[np.float64], lams: NDArray[np.float64]) -> Any:
+    return cost(P0diag, lams)
+
+
+def tune_pso_dask(
+    zs: ArrayLike,
+    Hs: ArrayLike,
+    *,
+    client: Any,
+    dim_x: int,
+    dim_z: int = 1,
+    n_tasks: int | None = None,
+    **pso: Any,
+) -> Any:
+    """Tune ``diag(P0)`` (and λ) like :meth:`PSOTunedRLS.tune`, particles evaluated on Dask.
+
+    Parameters
+    ----------
+    zs, Hs : array_like
+        Training data in the shapes of :meth:`RecursiveLeastSquares.batch_filter`.
+    client : distributed.Client
+        Its workers evaluate the particles.
+    dim_x, dim_z : int
+        Sizes of the problem.
+    n_tasks : int, optional
+        Chunks per swarm evaluation; default the number of worker threads.
+    **pso
+        Any other :class:`~rplik.filters.PSOTunedRLS` argument (``lam``, ``x0``,
+        ``shared_regressor``, ``max_trace``, ``preset``, ``n_particles``, ``iters``,
+        ``n_runs``, ``c1``, ``c2``, ``w``, ``bounds``, ``bh_strategy``, ``velocity_clamp``,
+        ``tune_lam``, ``lam_bounds``, ``seed``).
+
+    Returns
+    -------
+    PSOResult
+        Equal to ``PSOTunedRLS(dim_x, dim_z, **pso).tune(zs, Hs)`` for the same arguments;
+        build the tuned filter with ``RecursiveLeastSquares(dim_x, dim_z, P0=res.P0_diag,
+        lam=res.lam)``.
+    """
+    from rplik.filters import PSOResult, PSOTunedRLS
+    from rplik.filters.pso import (
+        _global_best_pso,
+        _legacy_seeds,
+        _quiet_pyswarms,
+        isolated_global_rng,
+    )
+    from rplik.filters.search import PredictionCost
+
+    distributed = import_distributed()
+    if not isinstance(client, distributed.Client):
+        raise ParameterError(
+            f"The 'client' parameter of tune_pso_dask must be a distributed.Client. Got {client!r}."
+        )
+    est = PSOTunedRLS(dim_x, dim_z, **pso)  # validates every setting as the serial path does
+    s = est.settings
+    owner = "tune_pso_dask"
+    cost = PredictionCost(
+        zs, Hs, est.dim_x, est.dim_z, est.shared_regressor, est.x0, est.max_trace, owner
+    )
+    if n_tasks is None:
+        n_tasks = max(1, sum(client.nthreads().values()))
+    if isinstance(n_tasks, bool) or not isinstance(n_tasks, (int, np.integer)) or n_tasks < 1:
+        raise ParameterError(
+            f"The 'n_tasks' parameter of {owner} must be an int >= 1. Got {n_tasks!r}."
+        )
+    remote = client.scatter(cost, broadcast=True, hash=False)  # the data travels once
+    M = cost.layout.M
+    lb = [s.bounds[0]] * M
+    ub = [s.bounds[1]] * M
+    if est.tune_lam:
+        lb.append(float(est.lam_bounds[0]))
+        ub.append(float(est.lam_bounds[1]))
+    dims = len(lb)
+    fixed_lam = est.lam
+    n_eval = 0
+
+    def objective(pos: NDArray[np.float64]) -> NDArray[np.float64]:
+        nonlocal n_eval
+        lams = pos[:, M] if est.tune_lam else np.full(pos.shape[0], fixed_lam)
+        parts = np.array_split(np.arange(pos.shape[0]), min(int(n_tasks), pos.shape[0]))
+        futures = client.map(
+            _chunk_cost,
+            [remote] * len(parts),
+            [np.ascontiguousarray(pos[p, :M]) for p in parts],
+            [lams[p] for p in parts],
+            pure=False,
+        )
+        n_eval += pos.shape[0]
+        return np.concatenate(client.gather(futures))
+
+    seeds = _legacy_seeds(est.seed, s.n_runs)
+    run_costs = np.empty(s.n_runs)
+    run_pos = np.empty((s.n_runs, dims))
+    hist = np.full((s.n_runs, s.iters), np.nan)
+    GlobalBestPSO = _global_best_pso()
+    try:
+        for i, sd in enumerate(seeds):
+            with isolated_global_rng(int(sd)), _quiet_pyswarms():
+                opt = GlobalBestPSO(
+                    n_particles=s.n_particles,
+                    dimensions=dims,
+                    options={"c1": s.c1, "c2": s.c2, "w": s.w},
+                    bounds=(np.array(lb), np.array(ub)),
+                    bh_strategy=s.bh_strategy,
+                    velocity_clamp=s.velocity_clamp,
+                )
+                c, p = opt.optimize(objective, iters=s.iters, verbose=False)
+            run_costs[i] = c
+            run_pos[i] = p
+            h = np.asarray(opt.cost_history, dtype=float)
+            hist[i, : h.size] = h
+    finally:
+        remote.release()
+    best = int(np.argmin(run_costs))
+    pos = run_pos[best]
+    lam = float(pos[M]) if est.tune_lam else float(fixed_lam)
+    r2 = cost.r2(pos[None, :M], [lam])[0]
+    return PSOResult(
+        best_cost=float(run_costs[best]),
+        best_pos=pos.copy(),
+        P0_diag=pos[:M].copy(),
+        lam=lam,
+        r2=r2,
+        cost_history=hist[best].copy(),
+        run_costs=run_costs,
+        run_histories=hist,
+        run_positions=run_pos,
+        best_run=best,
+        run_seeds=seeds,
+        settings=s,
+        n_evaluations=n_eval + 1,
+    )
