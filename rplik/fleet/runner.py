@@ -88,10 +88,13 @@ def run_tasks(
         )
         where = {f.key: i for i, f in enumerate(futures)}
         results: list[Any] = [None] * len(items)
-        for fut in distributed.as_completed(futures):
-            results[where[fut.key]] = fut.result()
+        # with_results: results stream back in the background as tasks finish, not one
+        # round trip per .result() call
+        for fut, res in distributed.as_completed(futures, with_results=True):
+            results[where[fut.key]] = res
             fut.release()  # the worker can drop the result: memory stays bounded
             bar.update(1)
+        del futures
         return results
     finally:
         bar.close()
