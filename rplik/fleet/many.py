@@ -40,6 +40,17 @@ def write_table(table: Any, path: str | Path, *, overwrite: bool = False) -> Pat
     Returns
     -------
     Path
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, pandas as pd
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "fleet.parquet"
+    >>> write_table(pd.DataFrame({"file": ["a.csv"], "M3": [23.5]}), path).name
+    'fleet.parquet'
+    >>> write_table(pd.DataFrame({"file": ["b.csv"]}), path)
+    Traceback (most recent call last):
+    ...
+    FileExistsError: ... exists; pass overwrite=True to replace it.
     """
     path = Path(path)
     if path.suffix not in (".parquet", ".csv"):

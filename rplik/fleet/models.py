@@ -48,6 +48,11 @@ class ModelSpec:
         ``"rpp"``, ``"revolute-axis"``, ``"prismatic-axis"`` or the callable's name.
     fit : callable or None
         The user's callable, or None for a named model.
+
+    Examples
+    --------
+    >>> ModelSpec("revolute-axis").kind, ModelSpec("rpp").kind
+    ('revolute', None)
     """
 
     name: str

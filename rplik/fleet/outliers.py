@@ -32,6 +32,16 @@ DEFAULT_THRESHOLD = 3.5
 def robust_z(x: ArrayLike) -> NDArray[np.float64]:
     """Modified z-scores of ``x`` (NaN stays NaN, ignored in the median and MAD).
 
+    Parameters
+    ----------
+    x : array_like
+        Values of one parameter across the fleet (any unit).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``0.6745 (x - median) / MAD`` (dimensionless), same shape as ``x``.
+
     Examples
     --------
     >>> robust_z([1.0, 1.1, 0.9, 1.0, 5.0]).round(2).tolist()
@@ -97,6 +107,15 @@ def fleet_outliers(
         One row per (log, parameter) flagged: ``index, log, file, parameter, value, median,
         mad, z, sigma`` (``sigma``: the deviation in the log's standard deviations), sorted by
         log then ``|z|`` descending.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> table = pd.DataFrame({"index": range(5), "file": [f"r{i}.csv" for i in range(5)],
+    ...                       "status": "ok", "FV1": [1.0, 1.02, 0.98, 1.01, 3.0],
+    ...                       "FV1_std": 0.01})
+    >>> fleet_outliers(table)[["file", "parameter", "value"]].values.tolist()
+    [['r4.csv', 'FV1', 3.0]]
     """
     import pandas as pd
 
@@ -147,12 +166,28 @@ def fleet_summary(
 ) -> Any:
     """Distribution of each parameter across the fleet.
 
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`rplik.fleet.identify_many` (failed rows are left out).
+    threshold, min_sigma : float
+        Outlier criteria, as in :func:`fleet_outliers`.
+
     Returns
     -------
     pandas.DataFrame
         Index ``parameter``; columns ``n, median, mad, mean, std, min, q05, q25, q75, q95,
         max, n_outliers`` (``n``: logs identified; ``n_outliers``: as flagged by
         :func:`fleet_outliers` with the same ``threshold`` and ``min_sigma``).
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> table = pd.DataFrame({"index": range(5), "status": "ok",
+    ...                       "M3": [23.5, 23.6, 23.4, 23.5, 28.5], "M3_std": 0.03})
+    >>> s = fleet_summary(table)
+    >>> int(s.loc["M3", "n"]), float(s.loc["M3", "median"]), int(s.loc["M3", "n_outliers"])
+    (5, 23.5, 1)
     """
     import pandas as pd
 

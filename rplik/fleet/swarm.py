@@ -65,6 +65,21 @@ def tune_pso_dask(
         Equal to ``PSOTunedRLS(dim_x, dim_z, **pso).tune(zs, Hs)`` for the same arguments;
         build the tuned filter with ``RecursiveLeastSquares(dim_x, dim_z, P0=res.P0_diag,
         lam=res.lam)``.
+
+    Examples
+    --------
+    >>> import numpy as np, distributed
+    >>> from rplik.filters import PSOTunedRLS
+    >>> rng = np.random.default_rng(2)
+    >>> Hs = rng.normal(size=(300, 2))
+    >>> zs = Hs @ np.array([1.0, 3.0]) + 0.1 * rng.normal(size=300)
+    >>> kw = dict(seed=0, n_particles=10, iters=5, n_runs=1)
+    >>> with distributed.Client(processes=False, n_workers=2, threads_per_worker=1,
+    ...                         dashboard_address=":0") as client:
+    ...     res = tune_pso_dask(zs, Hs, client=client, dim_x=2, **kw)
+    >>> serial = PSOTunedRLS(dim_x=2, **kw).tune(zs, Hs)
+    >>> bool(np.array_equal(res.P0_diag, serial.P0_diag) and res.best_cost == serial.best_cost)
+    True
     """
     from rplik.filters import PSOResult, PSOTunedRLS
     from rplik.filters.pso import (

@@ -150,6 +150,17 @@ def sweep(
     pandas.DataFrame
         ``point, log, file, status, error, method, lam, P0, bounds_low, bounds_high, window,
         seed``, the fit's statistics (condition numbers, relative errors), and the estimates.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from rplik.fleet import simulate_fleet
+    >>> folder = pathlib.Path(tempfile.mkdtemp()) / "one"
+    >>> _ = simulate_fleet(folder, 1, duration=5.0)
+    >>> t = sweep(folder, methods=["ls", "rls"], lam=[1.0, 0.99], window=[None, 3.0],
+    ...           progress=False)
+    >>> t.drop_duplicates("point")[["method", "lam", "window"]].values.tolist()
+    [['ls', nan, nan], ['ls', nan, 3.0], ['rls', 1.0, nan], ['rls', 1.0, 3.0], ['rls', 0.99, nan], ['rls', 0.99, 3.0]]
     """
     import pandas as pd
 
