@@ -7,8 +7,7 @@ to half the fleet being faulty, where the mean and standard deviation are dragge
 faults they should find. A flag also needs the deviation from the median to be significant
 against the log's own standard deviation (``|x_i - median| > min_sigma * std_i``, from the
 ``<name>_std`` column): a parameter the logs barely excite (spread = estimation noise) then
-raises no flags. With ``p`` parameters and ``n`` healthy robots, about ``5e-4 n p`` flags on
-normal data remain at ``|z| > 3.5``. When ``MAD == 0`` (more than half the robots share one value) the
+raises no flags. When ``MAD == 0`` (more than half the robots share one value) the
 mean absolute deviation times 1.2533 stands in; when that is 0 too, z is 0.
 """
 
