@@ -11,6 +11,7 @@ import pytest
 from rplik.cli import main
 
 
+@pytest.mark.slow
 def test_folder_serial_writes_table_summary_outliers_figure(fleet_dir, tmp_path, capsys):
     folder, manifest = fleet_dir
     out = tmp_path / "fleet"

@@ -27,6 +27,7 @@ def _same(a, b):
             assert x == y, f.name
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "kw",
     [

@@ -29,6 +29,7 @@ def study(fleet_dir):
     return log, kw, sweep(log, **kw)
 
 
+@pytest.mark.slow
 def test_grid_and_tidy_shape(study):
     _, _, table = study
     points = table.drop_duplicates("point")
@@ -42,6 +43,7 @@ def test_grid_and_tidy_shape(study):
     assert ls["n_rows"].iloc[1] < ls["n_rows"].iloc[0]  # the 8 s window uses fewer rows
 
 
+@pytest.mark.slow
 def test_points_are_the_single_identifications(study):
     log, _, table = study
     row = table[(table["method"] == "rlspso") & (table["seed"] == 1) & (table["lam"] == 0.999)]
@@ -53,11 +55,13 @@ def test_points_are_the_single_identifications(study):
     assert all(got[k] == rec[k] for k in got.index)
 
 
+@pytest.mark.slow
 def test_distributed_equals_serial(study, client):
     log, kw, table = study
     pd.testing.assert_frame_equal(sweep(log, client=client, **kw), table, check_exact=True)
 
 
+@pytest.mark.slow
 def test_seeds_matter_only_for_the_swarm(study):
     _, _, table = study
     pso = table[(table["method"] == "rlspso") & (table["parameter"] == "ZZR")]
