@@ -23,6 +23,16 @@ from rplik.manipulator import CylindricalManipulator, Link, default_links
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str):  # type: ignore[no-untyped-def]
+    # SerialManipulator needs Pinocchio (the 'robots' extra): import it only when asked for.
+    if name == "SerialManipulator":
+        from rplik.robots import SerialManipulator
+
+        return SerialManipulator
+    raise AttributeError(f"module 'rplik' has no attribute {name!r}")
+
+
 __all__ = [
     "PSO_PRESETS",
     "BatchLeastSquares",

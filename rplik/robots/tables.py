@@ -1,0 +1,104 @@
+"""DH tables of published robots, each number with its source.
+
+* Franka Emika Panda, modified DH: Gaz et al. (RA-L 2019), ``matlab/utils/Load_Franka_DH.m``
+  of github.com/marcocognetti/FrankaEmikaPandaDynModel (the realdata README quotes it).
+* KUKA KR300 R2500 ultra, standard DH with the authors' link masses, centres of mass and
+  inertias: ``robot_model/model_KUKA_Quantec_Ultra_KR300.m`` of
+  github.com/JonasWeigand/Robot_Identification (Weigand et al. 2021).
+* The RPP cylindrical arm of the RLSPSO paper, standard DH, from a
+  :class:`rplik.CylindricalManipulator`.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = ["KR300_BASE", "KR300_GEAR_RATIOS", "kr300_dh", "panda_dh", "rpp_dh"]
+
+
+def panda_dh() -> list[dict[str, Any]]:
+    """The Panda's modified DH table: seven revolute rows and the fixed flange row."""
+    d = [0.333, 0, 0.316, 0, 0.384, 0, 0, 0.107]
+    a = [0, 0, 0, 0.0825, -0.0825, 0, 0.088, 0]
+    alpha = [0, -np.pi / 2, np.pi / 2, np.pi / 2, -np.pi / 2, np.pi / 2, np.pi / 2, 0]
+    rows = [
+        {"a": a[k], "alpha": alpha[k], "d": d[k], "theta": 0.0, "type": "R", "name": f"q{k + 1}"}
+        for k in range(7)
+    ]
+    rows.append({"a": a[7], "alpha": alpha[7], "d": d[7], "theta": 0.0, "type": "F"})
+    return rows
+
+
+#: Gear ratios ``u`` of the KR300's six axes (the authors' ``para.u``).
+KR300_GEAR_RATIOS = (1798 / 7, 1872 / 7, 757 / 3, 221.0, 5032 / 21, 206793 / 1340)
+
+#: The KR300 model's base pose, ``trotx(180 deg)``.
+KR300_BASE = np.diag([1.0, -1.0, -1.0, 1.0])
+
+
+def _kuka_link(i6: list[float] | None, r_mm: list[float], m: float) -> dict[str, Any]:
+    if i6 is None:
+        inertia = np.zeros((3, 3))
+    else:
+        xx, yy, zz, xy, yz, xz = (v * 1e-6 for v in i6)
+        inertia = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    return {"mass": m, "com": np.array(r_mm) * 1e-3, "inertia": inertia}
+
+
+def kr300_dh() -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """The KR300's standard DH rows and links (with its 217.78 kg payload on axis 6).
+
+    Returns
+    -------
+    rows, links : list of dict
+        Pass them to ``SerialManipulator.from_dh(rows, "standard", links=links,
+        base=KR300_BASE)``.
+    """
+    deg = np.pi / 180
+    rows = [
+        {"a": 0.350, "alpha": np.pi / 2, "d": -0.675, "qlim": [-147 * deg, 147 * deg]},
+        {"a": 1.15, "alpha": 0.0, "d": -0.189, "qlim": [-140 * deg, -5 * deg]},
+        {
+            "a": 0.041,
+            "alpha": -np.pi / 2,
+            "d": 0.189,
+            "theta": 90 * deg,
+            "qlim": [-112 * deg, 153 * deg],
+        },
+        {"a": 0.0, "alpha": np.pi / 2, "d": -1.0, "qlim": [-350 * deg, 350 * deg]},
+        {"a": 0.0, "alpha": -np.pi / 2, "d": 0.0, "qlim": [-122.5 * deg, 122.5 * deg]},
+        {"a": 0.0, "alpha": np.pi, "d": -0.24, "qlim": [-350 * deg, 350 * deg]},
+    ]
+    for k, row in enumerate(rows):
+        row.setdefault("theta", 0.0)
+        row["type"] = "R"
+        row["name"] = f"A{k + 1}"
+    m_payload = 200.0 + 17.78
+    r_payload = (200.0 * 100 + 17.78 * -50) / m_payload
+    links = [
+        _kuka_link(
+            [16733765, 29799119, 32814954, -1703664, 129384, 4404062], [-353, 174, -4], 395.40
+        ),
+        _kuka_link([7507819, 88886691, 88673761, 430046, 173157, -4396607], [-709, -1, 23], 339.12),
+        _kuka_link(
+            [10783798, 10186135, 1943179, 118474, -606384, -101950], [-18, -18, -76], 105.21
+        ),
+        _kuka_link([425035, 217993, 428465, -4, -11353, -27], [0, 236, 1], 35.80),
+        _kuka_link([283826, 229562, 258266, -4, -19521, -120], [0, -80, -9], 31.46),
+        _kuka_link(None, [0, 0, r_payload], m_payload),
+    ]
+    return rows, links
+
+
+def rpp_dh(arm: Any) -> tuple[list[dict[str, Any]], tuple[Any, ...]]:
+    """Standard DH rows and links of a :class:`rplik.CylindricalManipulator`."""
+    rows = [
+        {"a": 0.0, "alpha": 0.0, "d": arm.base_height, "theta": 0.0, "type": "R", "name": "theta1"},
+        {"a": arm.a2, "alpha": -np.pi / 2, "d": 0.0, "theta": 0.0, "type": "P", "name": "d2"},
+        {"a": 0.0, "alpha": 0.0, "d": arm.d3_offset, "theta": 0.0, "type": "P", "name": "d3"},
+    ]
+    for row, (lo, hi) in zip(rows, arm.joint_limits, strict=True):
+        row["qlim"] = [float(lo), float(hi)]
+    return rows, tuple(arm.links)
