@@ -35,7 +35,8 @@ class BaseParameters:
     Attributes
     ----------
     names : tuple of str
-        ``B1 .. Bb``.
+        Each base parameter is named after its pivot standard parameter, with ``R``
+        appended when others are regrouped into it (``ZZ1R = ZZ1 + XX2 + ...``, ``FV3``).
     columns : numpy.ndarray of int
         The ``b`` regressor columns (standard parameters) that stay: ``Y_b = Y[..., columns]``.
     map : numpy.ndarray, shape (b, p)
@@ -144,10 +145,15 @@ def base_parameters(
     k[:, perm[rank:]] = coeff
     order = np.argsort(perm[:rank])  # keep the standard parameters' order
     columns = perm[:rank][order]
+    k = k[order]
+    names = tuple(
+        robot.parameter_names[c] + ("R" if np.count_nonzero(row) > 1 else "")
+        for c, row in zip(columns, k, strict=True)
+    )
     return BaseParameters(
-        names=tuple(f"B{i + 1}" for i in range(rank)),
+        names=names,
         columns=columns,
-        map=k[order],
+        map=k,
         parameter_names=tuple(robot.parameter_names),
         tolerance=tolerance,
         singular_ratio=float(diag[rank - 1] / diag[0]),

@@ -391,7 +391,7 @@ class SerialManipulator:
 
     @property
     def base_parameter_names(self) -> tuple[str, ...]:
-        """Names ``B1 .. Bb`` of the base parameters (see :attr:`base` for their meaning)."""
+        """Names of the base parameters (``ZZ1R``, ``FV1``, ...; :attr:`base` gives their meaning)."""
         return self.base.names
 
     @property

@@ -91,7 +91,11 @@ def test_panda_base_parameter_count_is_64(panda: SerialManipulator) -> None:
     names = [base.parameter_names[c] for c in base.columns]
     assert sum(n.startswith(("FV", "FC", "FO")) for n in names) == 21
     assert base.tolerance == 1e-9 and base.singular_ratio > base.tolerance
-    assert "B1" in str(base) and base.to_dict()["expressions"][0] == base.expressions[0]
+    assert (
+        base.names[0] == "ZZ1R"
+        and str(base).startswith("ZZ1R")
+        and base.to_dict()["expressions"][0] == base.expressions[0]
+    )
 
 
 def test_kr300_from_dh() -> None:
