@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -20,7 +21,7 @@ from rplik._validation import as_finite_array
 from rplik.exceptions import DataFormatError, ParameterError, ShapeError
 from rplik.preprocess.differentiation import central_difference, lowpass
 
-__all__ = ["RobotLog", "idim_signals", "parallel_decimate"]
+__all__ = ["RobotLog", "idim_signals", "log_from_frame", "parallel_decimate"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -189,3 +190,70 @@ def parallel_decimate(
         flat = arr.reshape(arr.shape[0], -1)
         out.append(lowpass(flat, dt_s, fc, order)[::factor].reshape((-1, *arr.shape[1:])))
     return out
+
+
+def log_from_frame(
+    df: Any,
+    n_joints: int,
+    *,
+    torque: str = "tau",
+    reduction: ArrayLike | None = None,
+    source: str | None = None,
+) -> RobotLog:
+    """A :class:`RobotLog` from an encoder-log DataFrame (``rplik.datasets.load_encoder_log``).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Index ``t_s``; columns ``q{j}_rad`` / ``q{j}_m`` and ``tau{j}_Nm`` / ``f{j}_N`` (or
+        ``tau_m{j}_Nm`` with ``torque="tau_m"``), optionally ``qd{j}_rad_s``.
+    n_joints : int
+        Joints the model has; every one must have its columns.
+    torque : {"tau", "tau_m"}
+        Link-side torques, or motor-side torques converted with ``tau = reduction.T @ tau_m``.
+    reduction : array_like, shape (nj, nj), optional
+        Motor positions ``q_m = reduction @ q`` (needed for ``torque="tau_m"``).
+    source : str, optional
+        Name for messages (default: the frame's ``attrs["rplik"]["source"]`` or ``"<frame>"``).
+
+    Raises
+    ------
+    DataFormatError
+        If a column is missing; the message names it.
+    """
+    src = source or str(df.attrs.get("rplik", {}).get("path", "<frame>"))
+    cols = set(df.columns)
+
+    def pick(options: Sequence[str], j: int) -> str:
+        for pattern in options:
+            name = pattern.format(j=j)
+            if name in cols:
+                return name
+        raise DataFormatError(
+            f"{src} has no column {' or '.join(p.format(j=j) for p in options)} for joint {j} "
+            f"of the model's {n_joints}."
+        )
+
+    joints = range(1, n_joints + 1)
+    q = np.column_stack([df[pick(["q{j}_rad", "q{j}_m"], j)].to_numpy(float) for j in joints])
+    if torque == "tau":
+        tau = np.column_stack(
+            [df[pick(["tau{j}_Nm", "f{j}_N"], j)].to_numpy(float) for j in joints]
+        )
+    elif torque == "tau_m":
+        if reduction is None:
+            raise ParameterError("torque='tau_m' needs the 'reduction' matrix (q_m = R q).")
+        red = np.asarray(reduction, dtype=float)
+        tau_m = np.column_stack([df[pick(["tau_m{j}_Nm"], j)].to_numpy(float) for j in joints])
+        tau = tau_m @ red
+    else:
+        raise ParameterError(f"The 'torque' parameter must be 'tau' or 'tau_m'. Got {torque!r}.")
+    if f"q{n_joints + 1}_rad" in cols or f"q{n_joints + 1}_m" in cols:
+        raise DataFormatError(
+            f"{src} has a column q{n_joints + 1}_rad but the model has {n_joints} joints."
+        )
+    qd = None
+    if all(f"qd{j}_rad_s" in cols for j in joints):
+        qd = np.column_stack([df[f"qd{j}_rad_s"].to_numpy(float) for j in joints])
+    t = np.asarray(df.index.to_numpy(), dtype=float) if "t_s" not in cols else df["t_s"].to_numpy()
+    return RobotLog(t, q, tau, qd, None, None, src)

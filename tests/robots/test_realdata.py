@@ -1,0 +1,82 @@
+"""Whole-robot identification on the real Panda and KUKA KR300 logs (tables with ``-s``)."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from rplik.datasets import load_encoder_log
+from rplik.datasets.maps import KUKA_KR300_WEIGAND2021, PANDA_GAZ2019
+from rplik.exceptions import RplikWarning
+from rplik.identification.consistent import check_physical, identify_consistent
+from rplik.identification.robot import identify_robot, validate_robot
+from rplik.identification.robot_log import log_from_frame
+from rplik.identification.robot_report import error_table
+from rplik.robots import SerialManipulator
+from rplik.robots.tables import KR300_BASE, KR300_GEAR_RATIOS, kr300_dh
+from rplik.robots.urdf import write_urdf
+from tests.robots.conftest import PANDA_FINGERS
+
+pytestmark = [pytest.mark.realdata, pytest.mark.slow]
+
+
+def _load(path, column_map):  # type: ignore[no-untyped-def]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # irregular sampling is reported, and handled here
+        return load_encoder_log(path, column_map=column_map)
+
+
+def test_panda_first_half_identifies_second_half(realdata, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    df = _load(realdata / "franka_panda_gaz2019" / "panda_exciting_traj1.csv", PANDA_GAZ2019)
+    robot = SerialManipulator.from_urdf("panda", locked_joints=PANDA_FINGERS)
+    first, second = log_from_frame(df, 7).halves()
+    # The issue's baseline recipe: 20 Hz low-pass, no parallel filter, ordinary LS.
+    base = identify_robot(robot, first, cutoff_hz=20.0, decimate=1, weighting="none")
+    res = identify_robot(robot, first)  # rplik's default: 10 Hz, parallel filter + /10, WLS
+    with pytest.warns(RplikWarning, match="not physical.*ZZ7"):
+        cons = identify_consistent(res)
+    rows = {
+        "20Hz OLS": validate_robot(base, second).rel_error,
+        "rplik LS": validate_robot(res, second).rel_error,
+        "consistent": validate_robot(res, second, beta=cons.beta).rel_error,
+    }
+    print()
+    print(error_table([f"j{j}" for j in range(1, 8)], rows, "Panda, validation on 2nd half"))
+    print(f"consistency: LS cost +{100 * cons.cost_increase:.1f} % on the identification half")
+    assert rows["rplik LS"].mean() < 0.16
+    assert rows["consistent"].mean() <= 1.10 * rows["rplik LS"].mean()
+    assert check_physical(cons.robot, cons.theta) == []
+    # The consistent URDF loads back to the same link torques.
+    back = SerialManipulator.from_urdf(write_urdf(cons.robot, tmp_path / "panda_consistent.urdf"))
+    q, qd = first.q[::500], first.q[::500] * 0.3
+    np.testing.assert_allclose(
+        back.inverse_dynamics(q, qd, qd),
+        cons.robot.inverse_dynamics(q, qd, qd) - cons.robot.friction(qd),
+        atol=1e-9,
+    )
+
+
+def test_kr300_identified_on_a_validated_on_b_and_c(realdata) -> None:  # type: ignore[no-untyped-def]
+    folder = realdata / "kuka_kr300_weigand2021"
+    frames = {k: _load(folder / f"kr300_traj_{k}.csv", KUKA_KR300_WEIGAND2021) for k in "ABC"}
+    reduction = np.diag(KR300_GEAR_RATIOS)
+    rows_dh, links = kr300_dh()
+    robot = SerialManipulator.from_dh(rows_dh, links=links, base=KR300_BASE, reduction=reduction)
+    logs = {k: log_from_frame(f, 6, torque="tau_m", reduction=reduction) for k, f in frames.items()}
+    res = identify_robot(robot, logs["A"], cutoff_hz=10.0, decimate=2)
+    print()
+    for k in "BC":
+        tau_m = frames[k][[f"tau_m{j}_Nm" for j in range(1, 7)]].to_numpy()
+        ff = frames[k][[f"tau{j}_ff_Nm" for j in range(1, 7)]].to_numpy()
+        authors = np.linalg.norm(tau_m - ff, axis=0) / np.linalg.norm(tau_m, axis=0)
+        ours = validate_robot(res, logs[k]).rel_error
+        print(
+            error_table(
+                [f"A{j}" for j in range(1, 7)],
+                {"rplik LS": ours, "tau_ff": authors},
+                f"KR300, identified on A, validated on {k}",
+            )
+        )
+        assert ours.mean() < authors.mean()
