@@ -24,8 +24,8 @@ def error_table(joints: Sequence[str], rows: Mapping[str, Sequence[float]], titl
     Examples
     --------
     >>> print(error_table(["j1", "j2"], {"ls": [0.1, 0.3]}))
-    model      j1     j2   mean
-    ls      0.100  0.300  0.200
+    model     j1     j2   mean
+    ls     0.100  0.300  0.200
     """
     width = max(5, *(len(k) for k in rows))
     head = f"{'model':<{width}} " + " ".join(f"{j:>6}" for j in joints) + "   mean"
