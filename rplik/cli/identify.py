@@ -40,7 +40,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="LOG.csv",
         help="encoder log (several files are joined column-wise)",
     )
-    parser.add_argument("--model", choices=MODELS, default="rpp")
+    parser.add_argument(
+        "--model",
+        type=_model,
+        default="rpp",
+        help=f"{', '.join(MODELS)}, urdf:FILE[?lock=J1,J2] or dh:FILE.yaml (any serial robot)",
+    )
     parser.add_argument("--method", choices=("ls", "rls", "rlspso"), default="ls")
     parser.add_argument(
         "--target",
@@ -92,7 +97,66 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="kinematics target: regressor rows",
     )
     est.add_argument("--seed", type=int, default=0, help="seed of the swarm")
+    est.add_argument(
+        "--decimate",
+        type=int,
+        metavar="N",
+        help="urdf:/dh: models: parallel filter and keep 1 sample in N (default 10)",
+    )
     parser.set_defaults(func=run)
+
+
+def _model(text: str) -> str:
+    from rplik.robots.spec import is_robot_spec
+
+    if text in MODELS or is_robot_spec(text):
+        return text
+    raise argparse.ArgumentTypeError(
+        f"invalid choice: {text!r} (choose from {', '.join(MODELS)}, urdf:FILE, dh:FILE.yaml)"
+    )
+
+
+def _robot(df: Any, args: argparse.Namespace) -> int:
+    """``--model urdf:/dh:``: whole-robot IDIM-LS (rplik.identification.robot)."""
+    import numpy as np
+
+    from rplik.identification.robot import identify_robot, validate_robot
+    from rplik.identification.robot_log import log_from_frame
+    from rplik.robots.spec import load_model_spec
+
+    robot = load_model_spec(args.model)
+    log = log_from_frame(df, robot.n_joints, source=", ".join(map(str, args.log)))
+    res = identify_robot(
+        robot,
+        log,
+        method=args.method,
+        cutoff_hz=args.cutoff or 10.0,
+        decimate=args.decimate or 10,
+        weighting=args.weighting,
+        velocity_threshold=args.velocity_threshold,
+        lam=args.lam,
+        P0=args.P0,
+        seed=args.seed,
+    )
+    val, tv = None, None
+    if args.validate:
+        vdf = _load(args.validate, args.column_map)
+        vlog = log_from_frame(vdf, robot.n_joints, source=", ".join(map(str, args.validate)))
+        val = validate_robot(res, vlog)
+        tv = vlog.t[0] + res.settings["dt_grid_s"] * res.settings["decimate"] * np.arange(
+            len(val.tau)
+        )
+    print(f"model {args.model}: {robot.n_joints} joints, {len(res.names)} base parameters")
+    _print_table(res, val)
+    if args.out:
+        files = res.write(args.out, val)
+        fig = args.out / "torques.png"
+        t = log.t[0] + res.settings["dt_grid_s"] * res.settings["decimate"] * np.arange(
+            len(res.identification.tau)
+        )
+        _figure(res, t, val, tv, fig)
+        print(f"\nWrote {', '.join(f.name for f in [*files, fig])} to {args.out}")
+    return 0
 
 
 def _load(paths: list[Path], column_map: str | None) -> Any:
@@ -241,6 +305,8 @@ def run(args: argparse.Namespace) -> int:
     df = _load(args.log, args.column_map)
     if args.target == "kinematics":
         return _kinematics(df, args)
+    if args.model not in MODELS:
+        return _robot(df, args)
     sig = _signals(df, args)
     import dataclasses
 

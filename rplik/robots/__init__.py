@@ -1,7 +1,7 @@
 """Serial robots of any number of joints on Pinocchio (the ``robots`` extra).
 
 :class:`SerialManipulator` from a URDF file or a DH table, its regressor with friction and
-drive terms, and numerical base parameters. Pinocchio is imported when this package is.
+drive terms, and numerical base parameters. Pinocchio is imported when a model is built.
 """
 
 from __future__ import annotations

@@ -1,0 +1,96 @@
+"""Robot models named on the command line: ``urdf:FILE`` or ``dh:FILE.yaml``.
+
+* ``urdf:FILE`` -- a URDF file or an example-robot-data name (``urdf:panda``);
+  ``urdf:FILE?lock=J1,J2`` freezes joints at 0 (the Panda's fingers).
+* ``dh:FILE.yaml`` -- a DH table in YAML (read with ``yaml.safe_load``)::
+
+      convention: modified        # or standard
+      gravity: 9.81               # m/s², along -z of the base (optional)
+      friction: [viscous, coulomb, offset]   # optional (this is the default)
+      reduction: [[...], ...]     # optional, q_m = R q
+      joints:                     # one row per joint; type R, P or F (a fixed tool row)
+        - {a: 0, alpha: 0, d: 0.333, theta: 0, type: R, name: q1, qlim: [-2.9, 2.9]}
+        - ...
+      links:                      # optional: mass (kg), com (m), inertia (3x3, kg m²) per joint
+
+Errors name the file and the key.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from rplik.exceptions import DataFormatError, ParameterError
+
+__all__ = ["is_robot_spec", "load_model_spec"]
+
+_DH_KEYS = {"convention", "gravity", "friction", "reduction", "joints", "links", "base", "name"}
+
+
+def is_robot_spec(text: str) -> bool:
+    """True for ``urdf:...`` and ``dh:...`` model names."""
+    return text.startswith(("urdf:", "dh:"))
+
+
+def load_model_spec(text: str) -> Any:
+    """The :class:`SerialManipulator` a ``urdf:`` or ``dh:`` spec names.
+
+    Raises
+    ------
+    DataFormatError
+        If the file is missing or malformed (the message names it and the key).
+    ParameterError
+        If the spec has neither prefix.
+    """
+    from rplik.robots.model import SerialManipulator
+
+    if text.startswith("urdf:"):
+        body = text[len("urdf:") :]
+        path, _, query = body.partition("?")
+        locked: dict[str, float] = {}
+        if query:
+            key, _, value = query.partition("=")
+            if key != "lock" or not value:
+                raise ParameterError(f"Unknown option {query!r} in {text!r}; use ?lock=J1,J2.")
+            locked = {name: 0.0 for name in value.split(",") if name}
+        return SerialManipulator.from_urdf(path, locked_joints=locked or None)
+    if text.startswith("dh:"):
+        return _from_yaml(Path(text[len("dh:") :]))
+    raise ParameterError(f"A robot model is 'urdf:FILE' or 'dh:FILE.yaml'. Got {text!r}.")
+
+
+def _from_yaml(path: Path) -> Any:
+    import yaml
+
+    from rplik.robots.model import SerialManipulator
+
+    try:
+        spec = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise DataFormatError(f"Cannot read the DH model file {str(path)!r}: {exc}") from exc
+    except yaml.YAMLError as exc:
+        raise DataFormatError(f"The DH model file {str(path)!r} is not valid YAML: {exc}") from exc
+    if not isinstance(spec, dict) or "joints" not in spec:
+        raise DataFormatError(f"The DH model file {str(path)!r} needs a 'joints' list.")
+    unknown = set(spec) - _DH_KEYS
+    if unknown:
+        raise DataFormatError(
+            f"The DH model file {str(path)!r} has unknown keys {sorted(unknown)}; "
+            f"allowed: {sorted(_DH_KEYS)}."
+        )
+    kwargs: dict[str, Any] = {"name": str(spec.get("name", path.stem))}
+    for key in ("friction", "reduction"):
+        if key in spec:
+            kwargs[key] = spec[key]
+    try:
+        return SerialManipulator.from_dh(
+            spec["joints"],
+            str(spec.get("convention", "standard")),
+            links=spec.get("links"),
+            base=spec.get("base"),
+            g=float(spec.get("gravity", 9.81)),
+            **kwargs,
+        )
+    except (ParameterError, TypeError, ValueError) as exc:
+        raise DataFormatError(f"In the DH model file {str(path)!r}: {exc}") from exc
