@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array
-from rplik.exceptions import ShapeError
+from rplik.exceptions import ParameterError, ShapeError
 from rplik.robots import build
 from rplik.robots._pin import require_pinocchio
 from rplik.robots.drive import DriveModel, as_terms
@@ -123,6 +123,9 @@ class SerialManipulator:
         self._drive_p = as_finite_array(dp, "drive_parameters", (nd,), "SerialManipulator")
         self._tool = model.getFrameId("tool") if model.existFrame("tool") else len(model.frames) - 1
         self._base: Any = None
+        # Pinocchio's per-link order m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz -> rplik's.
+        order = np.array([4, 5, 7, 6, 8, 9, 1, 2, 3, 0])
+        self._from_pin = np.concatenate([10 * j + order for j in range(nj)])
 
     # ------------------------------------------------------------ builders
     @classmethod
@@ -351,12 +354,39 @@ class SerialManipulator:
         """All parameters: link parameters then drive parameters."""
         return np.concatenate([self.link_parameters, self._drive_p])
 
-    def regressor(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
-        """Regressor ``(nj, p)`` or ``(n, nj, p)``: ``inverse_dynamics = Y @ dynamic_parameters``."""
+    def regressor(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, engine: str = "pinocchio"
+    ) -> NDArray[np.float64]:
+        """Regressor ``(nj, p)`` or ``(n, nj, p)``: ``inverse_dynamics = Y @ dynamic_parameters``.
+
+        Parameters
+        ----------
+        q, qd, qdd : array_like, shape (nj,) or (n, nj)
+            Joint positions (rad, m), velocities and accelerations.
+        engine : {"pinocchio", "numpy"}
+            ``"pinocchio"``: ``computeJointTorqueRegressor`` per sample (the faster one,
+            see ``benchmarks/bench_robot.py``); ``"numpy"``: rplik's own Newton-Euler
+            regressor vectorised over the samples (:mod:`rplik.robots.regressor`), an
+            independent implementation the tests hold against Pinocchio's.
+        """
         (qq, vv, aa), single = self._traj("regressor", q=q, qd=qd, qdd=qdd)
-        y = np.concatenate(
-            [rigid_regressor(self.chain, qq, vv, aa), self.drive.regressor(vv, aa)], axis=2
-        )
+        n, nj = qq.shape
+        r = 10 * nj
+        y = np.empty((n, nj, r + self.drive.n_parameters))
+        if engine == "numpy":
+            y[:, :, :r] = rigid_regressor(self.chain, qq, vv, aa)
+        elif engine == "pinocchio":
+            pin, model, data = self._pin, self.model, self.data
+            fn = pin.computeJointTorqueRegressor
+            for k in range(n):
+                y[k, :, :r] = fn(model, data, qq[k], vv[k], aa[k])
+            y[:, :, :r] = y[:, :, self._from_pin]
+        else:
+            raise ParameterError(
+                f"The 'engine' parameter of SerialManipulator.regressor must be 'pinocchio' "
+                f"or 'numpy'. Got {engine!r} instead."
+            )
+        y[:, :, r:] = self.drive.regressor(vv, aa)
         return y[0] if single else y
 
     def with_parameters(self, theta: ArrayLike) -> SerialManipulator:

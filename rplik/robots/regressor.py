@@ -82,23 +82,18 @@ def joint_transforms(
 
 
 def _mv(r: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.einsum("nij,nj->ni", r, x)
+    return np.matmul(r, x[:, :, None])[:, :, 0]
 
 
 def _mtv(r: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
-    return np.einsum("nji,nj->ni", r, x)
+    return np.matmul(x[:, None, :], r)[:, 0, :]
 
 
-def _skew(w: NDArray[np.float64]) -> NDArray[np.float64]:
-    z = np.zeros(w.shape[0])
-    return np.stack(
-        [
-            np.stack([z, -w[:, 2], w[:, 1]], -1),
-            np.stack([w[:, 2], z, -w[:, 0]], -1),
-            np.stack([-w[:, 1], w[:, 0], z], -1),
-        ],
-        1,
-    )
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Row-wise ``a x b`` of ``(n, 3)`` arrays (faster than numpy.cross for small rows)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
 
 
 def _body_regressor(
@@ -110,22 +105,29 @@ def _body_regressor(
     """Wrench regressor ``(n, 6, 10)`` (force rows, then moment rows) of one body."""
     n = lin.shape[0]
     out = np.zeros((n, 6, 10))
-    acc = alin + np.cross(ang, lin)
-    w, al = ang, aang
-    sw = _skew(w)
-    out[:, :3, 6:9] = _skew(al) + sw @ sw
-    out[:, 3:, 6:9] = -_skew(acc)
+    acc = alin + _cross(ang, lin)
+    w0, w1, w2 = ang[:, 0], ang[:, 1], ang[:, 2]
+    a0, a1, a2 = aang[:, 0], aang[:, 1], aang[:, 2]
+    # f = m acc + ([alpha]x + [w]x[w]x) h
     out[:, :3, 9] = acc
-    # I_O w as columns XX, XY, XZ, YY, YZ, ZZ, applied to alpha and to w (then w x).
-    for vec, target in ((al, None), (w, sw)):
-        cols = np.zeros((n, 3, 6))
-        cols[:, 0, 0] = vec[:, 0]
-        cols[:, 0, 1], cols[:, 1, 1] = vec[:, 1], vec[:, 0]
-        cols[:, 0, 2], cols[:, 2, 2] = vec[:, 2], vec[:, 0]
-        cols[:, 1, 3] = vec[:, 1]
-        cols[:, 1, 4], cols[:, 2, 4] = vec[:, 2], vec[:, 1]
-        cols[:, 2, 5] = vec[:, 2]
-        out[:, 3:, :6] += cols if target is None else target @ cols
+    out[:, 0, 6], out[:, 0, 7], out[:, 0, 8] = -(w1 * w1 + w2 * w2), w0 * w1 - a2, w0 * w2 + a1
+    out[:, 1, 6], out[:, 1, 7], out[:, 1, 8] = w0 * w1 + a2, -(w0 * w0 + w2 * w2), w1 * w2 - a0
+    out[:, 2, 6], out[:, 2, 7], out[:, 2, 8] = w0 * w2 - a1, w1 * w2 + a0, -(w0 * w0 + w1 * w1)
+    # n = h x acc = -[acc]x h
+    c0, c1, c2 = acc[:, 0], acc[:, 1], acc[:, 2]
+    out[:, 3, 7], out[:, 3, 8] = c2, -c1
+    out[:, 4, 6], out[:, 4, 8] = -c2, c0
+    out[:, 5, 6], out[:, 5, 7] = c1, -c0
+    # n += I_O alpha + w x (I_O w), columns XX, XY, XZ, YY, YZ, ZZ
+    # I w = [XX w0 + XY w1 + XZ w2, XY w0 + YY w1 + YZ w2, XZ w0 + YZ w1 + ZZ w2]
+    # w x (I w): row 0 = w1 (I w)_2 - w2 (I w)_1, row 1 = w2 (I w)_0 - w0 (I w)_2,
+    # row 2 = w0 (I w)_1 - w1 (I w)_0.
+    out[:, 3, 0], out[:, 3, 1], out[:, 3, 2] = a0, a1 - w0 * w2, a2 + w0 * w1
+    out[:, 3, 3], out[:, 3, 4], out[:, 3, 5] = -w1 * w2, w1 * w1 - w2 * w2, w1 * w2
+    out[:, 4, 0], out[:, 4, 1], out[:, 4, 2] = w0 * w2, a0 + w1 * w2, w2 * w2 - w0 * w0
+    out[:, 4, 3], out[:, 4, 4], out[:, 4, 5] = a1, a2 - w0 * w1, -w0 * w2
+    out[:, 5, 0], out[:, 5, 1], out[:, 5, 2] = -w0 * w1, w0 * w0 - w1 * w1, a0 - w1 * w2
+    out[:, 5, 3], out[:, 5, 4], out[:, 5, 5] = w0 * w1, a1 + w0 * w2, a2
     return out
 
 
@@ -146,54 +148,75 @@ def rigid_regressor(
     numpy.ndarray
         ``Y[k, i, 10 j + c]`` is the torque (N·m) or force (N) on joint ``i`` per unit of
         parameter :data:`LINK_PARAMETER_NAMES` ``[c]`` of link ``j`` at sample ``k``.
+
+    Notes
+    -----
+    The backward pass is done in the base frame: each body's wrench regressor is expressed
+    about the base origin, and joint ``i`` takes ``s_i . W_j`` for every body ``j`` it
+    carries, with the Plücker axis ``s_i = (o_i x z_i, z_i)`` (revolute) or ``(z_i, 0)``
+    (prismatic) of its world axis ``z_i`` through its origin ``o_i``.
     """
     n, nj = q.shape
     rots, trans = joint_transforms(chain, q)
-    lin, ang, alin, aang = [], [], [], []
     zero = np.zeros((n, 3))
+    walls = np.empty((n, 6, 10 * nj))
+    plucker = np.empty((n, nj, 6))
+    lin: list[NDArray[np.float64]] = []
+    ang: list[NDArray[np.float64]] = []
+    alin: list[NDArray[np.float64]] = []
+    aang: list[NDArray[np.float64]] = []
+    rw: list[NDArray[np.float64]] = []
+    ow: list[NDArray[np.float64]] = []
     for j in range(nj):
         parent = chain.parents[j]
         r, p = rots[j], trans[j]
         if parent < 0:
             v_l, v_a = zero, zero
             a_l, a_a = np.broadcast_to(-chain.gravity, (n, 3)), zero
+            r_w, o_w = np.array(r), np.array(p)
         else:
             v_l, v_a, a_l, a_a = lin[parent], ang[parent], alin[parent], aang[parent]
+            r_w = np.matmul(rw[parent], r)
+            o_w = ow[parent] + _mv(rw[parent], p)
         # Parent motion seen in this frame.
         w = _mtv(r, v_a)
-        v = _mtv(r, v_l + np.cross(v_a, p))
+        v = _mtv(r, v_l + _cross(v_a, p))
         dw = _mtv(r, a_a)
-        dv = _mtv(r, a_l + np.cross(a_a, p))
+        dv = _mtv(r, a_l + _cross(a_a, p))
         u = chain.axes[j]
         s_qd, s_qdd = qd[:, j, None] * u, qdd[:, j, None] * u
+        z = _mv(r_w, np.broadcast_to(u, (n, 3)))
         if chain.revolute[j]:
             # a += S qdd + v x (S qd), S = (0, u)
-            dv = dv + np.cross(v, s_qd)
-            dw = dw + s_qdd + np.cross(w, s_qd)
+            dv = dv + _cross(v, s_qd)
+            dw = dw + s_qdd + _cross(w, s_qd)
             w = w + s_qd
+            plucker[:, j, :3], plucker[:, j, 3:] = _cross(o_w, z), z
         else:
-            dv = dv + s_qdd + np.cross(w, s_qd)
+            dv = dv + s_qdd + _cross(w, s_qd)
             v = v + s_qd
+            plucker[:, j, :3], plucker[:, j, 3:] = z, 0.0
         lin.append(v)
         ang.append(w)
         alin.append(dv)
         aang.append(dw)
-    y = np.zeros((n, nj, 10 * nj))
+        rw.append(r_w)
+        ow.append(o_w)
+        f = _body_regressor(v, w, dv, dw)
+        force = np.matmul(r_w, f[:, :3, :])
+        moment = np.matmul(r_w, f[:, 3:, :])
+        o = o_w[:, :, None]
+        moment[:, 0] += o[:, 1] * force[:, 2] - o[:, 2] * force[:, 1]
+        moment[:, 1] += o[:, 2] * force[:, 0] - o[:, 0] * force[:, 2]
+        moment[:, 2] += o[:, 0] * force[:, 1] - o[:, 1] * force[:, 0]
+        walls[:, :3, 10 * j : 10 * j + 10] = force
+        walls[:, 3:, 10 * j : 10 * j + 10] = moment
+    carries = np.zeros((nj, nj))
     for j in range(nj):
-        f = _body_regressor(lin[j], ang[j], alin[j], aang[j])
         k = j
         while k >= 0:
-            u = chain.axes[k]
-            block = f[:, 3:, :] if chain.revolute[k] else f[:, :3, :]
-            y[:, k, 10 * j : 10 * j + 10] = np.einsum("i,nic->nc", u, block)
-            parent = chain.parents[k]
-            if parent < 0:
-                break
-            r, p = rots[k], trans[k]
-            force = np.einsum("nij,njc->nic", r, f[:, :3, :])
-            moment = np.einsum("nij,njc->nic", r, f[:, 3:, :]) + np.cross(
-                p[:, :, None], force, axis=1
-            )
-            f = np.concatenate([force, moment], axis=1)
-            k = parent
+            carries[k, j] = 1.0
+            k = chain.parents[k]
+    y = np.matmul(plucker, walls)
+    y *= np.repeat(carries, 10, axis=1)
     return y

@@ -55,17 +55,18 @@ def test_regressor_times_parameters_is_rnea_plus_drive(q, qd, qdd, coupled) -> N
     robot = ROBOTS[coupled]
     q, qd, qdd = (np.array(v) for v in (q, qd, qdd))
     ref = pin.rnea(robot.model, robot.data, q, qd, qdd) + drive_torques(robot, qd, qdd)
-    got = robot.regressor(q, qd, qdd) @ robot.dynamic_parameters
-    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * max(1.0, np.abs(ref).max()))
+    for engine in ("pinocchio", "numpy"):
+        got = robot.regressor(q, qd, qdd, engine=engine) @ robot.dynamic_parameters
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * max(1.0, np.abs(ref).max()))
     np.testing.assert_allclose(
         robot.inverse_dynamics(q, qd, qdd), ref, rtol=0, atol=1e-10 * max(1.0, np.abs(ref).max())
     )
 
 
-def test_rigid_columns_equal_pinocchio_regressor(panda: SerialManipulator) -> None:
+def test_numpy_engine_equals_pinocchio_regressor(panda: SerialManipulator) -> None:
     rng = np.random.default_rng(5)
     q, qd, qdd = (rng.uniform(-2, 2, size=(15, 7)) for _ in range(3))
-    y = panda.regressor(q, qd, qdd)[:, :, :70]
+    y = panda.regressor(q, qd, qdd, engine="numpy")[:, :, :70]
     # Pinocchio's per-link order: m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz.
     ours_from_pin = [4, 5, 7, 6, 8, 9, 1, 2, 3, 0]
     perm = np.concatenate([10 * j + np.array(ours_from_pin) for j in range(7)])
