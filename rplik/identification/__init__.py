@@ -15,31 +15,45 @@ from __future__ import annotations
 
 from rplik.identification._linear import METHODS, IdentifiabilityError
 from rplik.identification.axis import AXIS_KINDS, AxisModel, identify_axis
+
+# Whole serial robots (rplik.robots, the 'robots' extra; Pinocchio is imported lazily).
+from rplik.identification.consistent import ConsistentFit, identify_consistent
 from rplik.identification.excitation import ExcitationDesign, FourierTrajectory, design_excitation
+from rplik.identification.excitation_serial import design_serial_excitation
 from rplik.identification.kinematic import KinematicsResult, identify_kinematics
 from rplik.identification.logs import axis_signals, rpp_signals
 from rplik.identification.results import IdentificationResult, ValidationResult
 from rplik.identification.rigid import RPPModel, identify_rpp, rpp_parameter_names, rpp_regressor
+from rplik.identification.robot import RobotModel, identify_robot, validate_robot
+from rplik.identification.robot_log import RobotLog
 from rplik.identification.simulate import simulate_rpp_log
 
 __all__ = [
     "AXIS_KINDS",
     "METHODS",
     "AxisModel",
+    # whole serial robots
+    "ConsistentFit",
     "ExcitationDesign",
     "FourierTrajectory",
     "IdentifiabilityError",
     "IdentificationResult",
     "KinematicsResult",
     "RPPModel",
+    "RobotLog",
+    "RobotModel",
     "ValidationResult",
     "axis_signals",
     "design_excitation",
+    "design_serial_excitation",
     "identify_axis",
+    "identify_consistent",
     "identify_kinematics",
+    "identify_robot",
     "identify_rpp",
     "rpp_parameter_names",
     "rpp_regressor",
     "rpp_signals",
     "simulate_rpp_log",
+    "validate_robot",
 ]

@@ -90,6 +90,13 @@ class ConsistentFit:
         Why the plain estimate is not physical (empty when it is, as far as checked).
     status : str
         Solver status.
+
+    Examples
+    --------
+    See :func:`identify_consistent`:
+
+    >>> ConsistentFit.__dataclass_fields__.keys() >= {"theta", "beta", "robot"}
+    True
     """
 
     theta: NDArray[np.float64]
@@ -129,10 +136,30 @@ def identify_consistent(
         Emit an :class:`RplikWarning` naming each parameter that makes the plain estimate
         unphysical.
 
+    Returns
+    -------
+    ConsistentFit
+
     Raises
     ------
     ParameterError
         If the solver finds no consistent parameters.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.identification import RobotLog, identify_consistent, identify_robot
+    >>> from rplik.robots import SerialManipulator
+    >>> from rplik.robots.tables import panda_dh
+    >>> panda = SerialManipulator.from_dh(panda_dh(), "modified", friction="viscous")
+    >>> t = np.arange(0.0, 10.0, 0.01)
+    >>> w = 2 * np.pi * 0.1 * np.arange(1, 8)
+    >>> q, qd, qdd = np.sin(w * t[:, None]), w * np.cos(w * t[:, None]), -w**2 * np.sin(w * t[:, None])
+    >>> tau = panda.inverse_dynamics(q, qd, qdd) + np.random.default_rng(0).normal(0, 0.01, q.shape)
+    >>> res = identify_robot(panda, RobotLog(t, q, tau, qd, qdd), cutoff_hz=None, decimate=1)
+    >>> fit = identify_consistent(res, warn=False)
+    >>> check_physical(fit.robot, fit.theta)
+    []
     """
     import cvxpy as cp
 

@@ -67,6 +67,15 @@ def design_serial_excitation(
     -------
     ExcitationDesign
         ``trajectory.evaluate(t)`` gives ``q, qd, qdd`` ``(n, nj)``.
+
+    Examples
+    --------
+    >>> from rplik.robots import SerialManipulator
+    >>> from rplik.robots.tables import panda_dh
+    >>> panda = SerialManipulator.from_dh(panda_dh(), "modified", friction="viscous")
+    >>> design = design_serial_excitation(panda, n_harmonics=2, grid_points=30, maxiter=1)
+    >>> bool(design.condition_number <= design.initial_condition_number)
+    True
     """
     owner = "design_serial_excitation"
     nj = robot.n_joints

@@ -55,6 +55,24 @@ class RobotModel:
 
     ``predict(q, qd, qdd) = Y_b(q, qd, qdd) @ beta``; :attr:`base` says what each base
     parameter stands for.
+
+    Parameters
+    ----------
+    robot : rplik.robots.SerialManipulator
+        The model whose base regressor is used.
+    beta : numpy.ndarray
+        Base parameters, in the order of ``robot.base_parameter_names``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.robots import SerialManipulator
+    >>> from rplik.robots.tables import panda_dh
+    >>> panda = SerialManipulator.from_dh(panda_dh(), "modified")
+    >>> model = RobotModel(panda, panda.base_parameters)
+    >>> q = np.full((1, 7), 0.2)
+    >>> bool(np.allclose(model.predict(q, q, q), panda.inverse_dynamics(q, q, q)))
+    True
     """
 
     robot: Any
@@ -172,6 +190,23 @@ def identify_robot(
         If the log's joints do not match the model's (the message names the column).
     IdentifiabilityError
         If the log does not excite every base parameter (rank-deficient excitation).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.identification import RobotLog, identify_robot, validate_robot
+    >>> from rplik.robots import SerialManipulator
+    >>> from rplik.robots.tables import panda_dh
+    >>> panda = SerialManipulator.from_dh(panda_dh(), "modified")
+    >>> t = np.arange(0.0, 10.0, 0.01)
+    >>> w = 2 * np.pi * 0.1 * np.arange(1, 8)  # one frequency per joint, rad/s
+    >>> q, qd, qdd = np.sin(w * t[:, None]), w * np.cos(w * t[:, None]), -w**2 * np.sin(w * t[:, None])
+    >>> log = RobotLog(t, q, panda.inverse_dynamics(q, qd, qdd), qd, qdd, source="sim")
+    >>> res = identify_robot(panda, log, cutoff_hz=None, decimate=1, weighting="none")
+    >>> bool(np.allclose(res.estimate, panda.base_parameters, atol=1e-8))
+    True
+    >>> bool(validate_robot(res, log).rel_error.max() < 1e-6)
+    True
     """
     if weighting not in WEIGHTINGS:
         raise ParameterError(
@@ -251,6 +286,19 @@ def validate_robot(
         The validation run.
     beta : array_like, optional
         Base parameters to use instead of ``result.estimate`` (e.g. consistent ones).
+
+    Returns
+    -------
+    ValidationResult
+        Per-joint relative errors and RMSE against the measured torques.
+
+    Examples
+    --------
+    See :func:`identify_robot`:
+
+    >>> from rplik.identification import validate_robot
+    >>> callable(validate_robot)
+    True
     """
     model = result.model
     cfg = {k: result.settings[k] for k in ("cutoff_hz", "decimate", "order", "dt_s")}

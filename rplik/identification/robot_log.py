@@ -43,6 +43,15 @@ class RobotLog:
         Names of the joints in column order; when given they must equal the model's.
     source : str
         Where the log came from (file name), used in error messages.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 2.0, 0.01)
+    >>> log = RobotLog(t, np.sin(t)[:, None], np.cos(t)[:, None], source="demo")
+    >>> first, second = log.halves()
+    >>> log.n_joints, len(first.t), len(second.t)
+    (1, 100, 100)
     """
 
     t: NDArray[np.float64]

@@ -47,6 +47,18 @@ class BaseParameters:
         Relative rank tolerance on ``|R_kk| / |R_11|``.
     singular_ratio : float
         ``|R_bb| / |R_11|`` of the last base column kept (> tolerance).
+
+    Examples
+    --------
+    >>> from rplik import CylindricalManipulator
+    >>> from rplik.robots import SerialManipulator
+    >>> from rplik.robots.tables import rpp_dh
+    >>> rows, links = rpp_dh(CylindricalManipulator())
+    >>> rpp = SerialManipulator.from_dh(rows, links=links, friction="viscous+coulomb")
+    >>> print(str(rpp.base).splitlines()[0])
+    ZZ1R = ZZ1 + ZZ2 + YY3
+    >>> len(rpp.base)
+    11
     """
 
     names: tuple[str, ...]
@@ -130,6 +142,17 @@ def base_parameters(
         Seed of the random states.
     tolerance : float
         Relative rank tolerance on the pivoted QR diagonal.
+
+    Returns
+    -------
+    BaseParameters
+
+    Examples
+    --------
+    >>> from rplik.robots import SerialManipulator, base_parameters
+    >>> from rplik.robots.tables import panda_dh
+    >>> len(base_parameters(SerialManipulator.from_dh(panda_dh(), "modified")))
+    64
     """
     q, qd, qdd = random_states(robot, n_samples, seed)
     w = robot.regressor(q, qd, qdd).reshape(-1, len(robot.parameter_names))

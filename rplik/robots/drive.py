@@ -54,6 +54,17 @@ class DriveModel:
         Velocity scale ``v_T`` of the ``tanh`` term (motor side, rad/s), > 0.
     sigmoid_alpha, sigmoid_shift : array_like, shape (nj,)
         ``alpha`` (s/rad) and ``s`` (rad/s) of the ``sigmoid`` term.
+
+    Examples
+    --------
+    A coupled wrist: motor 2 turns with joints 1 and 2, so joint 1 feels motor 2's friction.
+
+    >>> import numpy as np
+    >>> drive = DriveModel(("viscous",), 2, reduction=[[10.0, 0.0], [10.0, 10.0]])
+    >>> drive.parameter_names
+    ('FV1', 'FV2')
+    >>> drive.torques(np.array([1.0, 2.0]), np.array([[0.1, 0.0]])).tolist()  # R^T (Fv R qd)
+    [[30.0, 20.0]]
     """
 
     terms: tuple[str, ...]

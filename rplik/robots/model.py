@@ -89,6 +89,19 @@ class SerialManipulator:
     joint ``j``'s frame, kg·m²), ``MX, MY, MZ`` (first moment, kg·m) and ``M`` (kg), named
     ``XX1 ... M1, XX2 ...``; then the drive parameters (``FV1 .. FVn`` and so on). The
     seam with the estimators is ``inverse_dynamics == regressor @ dynamic_parameters``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rplik.robots import SerialManipulator
+    >>> from rplik.robots.tables import panda_dh
+    >>> panda = SerialManipulator.from_dh(panda_dh(), "modified")
+    >>> panda.n_joints, len(panda.parameter_names), len(panda.base_parameter_names)
+    (7, 91, 64)
+    >>> q, qd, qdd = np.full(7, 0.3), np.full(7, 0.5), np.ones(7)
+    >>> bool(np.allclose(panda.regressor(q, qd, qdd) @ panda.dynamic_parameters,
+    ...                  panda.inverse_dynamics(q, qd, qdd)))
+    True
     """
 
     def __init__(
