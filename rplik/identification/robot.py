@@ -197,7 +197,7 @@ def identify_robot(
     >>> from rplik.identification import RobotLog, identify_robot, validate_robot
     >>> from rplik.robots import SerialManipulator
     >>> from rplik.robots.tables import panda_dh
-    >>> panda = SerialManipulator.from_dh(panda_dh(), "modified")
+    >>> panda = SerialManipulator.from_dh(panda_dh(), "modified", drive_parameters=np.ones(21))
     >>> t = np.arange(0.0, 10.0, 0.01)
     >>> w = 2 * np.pi * 0.1 * np.arange(1, 8)  # one frequency per joint, rad/s
     >>> q, qd, qdd = np.sin(w * t[:, None]), w * np.cos(w * t[:, None]), -w**2 * np.sin(w * t[:, None])
