@@ -20,6 +20,6 @@ def require_pinocchio() -> ModuleType:
     """Import and return :mod:`pinocchio`, or raise an ImportError naming the extra."""
     try:
         import pinocchio
-    except ImportError as exc:  # pragma: no cover - exercised only without pin
+    except ImportError as exc:  # tests/robots/test_without_pinocchio.py
         raise ImportError(_INSTALL_HINT) from exc
     return pinocchio

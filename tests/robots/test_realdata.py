@@ -80,3 +80,19 @@ def test_kr300_identified_on_a_validated_on_b_and_c(realdata) -> None:  # type: 
             )
         )
         assert ours.mean() < authors.mean()
+
+
+def test_tx40_motor_side_logs_are_read(realdata) -> None:  # type: ignore[no-untyped-def]
+    from rplik.datasets.robot_maps import load_tx40_figaroh
+
+    df = load_tx40_figaroh(realdata / "figaroh_tiago_tx40" / "staubli_tx40")
+    assert len(df) == 45000 and df.index[1] == pytest.approx(2e-4)
+    # The first sample is the home pose: every joint at zero after R^-1 and the offsets.
+    np.testing.assert_allclose(df.iloc[0][[f"q{j}_rad" for j in range(1, 7)]], 0.0, atol=1e-3)
+    assert df.attrs["robot_params"]["fv"][0] == 8.05
+    red = np.array(df.attrs["reduction"])
+    q = df[[f"q{j}_rad" for j in range(1, 7)]].to_numpy()[::5000]
+    qm = df[[f"qm{j}_rad" for j in range(1, 7)]].to_numpy()[::5000]
+    np.testing.assert_allclose(
+        q @ red.T - np.array([0, -np.pi / 2 * 32, np.pi / 2 * 45, 0, 0, 0]), qm, atol=1e-9
+    )
