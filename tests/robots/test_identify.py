@@ -92,3 +92,15 @@ def test_bad_logs_are_named(ur5: SerialManipulator) -> None:
     frozen = RobotLog(log.t, still, log.tau, qd, qdd, source="frozen")
     with pytest.raises(IdentifiabilityError, match="FV6, FC6"):
         identify_robot(ur5, frozen, cutoff_hz=None, decimate=1)
+
+
+@pytest.mark.parametrize("method", ["rls", "rlspso"])
+def test_recursive_methods_agree_with_ls(ur5: SerialManipulator, method: str) -> None:
+    log = simulated(ur5, 7, n=300, noise=0.05)
+    ls = identify_robot(ur5, log, cutoff_hz=None, decimate=1)
+    pso = {"n_particles": 4, "iters": 2, "n_runs": 1}
+    rec = identify_robot(ur5, log, cutoff_hz=None, decimate=1, method=method, P0=1e10, pso=pso)
+    assert rec.method == method and rec.history is not None
+    tau_ls = validate_robot(ls, log).rel_error
+    tau_rec = validate_robot(rec, log).rel_error
+    np.testing.assert_allclose(tau_rec, tau_ls, atol=0.02)
