@@ -66,20 +66,22 @@ def test_kr300_identified_on_a_validated_on_b_and_c(realdata) -> None:  # type: 
     robot = SerialManipulator.from_dh(rows_dh, links=links, base=KR300_BASE, reduction=reduction)
     logs = {k: log_from_frame(f, 6, torque="tau_m", reduction=reduction) for k, f in frames.items()}
     res = identify_robot(robot, logs["A"], cutoff_hz=10.0, decimate=2)
+    # Ten seconds for 54 base parameters: the physical constraints regularise the fit.
+    cons = identify_consistent(res, warn=False)
+    assert check_physical(cons.robot, cons.theta) == []
     print()
     for k in "BC":
         tau_m = frames[k][[f"tau_m{j}_Nm" for j in range(1, 7)]].to_numpy()
         ff = frames[k][[f"tau{j}_ff_Nm" for j in range(1, 7)]].to_numpy()
         authors = np.linalg.norm(tau_m - ff, axis=0) / np.linalg.norm(tau_m, axis=0)
         ours = validate_robot(res, logs[k]).rel_error
-        print(
-            error_table(
-                [f"A{j}" for j in range(1, 7)],
-                {"rplik LS": ours, "tau_ff": authors},
-                f"KR300, identified on A, validated on {k}",
-            )
-        )
+        consistent = validate_robot(res, logs[k], beta=cons.beta).rel_error
+        rows = {"rplik LS": ours, "consistent": consistent, "tau_ff": authors}
+        title = f"KR300, identified on A, validated on {k}"
+        print(error_table([f"A{j}" for j in range(1, 7)], rows, title))
         assert ours.mean() < authors.mean()
+        assert np.all(consistent < authors)
+    print(f"consistency: LS cost +{100 * cons.cost_increase:.1f} % on trajectory A")
 
 
 def test_tx40_motor_side_logs_are_read(realdata) -> None:  # type: ignore[no-untyped-def]
