@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["KR300_BASE", "KR300_GEAR_RATIOS", "kr300_dh", "panda_dh", "rpp_dh"]
+__all__ = ["KR300_BASE", "KR300_GEAR_RATIOS", "kr300_dh", "panda_dh", "rpp_dh", "tx40_mdh"]
 
 
 def panda_dh() -> list[dict[str, Any]]:
@@ -102,3 +102,35 @@ def rpp_dh(arm: Any) -> tuple[list[dict[str, Any]], tuple[Any, ...]]:
     for row, (lo, hi) in zip(rows, arm.joint_limits, strict=True):
         row["qlim"] = [float(lo), float(hi)]
     return rows, tuple(arm.links)
+
+
+def tx40_mdh() -> list[dict[str, Any]]:
+    """The Stäubli TX40's modified DH table (six revolute rows).
+
+    Read off the joint origins of ``models/staubli_tx40_description/urdf/tx40_mdh_modified.urdf``
+    in github.com/thanhndv212/figaroh-plus (the FIGAROH toolbox whose TX40 logs are in the
+    shared real data): ``d1 = 0.320``, ``alpha2 = -pi/2``, ``a3 = 0.225, d3 = 0.035``,
+    ``alpha4 = pi/2, d4 = 0.225``, ``alpha5 = -pi/2``, ``alpha6 = pi/2, theta6 = pi`` (m, rad).
+    Joint limits from the same file.
+    """
+    h = np.pi / 2
+    rows = [
+        (0.0, 0.0, 0.320, 0.0, (-3.14, 3.14)),
+        (0.0, -h, 0.0, 0.0, (-2.18, 2.18)),
+        (0.225, 0.0, 0.035, 0.0, (-2.40, 2.40)),
+        (0.0, h, 0.225, 0.0, (-4.71, 4.71)),
+        (0.0, -h, 0.0, 0.0, (-2.09, 2.33)),
+        (0.0, h, 0.0, np.pi, (-4.71, 4.71)),
+    ]
+    return [
+        {
+            "a": a,
+            "alpha": al,
+            "d": d,
+            "theta": th,
+            "type": "R",
+            "name": f"joint_{k + 1}",
+            "qlim": list(lim),
+        }
+        for k, (a, al, d, th, lim) in enumerate(rows)
+    ]

@@ -98,3 +98,36 @@ def test_tx40_motor_side_logs_are_read(realdata) -> None:  # type: ignore[no-unt
     np.testing.assert_allclose(
         q @ red.T - np.array([0, -np.pi / 2 * 32, np.pi / 2 * 45, 0, 0, 0]), qm, atol=1e-9
     )
+
+
+def test_tx40_motor_side_coupled_wrist_identification(realdata) -> None:  # type: ignore[no-untyped-def]
+    from rplik.datasets.robot_maps import load_tx40_figaroh
+    from rplik.identification.robot_log import RobotLog
+    from rplik.robots.tables import tx40_mdh
+
+    df = load_tx40_figaroh(realdata / "figaroh_tiago_tx40" / "staubli_tx40")
+    red = np.array(df.attrs["reduction"])
+    q = df[[f"q{j}_rad" for j in range(1, 7)]].to_numpy()
+    motor = df[[f"i{j}_A" for j in range(1, 7)]].to_numpy()
+    # Joint-side efforts R^T i (FIGAROH's scaling; the torque constant is not given).
+    first, second = RobotLog(df.index.to_numpy(), q, motor @ red, source="tx40").halves()
+    robot = SerialManipulator.from_dh(
+        tx40_mdh(), "modified", reduction=red, friction="viscous+coulomb+offset+armature"
+    )
+    res = identify_robot(robot, first, cutoff_hz=20.0, decimate=20)
+    val = validate_robot(res, second).rel_error
+    print()
+    print(error_table([f"j{j}" for j in range(1, 7)], {"rplik LS": val}, "TX40, 2nd half"))
+    prior = df.attrs["robot_params"]
+    n = np.diag(red)
+    ours = {
+        "fv": [res.params[f"FV{j}"] * n[j - 1] ** 2 for j in range(1, 7)],
+        "fs": [res.params[f"FC{j}"] * abs(n[j - 1]) for j in range(1, 7)],
+    }
+    print("joint-side friction: rplik (motor-side estimate x N^2 or |N|) beside the YAML prior")
+    for key in ("fv", "fs"):
+        print(f"{key} rplik " + " ".join(f"{v:7.3f}" for v in ours[key]))
+        print(f"{key} prior " + " ".join(f"{v:7.3f}" for v in prior[key]))
+    assert val.mean() < 0.4
+    np.testing.assert_allclose(ours["fv"], prior["fv"], rtol=0.35)
+    np.testing.assert_allclose(ours["fs"][:5], prior["fs"][:5], rtol=0.35)
