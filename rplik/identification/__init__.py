@@ -9,6 +9,8 @@
 * :func:`identify_kinematics` -- the paper's inverse-kinematics identification of a log.
 * :func:`rpp_signals`, :func:`axis_signals` -- the signals of a log loaded with
   :func:`rplik.datasets.load_encoder_log`.
+* :func:`identify_robot`, :func:`validate_robot`, :func:`identify_consistent`,
+  :func:`design_serial_excitation` -- any serial robot (:class:`rplik.robots.SerialManipulator`).
 """
 
 from __future__ import annotations

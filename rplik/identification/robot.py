@@ -18,15 +18,17 @@ without the parallel filter, with the *measured* torques at the kept samples:
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik.exceptions import ParameterError
+from rplik.exceptions import ParameterError, RplikWarning
 from rplik.identification._common import WEIGHTINGS, check_threshold, joint_weights
 from rplik.identification._linear import fit_linear, friction_mask, relative_errors
+from rplik.identification.consistent import _plain_problems
 from rplik.identification.results import IdentificationResult, ValidationResult
 from rplik.identification.robot_log import RobotLog, idim_signals, parallel_decimate
 
@@ -184,6 +186,12 @@ def identify_robot(
         :func:`validate_robot`) and ``settings["base_parameters"]`` each base parameter's
         expression.
 
+    Warns
+    -----
+    RplikWarning
+        When a friction or rotor-inertia base parameter comes out negative, naming it with
+        its standard deviation (:func:`identify_consistent` checks the link inertias too).
+
     Raises
     ------
     ShapeError
@@ -240,6 +248,14 @@ def identify_robot(
         seed=seed,
     )
     model = RobotModel(robot, fit.estimate)
+    negative = _plain_problems(robot, fit.estimate, fit.std)
+    if negative:
+        warnings.warn(
+            "Physically impossible estimate: " + "; ".join(negative) + ". Check its standard "
+            "deviation, or use identify_consistent (which also checks every link's inertia).",
+            RplikWarning,
+            stacklevel=2,
+        )
     settings = {
         "model": "serial",
         "robot": robot.name,

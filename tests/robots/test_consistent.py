@@ -58,7 +58,8 @@ def test_unphysical_plain_estimate_warns_with_the_parameter(ur5: SerialManipulat
     # Negative viscous friction in the "true" robot: LS finds it, the consistent fit refuses it.
     bad = ur5.with_parameters(np.r_[ur5.link_parameters, np.r_[-1.0, np.full(5, 2.0)], np.ones(6)])
     log = simulated(bad, 5, n=600)
-    res = identify_robot(ur5, log, cutoff_hz=None, decimate=1)
+    with pytest.warns(Warning, match=r"Physically impossible estimate: FV1 = -1 < 0"):
+        res = identify_robot(ur5, log, cutoff_hz=None, decimate=1)
     with pytest.warns(Warning, match=r"FV1 = -1 < 0"):
         fit = identify_consistent(res)
     assert fit.theta[60] >= -1e-9 and fit.cost_increase > 0

@@ -33,7 +33,8 @@ def test_panda_first_half_identifies_second_half(realdata, tmp_path) -> None:  #
     robot = SerialManipulator.from_urdf("panda", locked_joints=PANDA_FINGERS)
     first, second = log_from_frame(df, 7).halves()
     # The baseline recipe: 20 Hz low-pass, no parallel filter, ordinary LS.
-    base = identify_robot(robot, first, cutoff_hz=20.0, decimate=1, weighting="none")
+    with pytest.warns(RplikWarning, match="Physically impossible estimate: FV6 = -0.048"):
+        base = identify_robot(robot, first, cutoff_hz=20.0, decimate=1, weighting="none")
     res = identify_robot(robot, first)  # rplik's default: 10 Hz, parallel filter + /10, WLS
     with pytest.warns(RplikWarning, match="not physical.*ZZ7"):
         cons = identify_consistent(res)
