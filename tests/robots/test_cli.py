@@ -41,7 +41,9 @@ def panda_yaml(tmp_path_factory):  # type: ignore[no-untyped-def]
 
 def test_dh_model_identifies_and_writes_outputs(panda_yaml, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     robot = SerialManipulator.from_urdf(
-        "panda", locked_joints={"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+        "panda",
+        locked_joints={"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0},
+        drive_parameters=np.r_[np.full(7, 0.5), np.full(7, 0.3), np.zeros(7)],
     )
     a, b = write_log(robot, tmp_path / "a.csv", 1), write_log(robot, tmp_path / "b.csv", 2)
     out = tmp_path / "out"
