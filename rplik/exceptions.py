@@ -15,6 +15,8 @@ __all__ = [
     "DataFormatError",
     "DataFormatWarning",
     "NonFiniteError",
+    "OutputError",
+    "OutputExistsError",
     "ParameterError",
     "RplikError",
     "RplikWarning",
@@ -117,6 +119,28 @@ class DataFormatError(RplikError, ValueError):
         if self.problems:
             text += "\n" + "\n".join(f"  - {p}" for p in self.problems)
         super().__init__(text)
+
+
+class OutputError(RplikError, OSError):
+    """An output file cannot be written (missing or read-only folder, full device, ...).
+
+    The target is left as it was: rplik writes to a temporary file and renames it.
+
+    Examples
+    --------
+    >>> issubclass(OutputError, OSError)
+    True
+    """
+
+
+class OutputExistsError(OutputError, FileExistsError):
+    """An output file exists and overwriting was not asked for (``--force``, ``overwrite=True``).
+
+    Examples
+    --------
+    >>> issubclass(OutputExistsError, FileExistsError)
+    True
+    """
 
 
 class ConvergenceError(RplikError, RuntimeError):

@@ -8,7 +8,9 @@ data rows are vectorised (numpy / pyarrow); only the rows pyarrow rejects are vi
 from __future__ import annotations
 
 import csv
+import os
 import re
+import stat
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,6 +24,67 @@ from rplik.datasets.metadata import MetadataProblem, parse_header_block
 
 _MAX_LISTED = 8
 _NON_SPACE = re.compile(rb"\S")
+
+#: First line of a log rplik wrote: the number of data rows, and the sidecar (kind and SHA-256)
+#: the log was written with, if any. Logs without it (older or foreign) load as before.
+DIRECTIVE_PREFIX = b"#@rplik-log"
+_DIRECTIVE = re.compile(
+    r"#@rplik-log v1 rows=(?P<rows>\d{1,15})"
+    r"(?: sidecar=(?P<kind>yaml|json):(?P<sha>[0-9a-f]{64}))?"
+)
+
+
+@dataclass(frozen=True)
+class ReadLimits:
+    """Caps the loader applies before it parses anything (a hostile file fails fast).
+
+    Parameters
+    ----------
+    max_header_bytes : int, default 1 MiB
+        Size of the ``#`` metadata block (and of a sidecar file), bytes.
+    max_columns : int, default 4096
+        Number of columns of the column header line.
+    max_line_bytes : int, default 1 MiB
+        Length of any one line, bytes.
+
+    Examples
+    --------
+    >>> ReadLimits(max_columns=100_000).max_columns
+    100000
+    """
+
+    max_header_bytes: int = 1 << 20
+    max_columns: int = 4096
+    max_line_bytes: int = 1 << 20
+
+    def __post_init__(self) -> None:
+        for name in ("max_header_bytes", "max_columns", "max_line_bytes"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                from rplik.exceptions import ParameterError
+
+                raise ParameterError(
+                    f"The '{name}' parameter of ReadLimits must be a positive int. "
+                    f"Got {value!r} instead."
+                )
+
+
+DEFAULT_LIMITS = ReadLimits()
+
+
+@dataclass(frozen=True)
+class Directive:
+    """What the first line of a log rplik wrote records."""
+
+    rows: int
+    sidecar_kind: str | None
+    sidecar_sha256: str | None
+
+
+def render_directive(rows: int, sidecar: tuple[str, str] | None = None) -> str:
+    """The first line of a log (with its newline); ``sidecar`` is ``(kind, sha256 hex)``."""
+    tail = f" sidecar={sidecar[0]}:{sidecar[1]}" if sidecar else ""
+    return f"{DIRECTIVE_PREFIX.decode()} v1 rows={rows}{tail}\n"
 
 
 class Problems:
@@ -67,6 +130,7 @@ class RawTable:
     empty: list[NDArray[np.bool_]] = field(default_factory=list)
     lines: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
     problems: Problems | None = None
+    directive: Directive | None = None
 
     @property
     def n_rows(self) -> int:
@@ -81,34 +145,123 @@ def _decode(raw: bytes, path: Path, problems: Problems, line: int) -> str | None
         return None
 
 
-def read_raw(path: str | Path, skip: frozenset[str] = frozenset()) -> RawTable:
+def _read_regular(path: Path, problems: Problems) -> bytes | None:
+    """The bytes of ``path`` if it is a regular file (a FIFO, device or folder is refused)."""
+    try:
+        info = os.stat(path)  # follows symlinks: a link to /dev/zero is a device
+        if not stat.S_ISREG(info.st_mode):
+            kind = (
+                "a named pipe (FIFO)"
+                if stat.S_ISFIFO(info.st_mode)
+                else "a folder"
+                if stat.S_ISDIR(info.st_mode)
+                else "a device"
+                if stat.S_ISCHR(info.st_mode) or stat.S_ISBLK(info.st_mode)
+                else "not a regular file"
+            )
+            problems.add(f"cannot read: {kind}; the loader reads regular files only")
+            return None
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):  # swapped since the stat
+                problems.add("cannot read: not a regular file")
+                return None
+            return fh.read()
+    except OSError as exc:
+        problems.add(f"cannot read file: {exc.strerror or exc}")
+    except MemoryError:
+        problems.add("cannot read file: not enough memory to hold it")
+    return None
+
+
+def _long_line(data: bytes | memoryview, limit: int) -> tuple[int, int] | None:
+    """``(line number from 1, length)`` of the first line longer than ``limit`` bytes."""
+    buf = np.frombuffer(data, dtype=np.uint8)
+    chunk = 1 << 24
+    start_of_line = 0  # byte offset where the current line starts
+    lines_before = 0
+    for lo in range(0, buf.size, chunk):
+        nl = np.flatnonzero(buf[lo : lo + chunk] == 10) + lo
+        if nl.size:
+            lengths = np.diff(nl, prepend=start_of_line - 1) - 1
+            lengths[0] = nl[0] - start_of_line
+            over = np.flatnonzero(lengths > limit)
+            if over.size:
+                return lines_before + int(over[0]) + 1, int(lengths[over[0]])
+            lines_before += nl.size
+            start_of_line = int(nl[-1]) + 1
+        elif lo + chunk - start_of_line > limit:
+            return lines_before + 1, min(buf.size, lo + chunk) - start_of_line
+    if buf.size - start_of_line > limit:
+        return lines_before + 1, buf.size - start_of_line
+    return None
+
+
+def parse_directive(text: str) -> Directive | None:
+    """The :class:`Directive` of a first line, or None when it is malformed."""
+    m = _DIRECTIVE.fullmatch(text.rstrip())
+    if m is None:
+        return None
+    return Directive(int(m["rows"]), m["kind"], m["sha"])
+
+
+def read_raw(
+    path: str | Path, skip: frozenset[str] = frozenset(), limits: ReadLimits = DEFAULT_LIMITS
+) -> RawTable:
     """Read one CSV log into float64 columns with the physical line number of each row.
 
     Columns named in ``skip`` (ignored by a column map) are read as text and not checked; their
-    entry in ``values`` is an empty array.
+    entry in ``values`` is an empty array. The caps of ``limits`` are checked before anything
+    is parsed; a problem in the header block or the column header line stops the reading
+    before the data rows are parsed.
     """
     path = Path(path)
     problems = Problems(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        problems.add(f"cannot read file: {exc.strerror or exc}")
+    data = _read_regular(path, problems)
+    if data is None:
         return RawTable(path, {}, [], 0, problems=problems)
     if _NON_SPACE.search(data) is None:
         problems.add("the file is empty")
         return RawTable(path, {}, [], 0, problems=problems)
     if data.startswith(b"\xef\xbb\xbf"):
         data = data[3:]
+    if b"\r" in data[: limits.max_line_bytes + 1] and b"\n" not in data:
+        problems.add(
+            "lines end in CR only (classic Mac OS); save the file with LF or CRLF line endings",
+            1,
+        )
+        return RawTable(path, {}, [], 0, problems=problems)
+    long = _long_line(data, limits.max_line_bytes)
+    if long is not None:
+        problems.add(
+            f"line of {long[1]} bytes, longer than the limit of {limits.max_line_bytes} "
+            "(ReadLimits.max_line_bytes)",
+            long[0],
+        )
+        return RawTable(path, {}, [], 0, problems=problems)
 
     # Header block: leading '#' lines (a short Python loop over header lines only).
     pos = 0
     header_text: list[str] = []
     line_no = 0
+    directive: Directive | None = None
     while pos < len(data) and data.startswith(b"#", pos):
         end = data.find(b"\n", pos)
         end = len(data) if end < 0 else end
+        if end > limits.max_header_bytes:
+            problems.add(
+                f"the '#' metadata block is longer than {limits.max_header_bytes} bytes "
+                "(ReadLimits.max_header_bytes)",
+                line_no + 1,
+            )
+            return RawTable(path, {}, [], line_no + 1, problems=problems)
         line_no += 1
         text = _decode(data[pos:end].rstrip(b"\r"), path, problems, line_no)
+        if line_no == 1 and data.startswith(DIRECTIVE_PREFIX):
+            directive = parse_directive(text or "")
+            if directive is None:
+                problems.add(f"malformed first line {(text or '')[:80]!r}", 1)
+            text = "#"  # not metadata; keeps YAML's line numbers those of the file
         header_text.append(text or "#")
         pos = end + 1
     metadata: dict[str, Any] = {}
@@ -116,6 +269,8 @@ def read_raw(path: str | Path, skip: frozenset[str] = frozenset()) -> RawTable:
         metadata, _ = parse_header_block(header_text, path)
     except MetadataProblem as exc:
         problems.items.append(str(exc))
+    if problems:  # the first header error stops the reading: the body is not parsed
+        return RawTable(path, metadata, [], line_no, problems=problems, directive=directive)
 
     # Column header line (blank lines before it are an error, not skipped).
     end = data.find(b"\n", pos)
@@ -135,17 +290,38 @@ def read_raw(path: str | Path, skip: frozenset[str] = frozenset()) -> RawTable:
     header_str = _decode(header_raw, path, problems, line_no)
     if header_str is None:
         return RawTable(path, metadata, [], line_no, problems=problems)
-    names = [n.strip() for n in next(csv.reader([header_str]))]
+    if header_raw.count(b",") >= limits.max_columns:
+        problems.add(
+            f"{header_raw.count(b',') + 1} columns, more than the limit of "
+            f"{limits.max_columns} (ReadLimits.max_columns)",
+            line_no,
+        )
+        return RawTable(path, metadata, [], line_no, problems=problems)
+    try:
+        names = [n.strip() for n in next(csv.reader([header_str]))]
+    except (csv.Error, StopIteration) as exc:
+        problems.add(f"the column header line cannot be parsed as CSV: {exc}", line_no)
+        return RawTable(path, metadata, [], line_no, problems=problems)
     header_line = line_no
     for j, name in enumerate(names, start=1):
         if not name:
             problems.add("empty column name", header_line, (j, name))
     body = memoryview(data)[end + 1 :]
-    table = RawTable(path, metadata, names, header_line, problems=problems)
+    table = RawTable(path, metadata, names, header_line, problems=problems, directive=directive)
     if _NON_SPACE.search(body) is None:
         problems.add("no data rows after the column header", header_line)
         return table
-    _read_body(body, table, problems, skip)
+    try:
+        _read_body(body, table, problems, skip)
+    except (pa.ArrowException, ValueError, OverflowError, MemoryError) as exc:
+        problems.add(f"cannot be parsed as CSV: {str(exc).splitlines()[0][:200]}")
+        return table
+    if directive is not None and not problems and table.n_rows != directive.rows:
+        problems.add(
+            f"the first line records {directive.rows} data rows but the file holds "
+            f"{table.n_rows}: it was truncated or edited",
+            1,
+        )
     return table
 
 

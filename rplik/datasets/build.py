@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from rplik._atomic import atomic_write
 from rplik.datasets.registry import CHECKSUM_FILE
 from rplik.datasets.writer import save_encoder_log
 
@@ -181,10 +182,10 @@ def build(name: str, out: Path | None = None) -> Path:
     folder = root / name
     folder.mkdir(parents=True, exist_ok=True)
     df = builder.make()
-    csv = save_encoder_log(df, folder / f"{name}.csv", metadata=builder.sidecar)
+    csv = save_encoder_log(df, folder / f"{name}.csv", metadata=builder.sidecar, overwrite=True)
     files = sorted(p for p in folder.iterdir() if p.name.endswith((".csv", ".yaml", ".json")))
     sums = "".join(f"{_sha256(p)}  {p.name}\n" for p in files)
-    (folder / CHECKSUM_FILE).write_text(sums, encoding="utf-8")
+    atomic_write(folder / CHECKSUM_FILE, sums, overwrite=True)
     columns = ", ".join(f"`{c}`" for c in ["t_s", *df.columns])
     readme = f"""# {name}
 
@@ -207,7 +208,7 @@ python -m rplik.datasets.build {name}
 ```
 {sums}```
 """
-    (folder / "README.md").write_text(readme, encoding="utf-8")
+    atomic_write(folder / "README.md", readme, overwrite=True)
     del csv
     return folder
 

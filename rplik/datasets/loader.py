@@ -9,6 +9,7 @@ an error naming file, line and column, all listed in one
 
 from __future__ import annotations
 
+import hashlib
 import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -17,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from rplik.datasets._csvread import Problems, RawTable, read_raw
+from rplik.datasets._csvread import DEFAULT_LIMITS, Problems, RawTable, ReadLimits, read_raw
 from rplik.datasets.columnmap import ColumnMap
 from rplik.datasets.metadata import (
     MetadataProblem,
@@ -49,6 +50,7 @@ def load_encoder_log(
     metadata: Mapping[str, Any] | None = None,
     required: Sequence[str] = (),
     max_gap_s: float | None = None,
+    limits: ReadLimits | None = None,
 ) -> pd.DataFrame:
     """Read an encoder log into a DataFrame indexed by time.
 
@@ -65,6 +67,9 @@ def load_encoder_log(
         Schema columns that must be present besides ``t_s``.
     max_gap_s : float, optional
         Time steps longer than this [s] are errors; shorter gaps only warn.
+    limits : ReadLimits, optional
+        Caps on the metadata block, the number of columns and the line length, checked before
+        anything is parsed (default :class:`ReadLimits()`: 1 MiB, 4096 columns, 1 MiB).
 
     Returns
     -------
@@ -77,10 +82,15 @@ def load_encoder_log(
     Raises
     ------
     DataFormatError
-        Listing every problem: unreadable or empty file, missing header, wrong field counts,
-        truncated last line, empty or non-numeric cells, NaN/inf, unknown or duplicated columns,
-        unknown units, time not strictly increasing or repeated, counts without a resolution,
-        bad or conflicting metadata.
+        Listing every problem: unreadable, empty or not a regular file (a FIFO, a device),
+        a cap of ``limits`` exceeded, CR-only line endings, missing header, wrong field
+        counts, truncated last line, fewer or more rows than the first line rplik writes
+        records, a sidecar that is not the one the log was written with, empty or non-numeric
+        cells, NaN/inf, unknown or duplicated columns, unknown units, time not strictly
+        increasing or repeated, counts without a resolution or outside ±2⁵³, positions per
+        count or converted positions that are not finite, bad or conflicting metadata (YAML
+        anchors and aliases included). A problem in a file's header stops the reading of that
+        file before its data rows.
 
     Warns
     -----
@@ -111,16 +121,22 @@ def load_encoder_log(
     meta_sources: list[tuple[str, Mapping[str, Any]]] = []
     found: set[str] = set()
 
+    limits = DEFAULT_LIMITS if limits is None else limits
+    notes: list[str] = []
     for p in paths:
-        raw = read_raw(p, frozenset(column_map.ignore) if column_map is not None else frozenset())
+        raw = read_raw(
+            p,
+            frozenset(column_map.ignore) if column_map is not None else frozenset(),
+            limits,
+        )
         problems = raw.problems or Problems(p)
         meta_sources.append((f"the header of {p}", raw.metadata))
-        sidecars = sidecar_paths(p)
+        sidecars = _paired_sidecars(raw, problems, notes)
         if len(sidecars) > 1:
             problems.add(f"several sidecar files, keep one: {[s.name for s in sidecars]}")
         for sc in sidecars[:1]:
             try:
-                meta_sources.append((f"sidecar {sc}", read_sidecar(sc)))
+                meta_sources.append((f"sidecar {sc}", read_sidecar(sc, limits.max_header_bytes)))
             except MetadataProblem as exc:
                 problems.items.append(str(exc))
         if raw.names:
@@ -169,11 +185,67 @@ def load_encoder_log(
         resolutions.update(check_resolutions(specs, merged, problems))
         all_problems.extend(problems.items)
 
+    if not all_problems:
+        _check_derived(tables, resolutions, all_problems)
     if all_problems:
         raise DataFormatError(
             f"{label}: {len(all_problems)} problem(s) in the encoder log", all_problems
         ) from None
-    return _build_frame(tables, merged, resolutions, paths, column_map)
+    return _build_frame(tables, merged, resolutions, paths, column_map, notes)
+
+
+def _paired_sidecars(raw: RawTable, problems: Problems, notes: list[str]) -> list[Path]:
+    """The sidecars to read: those next to the file, or the one its first line names."""
+    found = sidecar_paths(raw.path)
+    d = raw.directive
+    if d is None:  # a log rplik did not write (or an older rplik): every sidecar counts
+        return found
+    stem = raw.path.name[: -len(raw.path.suffix)] if raw.path.suffix else raw.path.name
+    want = raw.path.with_name(f"{stem}.meta.{d.sidecar_kind}") if d.sidecar_kind else None
+    for other in found:
+        if other != want:
+            notes.append(
+                f"{raw.path}: ignored the sidecar {other.name}: the log's first line says it "
+                + (f"was written with {want.name}" if want else "was written without a sidecar")
+            )
+    if want is None:
+        return []
+    if want not in found:
+        problems.add(f"the sidecar {want.name} the log was written with is missing", 1)
+        return []
+    try:
+        digest = hashlib.sha256(want.read_bytes()).hexdigest()
+    except OSError as exc:
+        problems.add(f"cannot read the sidecar {want.name}: {exc.strerror or exc}", 1)
+        return []
+    if digest != d.sidecar_sha256:
+        problems.add(
+            f"the sidecar {want.name} is not the one the log was written with (SHA-256 "
+            f"{digest[:12]}... instead of {d.sidecar_sha256[:12]}...): a stale or edited "
+            "sidecar; save the log again, or delete the 'sidecar=' part of line 1 if you "
+            "edited the sidecar on purpose",
+            1,
+        )
+        return []
+    return [want]
+
+
+def _check_derived(tables, resolutions, problems: list[str]) -> None:
+    """Counts converted with their resolution must give finite positions."""
+    for raw, specs in tables:
+        where = Problems(raw.path)
+        for j, (spec, values) in enumerate(zip(specs, raw.values, strict=True), start=1):
+            if spec is None or spec.unit != "counts" or spec.joint not in resolutions:
+                continue
+            with np.errstate(over="ignore", invalid="ignore"):
+                q = resolutions[spec.joint].to_si(values)
+            bad = ~np.isfinite(q)
+            where.add_cells(
+                "the converted position (counts times the position per count) is not finite",
+                raw.lines[bad],
+                (j, spec.name),
+            )
+        problems.extend(where.items)
 
 
 def _apply_column_map(raw: RawTable, cmap: ColumnMap) -> None:
@@ -234,12 +306,12 @@ def _check_join(tables, problems: list[str]) -> None:
             owner[n] = raw.path
 
 
-def _build_frame(tables, merged, resolutions, paths, column_map) -> pd.DataFrame:
+def _build_frame(tables, merged, resolutions, paths, column_map, notes) -> pd.DataFrame:
     first, _ = tables[0]
     t = first.values[first.names.index(TIME_COLUMN)]
     columns: dict[str, np.ndarray] = {}
     derived: list[str] = []
-    notes: list[str] = []
+    notes = list(notes)
     file_names = {n for raw, _ in tables for n in raw.names}
     for raw, specs in tables:
         for spec, values in zip(specs, raw.values, strict=True):

@@ -25,12 +25,16 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import stat
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
+from rplik._atomic import atomic_write
 from rplik.exceptions import DataFormatError
 
 __all__ = [
@@ -45,6 +49,58 @@ __all__ = [
 
 class MetadataProblem(DataFormatError):
     """A metadata problem with a location (the loader collects these into one error)."""
+
+
+#: Deepest nesting of lists / mappings a metadata block may have (deeper is refused before
+#: Python's recursion limit is near).
+MAX_YAML_DEPTH = 64
+
+# The C parser where libyaml is present (10-100x faster); the pure-Python one otherwise. Both are
+# "safe" loaders: plain scalars, lists and mappings only, never a Python object.
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def _safe_yaml(text: str, where: str, line_offset: int = 0) -> Any:
+    """``yaml.safe_load`` that refuses aliases and deep nesting, and never raises raw.
+
+    Anchors and aliases (``&a`` / ``*a``) are refused outright: a metadata block never needs
+    them, and their expansion is the "billion laughs" attack. Every failure is a
+    :class:`MetadataProblem` naming ``where`` and the line (``line_offset`` is added to
+    YAML's own line numbers).
+    """
+
+    def fail(what: str, mark: Any = None) -> MetadataProblem:
+        loc = f"{where}, line {mark.line + 1 + line_offset}" if mark is not None else where
+        return MetadataProblem(f"{loc}: {what}")
+
+    try:
+        depth = 0
+        for event in yaml.parse(text, Loader=_YAML_LOADER):
+            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
+                raise fail(
+                    "YAML anchors and aliases (&name / *name) are not accepted in metadata; "
+                    "write the values out",
+                    event.start_mark,
+                )
+            if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
+                depth += 1
+                if depth > MAX_YAML_DEPTH:
+                    raise fail(
+                        f"metadata nested deeper than {MAX_YAML_DEPTH} levels", event.start_mark
+                    )
+            elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
+                depth -= 1
+        return yaml.load(text, Loader=_YAML_LOADER)  # a safe loader (CSafeLoader/SafeLoader)
+    except MetadataProblem:
+        raise
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise fail(f"not valid YAML: {problem}", mark) from None
+    except (ValueError, OverflowError, RecursionError, MemoryError) as exc:
+        # e.g. an integer of more digits than Python converts (ValueError)
+        text_exc = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise fail(f"a value cannot be read: {text_exc[:200]}") from None
 
 
 def parse_header_block(lines: Sequence[str], path: str | Path) -> tuple[dict[str, Any], int]:
@@ -80,12 +136,10 @@ def parse_header_block(lines: Sequence[str], path: str | Path) -> tuple[dict[str
     if n == 0 or not "".join(body).strip():
         return {}, n
     try:
-        meta = yaml.safe_load("\n".join(body))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{path}, line {mark.line + 1}" if mark is not None else f"{path}, header"
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise MetadataProblem(f"{where}: header block is not valid YAML: {problem}") from None
+        meta = _safe_yaml("\n".join(body), str(path))
+    except MetadataProblem as exc:
+        text = str(exc).replace(": not valid YAML:", ": header block is not valid YAML:", 1)
+        raise MetadataProblem(text) from None
     if meta is None:
         return {}, n
     if not isinstance(meta, dict):
@@ -104,8 +158,11 @@ def sidecar_paths(csv_path: str | Path) -> list[Path]:
     return [f for f in found if f.is_file()]
 
 
-def read_sidecar(path: str | Path) -> dict[str, Any]:
-    """Read a sidecar metadata file (YAML with ``safe_load`` or JSON).
+def read_sidecar(path: str | Path, max_bytes: int = 1 << 20) -> dict[str, Any]:
+    """Read a sidecar metadata file (YAML with a safe loader, or JSON).
+
+    A regular file of at most ``max_bytes`` bytes (default 1 MiB); YAML anchors and aliases are
+    refused.
 
     Raises
     ------
@@ -114,7 +171,15 @@ def read_sidecar(path: str | Path) -> dict[str, Any]:
     """
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            raise MetadataProblem(f"{path}: the sidecar is not a regular file")
+        with path.open("rb") as fh:
+            raw = fh.read(max_bytes + 1)
+        if len(raw) > max_bytes:
+            raise MetadataProblem(
+                f"{path}: the sidecar is larger than {max_bytes} bytes (max_bytes)"
+            )
+        text = raw.decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise MetadataProblem(f"{path}: cannot read sidecar: {exc}") from None
     if path.suffix == ".json":
@@ -124,14 +189,10 @@ def read_sidecar(path: str | Path) -> dict[str, Any]:
             raise MetadataProblem(
                 f"{path}, line {exc.lineno}, column {exc.colno}: invalid JSON: {exc.msg}"
             ) from None
+        except (ValueError, RecursionError) as exc:  # huge integers, deep nesting
+            raise MetadataProblem(f"{path}: invalid JSON: {str(exc)[:200]}") from None
     else:
-        try:
-            meta = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f"{path}, line {mark.line + 1}" if mark is not None else str(path)
-            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-            raise MetadataProblem(f"{where}: invalid YAML: {problem}") from None
+        meta = _safe_yaml(text, str(path))
     if meta is None:
         return {}
     if not isinstance(meta, dict):
@@ -236,12 +297,23 @@ def _same(a: Any, b: Any) -> bool:
 
 def _plain(value: Any, where: str) -> Any:
     """Check that metadata holds only YAML/JSON-representable plain values."""
+    if isinstance(value, (np.bool_, np.integer, np.floating)):
+        return value.item()  # numpy scalars are written (and read back) as Python scalars
     if value is None or isinstance(value, (bool, int, float, str)):
         return value
     if isinstance(value, (list, tuple)):
         return [_plain(v, f"{where}[{i}]") for i, v in enumerate(value)]
     if isinstance(value, Mapping):
-        return {k: _plain(v, f"{where}.{k}") for k, v in value.items()}
+        out = {}
+        for k, v in value.items():
+            joint_key = where == "metadata.joints" and isinstance(k, (int, np.integer))
+            if not isinstance(k, str) and not joint_key:
+                raise TypeError(
+                    f"metadata key {k!r} in {where} is a {type(k).__name__}; keys must be "
+                    "strings (only the joint numbers under 'joints' are integers)"
+                )
+            out[int(k) if joint_key else k] = _plain(v, f"{where}.{k}")
+        return out
     raise TypeError(
         f"metadata value {where} = {value!r} is a {type(value).__name__}; only None, bool, int, "
         "float, str, lists and mappings of them can be written"
@@ -262,19 +334,42 @@ def dump_header_block(meta: Mapping[str, Any]) -> str:
     if not meta:
         return ""
     plain = _plain(dict(meta), "metadata")
-    text = yaml.safe_dump(plain, sort_keys=False, default_flow_style=False, allow_unicode=True)
-    return "".join(f"# {line}\n" if line else "#\n" for line in text.splitlines())
+    text = _dump_yaml(plain, default_flow_style=False)
+    return "".join(f"# {line}\n" if line else "#\n" for line in text.rstrip("\n").split("\n"))
 
 
-def dump_sidecar(meta: Mapping[str, Any], path: str | Path) -> None:
-    """Write metadata to a ``.json`` or ``.yaml`` sidecar file."""
-    path = Path(path)
+class _Dumper(yaml.SafeDumper):
+    """``safe_dump`` without anchors/aliases, with YAML's other line breaks escaped."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
+def _represent_str(dumper: yaml.SafeDumper, data: str) -> yaml.Node:
+    # U+0085, U+2028 and U+2029 are line breaks to YAML: unescaped they come back as spaces.
+    if any(c in data for c in "\x85\u2028\u2029"):
+        return dumper.represent_scalar("tag:yaml.org,2002:str", data, style='"')
+    return dumper.represent_str(data)
+
+
+_Dumper.add_representer(str, _represent_str)
+
+
+def _dump_yaml(plain: Any, **kwargs: Any) -> str:
+    return yaml.dump(plain, Dumper=_Dumper, sort_keys=False, allow_unicode=True, **kwargs)
+
+
+def render_sidecar(meta: Mapping[str, Any], suffix: str) -> bytes:
+    """The bytes of a ``.json`` or ``.yaml`` sidecar holding ``meta``."""
     plain = _plain(dict(meta), "metadata")
-    if path.suffix == ".json":
+    if suffix == ".json":
         if "joints" in plain:
             plain["joints"] = {str(k): v for k, v in plain["joints"].items()}
-        path.write_text(json.dumps(plain, indent=2, allow_nan=True) + "\n", encoding="utf-8")
-    else:
-        path.write_text(
-            yaml.safe_dump(plain, sort_keys=False, allow_unicode=True), encoding="utf-8"
-        )
+        return (json.dumps(plain, indent=2, allow_nan=True) + "\n").encode("utf-8")
+    return _dump_yaml(plain).encode("utf-8")
+
+
+def dump_sidecar(meta: Mapping[str, Any], path: str | Path, *, overwrite: bool = False) -> None:
+    """Write metadata to a ``.json`` or ``.yaml`` sidecar file (atomically)."""
+    path = Path(path)
+    atomic_write(path, render_sidecar(meta, path.suffix), overwrite=overwrite)

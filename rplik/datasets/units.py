@@ -191,6 +191,15 @@ class EncoderResolution:
             problems.append("a prismatic joint needs 'lead_m' (screw lead, m per revolution)")
         elif kind == "revolute" and "lead_m" in entry:
             problems.append("a revolute joint takes no 'lead_m'")
+        if not problems and cpr is not None and gear is not None:
+            per_rev = 2.0 * np.pi if lead is None else lead
+            scale = cpr * gear
+            per_count = per_rev / scale if scale != 0.0 else np.inf
+            if not (np.isfinite(per_count) and per_count != 0.0):
+                problems.append(
+                    f"the position per count, {per_rev!r} / (counts_per_rev * gear_ratio) = "
+                    f"{per_rev!r} / {scale!r}, is not a finite non-zero number"
+                )
         if problems:
             raise ValueError("; ".join(problems))
         return cls(cpr, gear, lead, 0.0 if zero is None else zero)

@@ -30,6 +30,8 @@ __all__ = [
 IRREGULAR_TOLERANCE = 0.01
 #: A step longer than this many median steps is a gap.
 GAP_FACTOR = 2.0
+#: Largest encoder count magnitude read exactly (cells are parsed as float64).
+MAX_COUNTS = 2**53
 
 
 def check_columns(
@@ -102,6 +104,13 @@ def check_values(
         if spec is not None and spec.unit == "counts":
             frac = finite & (col != np.round(col))
             problems.add_cells("encoder counts must be whole numbers", lines[frac], (j, name))
+            huge = finite & (np.abs(col) > MAX_COUNTS)
+            problems.add_cells(
+                "encoder count outside ±2⁵³ (not exactly representable; neighbouring counts "
+                "would collide)",
+                lines[huge],
+                (j, name),
+            )
 
 
 def check_time(

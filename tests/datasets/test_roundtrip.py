@@ -26,8 +26,19 @@ FLOAT_COLUMNS = [
     "u3_V",
 ]
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
-text = st.text(st.characters(categories=["L", "N", "P", "Zs"]), max_size=12)
-leaf = st.one_of(st.none(), st.booleans(), st.integers(-(2**62), 2**62), finite, text)
+# Letters, digits, punctuation, spaces, and YAML's other line breaks (U+0085, U+2028, U+2029).
+text = st.text(
+    st.characters(categories=["L", "N", "P", "Zs", "Zl", "Zp"], include_characters="\x85\t"),
+    max_size=12,
+)
+numpy_scalar = st.one_of(
+    st.integers(-(2**31), 2**31 - 1).map(np.int32),
+    st.integers(-(2**62), 2**62).map(np.int64),
+    finite.map(np.float64),
+    st.floats(allow_nan=False, allow_infinity=False, width=32).map(np.float32),
+    st.booleans().map(np.bool_),
+)
+leaf = st.one_of(st.none(), st.booleans(), st.integers(-(2**62), 2**62), finite, text, numpy_scalar)
 meta_values = st.recursive(
     leaf,
     lambda inner: st.lists(inner, max_size=3) | st.dictionaries(text, inner, max_size=3),
@@ -43,9 +54,17 @@ def logs(draw):
     if np.unique(t).size != n:
         t = np.arange(n) * 0.001
     names = draw(st.lists(st.sampled_from(FLOAT_COLUMNS), unique=True, max_size=5))
-    cols = {c: draw(hnp.arrays(np.float64, n, elements=finite)) for c in names}
+    cols = {}
+    for c in names:
+        if draw(st.booleans()):
+            cols[c] = draw(hnp.arrays(np.float64, n, elements=finite))
+        else:  # float32 columns load back as float64 with the same values (stated)
+            f32 = st.floats(allow_nan=False, allow_infinity=False, width=32)
+            cols[c] = draw(hnp.arrays(np.float32, n, elements=f32))
     if draw(st.booleans()):
-        cols["enc1_counts"] = draw(hnp.arrays(np.int64, n, elements=st.integers(-(2**53), 2**53)))
+        dtype = draw(st.sampled_from([np.int64, np.int32]))
+        bound = 2**53 if dtype is np.int64 else 2**31 - 1
+        cols["enc1_counts"] = draw(hnp.arrays(dtype, n, elements=st.integers(-bound, bound)))
     df = pd.DataFrame(cols, index=pd.Index(t, name="t_s"))
     meta = draw(
         st.dictionaries(
@@ -70,32 +89,73 @@ def _bits(a: np.ndarray) -> np.ndarray:
 @pytest.mark.filterwarnings("ignore::rplik.exceptions.DataFormatWarning")
 @pytest.mark.parametrize("where", ["header", "yaml", "json"])
 @settings(
-    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+    max_examples=70, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 @given(df=logs())
-def test_round_trip_is_exact(tmp_path, where, df):
-    path = save_encoder_log(df, tmp_path / "log.csv", metadata=where)
+def test_round_trip_is_exact(tmp_path_factory, where, df):
+    folder = tmp_path_factory.mktemp("rt")
+    path = save_encoder_log(df, folder / "log.csv", metadata=where)
     back = load_encoder_log(path)
     assert np.array_equal(_bits(back.index.to_numpy()), _bits(df.index.to_numpy()))
     derived = back.attrs["rplik"]["derived_columns"]
     assert list(back.columns.drop(derived)) == list(df.columns)
     for c in df.columns:
-        assert back[c].dtype == df[c].dtype
-        assert np.array_equal(_bits(back[c].to_numpy()), _bits(df[c].to_numpy())), c
+        # The stated conversion: 32-bit columns come back as 64-bit, values unchanged.
+        wide = np.int64 if df[c].dtype.kind in "iu" else np.float64
+        assert back[c].dtype == wide
+        assert np.array_equal(_bits(back[c].to_numpy()), _bits(df[c].to_numpy().astype(wide))), c
     meta = {k: v for k, v in back.attrs.items() if k != "rplik"}
-    assert meta == _listed(df.attrs)
+    assert _typed(meta) == _typed(_listed(df.attrs))
     # Saving the loaded frame again gives the same bytes: derived columns are not duplicated.
-    again = save_encoder_log(back, tmp_path / "again.csv", metadata=where)
+    again = save_encoder_log(back, folder / "again.csv", metadata=where)
     assert again.read_bytes() == path.read_bytes()
 
 
 def _listed(v):
-    """Tuples become lists in YAML; otherwise values come back as they were."""
+    """The stated conversions: tuples become lists, numpy scalars the equal Python scalars."""
     if isinstance(v, dict):
         return {k: _listed(x) for k, x in v.items()}
     if isinstance(v, (list, tuple)):
         return [_listed(x) for x in v]
+    if isinstance(v, np.generic):
+        return v.item()
     return v
+
+
+def _typed(v):
+    """Values with their exact type (so 1 == 1.0 == True does not hide a change), bits of floats."""
+    if isinstance(v, dict):
+        return {k: _typed(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_typed(x) for x in v]
+    if isinstance(v, float):
+        return ("float", np.float64(v).view(np.int64).item())
+    return (type(v).__name__, v)
+
+
+def test_32_bit_columns_are_said_to_load_as_64_bit(tmp_path):
+    from rplik.exceptions import DataFormatWarning
+
+    df = pd.DataFrame(
+        {"q1_rad": np.array([0.1, 0.2], dtype=np.float32)}, index=pd.Index([0.0, 1.0], name="t_s")
+    )
+    with pytest.warns(DataFormatWarning, match=r"'q1_rad' \(float32, written as float64\)"):
+        save_encoder_log(df, tmp_path / "a.csv")
+    back = load_encoder_log(tmp_path / "a.csv")
+    assert back["q1_rad"].dtype == np.float64
+    assert back["q1_rad"].tolist() == df["q1_rad"].astype(np.float64).tolist()
+
+
+@pytest.mark.parametrize("key", [1, 2.5, None, True, ("a",)])
+def test_non_string_metadata_keys_are_refused_at_write_time(tmp_path, key):
+    from rplik.exceptions import ParameterError
+
+    df = pd.DataFrame({"q1_rad": [0.0]}, index=pd.Index([0.0], name="t_s"))
+    for attrs in ({key: 1}, {"nested": {key: 1}}):
+        df.attrs = attrs
+        with pytest.raises(ParameterError, match="keys must be strings"):
+            save_encoder_log(df, tmp_path / "x.csv")
+        assert not (tmp_path / "x.csv").exists()
 
 
 def test_derived_position_that_was_edited_is_written(tmp_path):
