@@ -298,7 +298,7 @@ def read_raw(
         )
         return RawTable(path, metadata, [], line_no, problems=problems)
     try:
-        names = [n.strip() for n in next(csv.reader([header_str]))]
+        names = [n.strip() for n in next(csv.reader([header_str], strict=True))]
     except (csv.Error, StopIteration) as exc:
         problems.add(f"the column header line cannot be parsed as CSV: {exc}", line_no)
         return RawTable(path, metadata, [], line_no, problems=problems)
