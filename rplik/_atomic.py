@@ -45,7 +45,7 @@ def _exists(path: Path) -> bool:
     """Whether anything (a dangling symlink included) has this name."""
     try:
         os.lstat(path)
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):
         return False
     return True
 

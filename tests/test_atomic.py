@@ -76,7 +76,7 @@ def full_device(monkeypatch):
     opened = []
 
     def to_dev_full(handle, path):
-        fh = open("/dev/full", "wb")  # closed by the test
+        fh = open("/dev/full", "wb", buffering=0)  # closed by the test
         opened.append(fh)
         return fh
 

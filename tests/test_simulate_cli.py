@@ -95,5 +95,5 @@ def test_sampled_controller_option(tmp_path, capsys):
     argv = ["simulate", "--duration", "3", "--rate", "200", "--out", str(out)]
     assert main([*argv, "--controller-rate", "100"]) == 0
     assert load_encoder_log(out).attrs["controller_rate_Hz"] == 100.0
-    assert main([*argv, "--controller-rate", "100", "--drive", "foc"]) == 2
+    assert main([*argv, "--controller-rate", "100", "--drive", "foc", "--force"]) == 2
     assert "drive='reduced'" in capsys.readouterr().err

@@ -7,11 +7,16 @@ import json
 from pathlib import Path
 from typing import Any
 
+from rplik._atomic import atomic_open, atomic_write, check_output_dir
 from rplik.cli._types import nonneg_float, positive_float
 
 __all__ = ["register"]
 
 MODELS = ("rpp", "prismatic-axis", "revolute-axis")
+OUT_FILES = {
+    "dynamics": ("parameters.csv", "identification.json", "torques.png"),
+    "kinematics": ("kinematics.json", "theta.csv"),
+}
 COLUMN_MAPS = {
     "kuka-kr300": "KUKA_KR300_WEIGAND2021",
     "tiago": "TIAGO_FIGAROH",
@@ -53,6 +58,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--validate", type=Path, nargs="+", metavar="LOG2.csv", help="validation log"
     )
     parser.add_argument("--out", type=Path, metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--force", action="store_true", help="overwrite existing files in --out (default: refuse)"
+    )
     parser.add_argument(
         "--column-map", choices=sorted(COLUMN_MAPS), help="read a known foreign log format"
     )
@@ -186,7 +194,7 @@ def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path) -> None:
         axes[-1, c].set_xlabel("t [s]")
     axes[0, 0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=120), overwrite=True)
     plt.close(fig)
 
 
@@ -224,20 +232,18 @@ def _kinematics(df: Any, args: argparse.Namespace) -> int:
         print("validation R² " + "  ".join(f"{v:.6f}" for v in r2))
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "kinematics.json").write_text(json.dumps(out, indent=2) + "\n")
-        np.savetxt(
-            args.out / "theta.csv",
-            res.theta,
-            delimiter=",",
-            header="joint1,joint2,joint3",
-            comments="",
-        )
+        atomic_write(args.out / "kinematics.json", json.dumps(out, indent=2) + "\n", overwrite=True)
+        with atomic_open(args.out / "theta.csv", "w", overwrite=True) as fh:
+            np.savetxt(fh, res.theta, delimiter=",", header="joint1,joint2,joint3", comments="")
         print(f"\nWrote kinematics.json and theta.csv to {args.out}")
     return 0
 
 
 def run(args: argparse.Namespace) -> int:
     """Identify, print the table, write the files."""
+    if args.out:  # before any work: an existing output is refused without --force
+        names = OUT_FILES[args.target]
+        check_output_dir(args.out, names, overwrite=args.force, flag="--force")
     df = _load(args.log, args.column_map)
     if args.target == "kinematics":
         return _kinematics(df, args)
@@ -256,7 +262,7 @@ def run(args: argparse.Namespace) -> int:
     print("signals: " + "; ".join(sig[5]))
     _print_table(res, val)
     if args.out:
-        files = res.write(args.out, val)
+        files = res.write(args.out, val, overwrite=True)  # --out was checked before the work
         fig = args.out / "torques.png"
         _figure(res, sig[0], val, tv, fig)
         print(f"\nWrote {', '.join(f.name for f in [*files, fig])} to {args.out}")

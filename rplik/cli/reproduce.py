@@ -23,6 +23,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         ),
     )
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--force", action="store_true", help="overwrite existing files in --out (default: refuse)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise and the swarm")
     parser.add_argument(
         "--quick", action="store_true", help="a small run (100 Hz, a small swarm) for smoke tests"
@@ -138,11 +141,14 @@ def run(args: argparse.Namespace) -> int:
     """Run the reproduction and print Tables 3 and 4."""
     from tqdm import tqdm
 
+    from rplik._atomic import check_output_dir
     from rplik.reproduce.experiment import run_experiment
     from rplik.reproduce.figures import write_figures
     from rplik.reproduce.report import TABLE_COLUMNS, write_report, write_tables
 
     config = _config(args)
+    outputs = ("report.md", "table3.csv", "table4.csv", "table5.csv", "figures")
+    check_output_dir(args.out, outputs, overwrite=args.force, flag="--force")  # before the run
     bars: dict[str, tqdm] = {}
 
     def progress(stage: str, done: int, total: int) -> None:
@@ -160,10 +166,10 @@ def run(args: argparse.Namespace) -> int:
         bar.close()
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    write_tables(result, out)
-    write_figures(result, out / "figures")
+    write_tables(result, out, overwrite=args.force)
+    write_figures(result, out / "figures", overwrite=args.force)
     command = "rplik reproduce " + " ".join(shlex.quote(a) for a in sys.argv[2:])
-    write_report(result, out, command.strip())
+    write_report(result, out, command.strip(), overwrite=args.force)
     for label, title in (("noise-free", "Table 3 (noise-free)"), ("noisy", "Table 4 (noisy)")):
         print(f"\n{title}")
         print("  ".join(f"{c:>10}" for c in TABLE_COLUMNS))

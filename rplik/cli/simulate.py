@@ -35,6 +35,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument("--out", type=Path, required=True, metavar="LOG.csv", help="output CSV")
     parser.add_argument(
+        "--force", action="store_true", help="overwrite an existing --out (default: refuse)"
+    )
+    parser.add_argument(
         "--duration", type=positive_float, default=20.0, help="helix duration, s (default 20)"
     )
     parser.add_argument(
@@ -144,8 +147,11 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from rplik._atomic import check_output_file
+    from rplik.datasets import save_encoder_log
     from rplik.simulate import SensorNoise, default_drives, simulate
 
+    check_output_file(args.out, overwrite=args.force, flag="--force")  # before any work
     t, q, qd, qdd, source = _reference(args)
     noise = SensorNoise(
         position=args.noise_position,
@@ -169,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         extra_metadata={"trajectory": source},
     )
-    path = res.write_csv(args.out)
+    path = save_encoder_log(res.to_frame(), args.out, overwrite=args.force)
     rms = res.rms_error()
     print(
         f"wrote {path} ({t.size} samples); RMS tracking error "

@@ -27,6 +27,7 @@ from rplik._validation import as_finite_array, check_positive
 from rplik.exceptions import ParameterError
 from rplik.identification._common import check_signals, check_threshold, run_identification
 from rplik.identification.results import IdentificationResult
+from rplik.identification.rigid import check_magnitude, finite_regressor
 
 __all__ = ["AXIS_KINDS", "AxisModel", "identify_axis"]
 
@@ -188,8 +189,9 @@ def identify_axis(
     def make_model(beta: NDArray[np.float64]) -> AxisModel:
         return AxisModel(kind, beta, gravity, offset, g)
 
+    check_magnitude(owner, tau, "tau")
     return run_identification(
-        template.regressor,
+        finite_regressor(owner)(template.regressor),
         make_model,
         template.names,
         template.units,

@@ -60,6 +60,18 @@ def _joint_meta(df: Any, j: int) -> dict[str, Any]:
     return dict(joints.get(j) or joints.get(str(j)) or {})
 
 
+def _factor(meta: dict[str, Any], key: str, j: int, source: str) -> float:
+    """A metadata conversion factor: a finite, non-zero number, or a located error."""
+    value = meta[key]
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    if not ok or not np.isfinite(float(value)) or float(value) == 0.0:
+        raise DataFormatError(
+            f"{source}: metadata joints.{j}.{key} must be a finite non-zero number. "
+            f"Got {value!r} instead."
+        )
+    return float(value)
+
+
 def _effort(df: Any, j: int, unit: str, source: str, notes: list[str]) -> NDArray[np.float64]:
     direct = f"tau{j}_Nm" if unit == "Nm" else f"f{j}_N"
     if direct in df.columns:
@@ -72,8 +84,9 @@ def _effort(df: Any, j: int, unit: str, source: str, notes: list[str]) -> NDArra
                 f"{source}: joint {j} has a motor-side torque 'tau_m{j}_Nm' but no gear_ratio "
                 f"in the metadata (joints: {{{j}: {{gear_ratio: ...}}}})."
             )
-        notes.append(f"joint {j} effort: tau_m{j}_Nm * gear_ratio {meta['gear_ratio']:g}")
-        return df[f"tau_m{j}_Nm"].to_numpy(dtype=float) * float(meta["gear_ratio"])
+        gear = _factor(meta, "gear_ratio", j, source)
+        notes.append(f"joint {j} effort: tau_m{j}_Nm * gear_ratio {gear:g}")
+        return df[f"tau_m{j}_Nm"].to_numpy(dtype=float) * gear
     if f"i{j}_A" in df.columns:
         missing = [k for k in ("torque_constant_Nm_A", "gear_ratio") if k not in meta]
         if missing:
@@ -82,7 +95,14 @@ def _effort(df: Any, j: int, unit: str, source: str, notes: list[str]) -> NDArra
                 f"{', '.join(missing)} (joints: {{{j}: {{torque_constant_Nm_A: ..., "
                 "gear_ratio: ...}})."
             )
-        k = float(meta["torque_constant_Nm_A"]) * float(meta["gear_ratio"])
+        k = _factor(meta, "torque_constant_Nm_A", j, source) * _factor(
+            meta, "gear_ratio", j, source
+        )
+        if not (np.isfinite(k) and k != 0.0):
+            raise DataFormatError(
+                f"{source}: joints.{j}: torque_constant_Nm_A * gear_ratio = {k!r} is not a "
+                "finite non-zero number."
+            )
         notes.append(f"joint {j} effort: i{j}_A * torque constant * gear ratio = {k:g} {unit}/A")
         return df[f"i{j}_A"].to_numpy(dtype=float) * k
     raise DataFormatError(

@@ -10,6 +10,8 @@ from typing import Any, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rplik._atomic import atomic_write, check_output_dir
+from rplik.exceptions import OutputError
 from rplik.identification._linear import friction_mask, relative_errors
 
 __all__ = ["IdentificationResult", "IdentifiedModel", "ValidationResult"]
@@ -245,20 +247,49 @@ class IdentificationResult:
             out["validation"] = validation.to_dict()
         return _jsonable(out)
 
-    def write(self, out: str | Path, validation: ValidationResult | None = None) -> list[Path]:
+    def write(
+        self,
+        out: str | Path,
+        validation: ValidationResult | None = None,
+        *,
+        overwrite: bool = False,
+    ) -> list[Path]:
         """Write ``parameters.csv`` and ``identification.json`` into folder ``out``.
+
+        Both are written atomically (temporary file, fsync, rename).
+
+        Parameters
+        ----------
+        out : str or Path
+            Folder (created with its parents).
+        validation : ValidationResult, optional
+            Also recorded in the JSON file.
+        overwrite : bool, default False
+            Replace existing files; otherwise an existing one is refused before anything is
+            written.
 
         Returns
         -------
         list of Path
             The files written.
+
+        Raises
+        ------
+        OutputExistsError
+            If a file exists and ``overwrite`` is False.
+        OutputError
+            If the folder cannot be created or written (full device, ...).
         """
         out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
-        csv = out / "parameters.csv"
-        self.to_frame().to_csv(csv)
-        js = out / "identification.json"
-        js.write_text(json.dumps(self.to_dict(validation), indent=2, allow_nan=True) + "\n")
+        csv, js = out / "parameters.csv", out / "identification.json"
+        check_output_dir(out, (csv.name, js.name), overwrite=overwrite)
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise OutputError(f"{out}: cannot create the folder: {exc.strerror}") from None
+        atomic_write(csv, self.to_frame().to_csv(), overwrite=overwrite)
+        text = json.dumps(self.to_dict(validation), indent=2, allow_nan=True) + "\n"
+        atomic_write(js, text, overwrite=overwrite)
         return [csv, js]
 
 

@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array
+from rplik.exceptions import NonFiniteError
 from rplik.identification._common import check_signals, check_threshold, run_identification
 from rplik.identification.results import IdentificationResult
 from rplik.manipulator import CylindricalManipulator
@@ -50,6 +51,45 @@ _BASE_UNITS = (
     "N",
 )
 _OFFSET_UNITS = ("N m", "N", "N")
+
+
+#: Largest magnitude of a regressor entry or an effort: the least-squares arithmetic squares
+#: them (norms, sigma²), and 1e100² is still far from float64's 1.8e308.
+MAX_MAGNITUDE = 1e100
+
+
+def check_magnitude(owner: str, values: NDArray[np.float64], name: str) -> None:
+    """Refuse values so large that the least-squares arithmetic would overflow."""
+    big = np.abs(values) > MAX_MAGNITUDE
+    if big.any():
+        i = int(np.flatnonzero(big.reshape(len(values), -1).any(axis=1))[0])
+        raise NonFiniteError(
+            f"The '{name}' argument of {owner} holds values beyond {MAX_MAGNITUDE:g} in "
+            f"magnitude (first at sample {i}: {float(np.max(np.abs(values[i]))):g}); they "
+            "would overflow the least squares. Check the log's units or scale it."
+        )
+
+
+def finite_regressor(owner: str):  # type: ignore[no-untyped-def]
+    """Wrap a regressor so that non-finite or huge entries are refused with the sample."""
+
+    def wrap(regressor):  # type: ignore[no-untyped-def]
+        def wrapped(q, qd, qdd):  # type: ignore[no-untyped-def]
+            with np.errstate(over="ignore", invalid="ignore"):
+                W = regressor(q, qd, qdd)
+            bad = ~np.isfinite(W)
+            if bad.any():
+                i = int(np.flatnonzero(bad.reshape(len(W), -1).any(axis=1))[0])
+                raise NonFiniteError(
+                    f"The regressor of {owner} is not finite at sample {i}: the positions, "
+                    "velocities or accelerations are too large (check the log's units)."
+                )
+            check_magnitude(owner, W, "regressor")
+            return W
+
+        return wrapped
+
+    return wrap
 
 
 def rpp_parameter_names(arm: CylindricalManipulator, offsets: bool = True) -> tuple[str, ...]:
@@ -271,6 +311,9 @@ def identify_rpp(
     names = rpp_parameter_names(arm, offsets)
     units = _BASE_UNITS + (_OFFSET_UNITS if offsets else ())
 
+    check_magnitude(owner, tau, "tau")
+
+    @finite_regressor(owner)
     def regressor(q, qd, qdd):  # type: ignore[no-untyped-def]
         return rpp_regressor(arm, q, qd, qdd, offsets=offsets)
 

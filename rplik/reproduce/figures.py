@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rplik._atomic import atomic_write, check_output_dir
 from rplik.reproduce.experiment import ExperimentResult
 
 __all__ = ["write_figures"]
@@ -54,7 +55,7 @@ def _scale_to_settled(ax, t: np.ndarray, *signals: np.ndarray) -> None:  # type:
         )
 
 
-def write_figures(result: ExperimentResult, folder: Path) -> list[Path]:
+def write_figures(result: ExperimentResult, folder: Path, *, overwrite: bool = False) -> list[Path]:
     """Write every figure into ``folder`` (created if needed); returns the paths.
 
     * ``helix.png`` — the Cartesian trajectory (the paper's Fig. 5);
@@ -63,8 +64,20 @@ def write_figures(result: ExperimentResult, folder: Path) -> list[Path]:
       (Figs. 6-15, 17-31, 33-37);
     * ``<case>_pso_convergence.png`` — best cost per PSO iteration (Figs. 16, 32);
     * ``<case>_compare_<quantity>.png`` — the methods side by side (Figs. 38-45).
+
+    Each file is written atomically; if any exists, nothing is drawn unless ``overwrite``.
     """
     plt = _plt()
+    if not overwrite:
+        names = ["helix.png"]
+        for label, case in result.cases.items():
+            names += [f"{label}_{name}.png" for name in case.methods]
+            names += [f"{label}_pso_convergence.png"]
+            names += [
+                f"{label}_compare_{q}.png"
+                for q in ("trajectories", "speeds", "accelerations", "torques")
+            ]
+        check_output_dir(folder, tuple(names))
     folder.mkdir(parents=True, exist_ok=True)
     written = [_helix(plt, result, folder / "helix.png")]
     for label, case in result.cases.items():
@@ -79,7 +92,7 @@ def write_figures(result: ExperimentResult, folder: Path) -> list[Path]:
 
 def _save(plt, fig, path: Path) -> Path:  # type: ignore[no-untyped-def]
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=90), overwrite=True)
     plt.close(fig)
     return path
 

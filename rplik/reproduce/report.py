@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from rplik import __version__
+from rplik._atomic import atomic_open, atomic_write
 from rplik.metrics import OperationCount, operation_counts
 from rplik.reproduce import paper_values
 from rplik.reproduce.experiment import ExperimentResult
@@ -17,8 +18,10 @@ __all__ = ["TABLE_COLUMNS", "table5_rows", "write_report", "write_tables"]
 TABLE_COLUMNS = ("method", "r2_joint1", "r2_joint2", "r2_joint3", "cost_s")
 
 
-def _write_csv(path: Path, rows: list[dict], columns: tuple[str, ...]) -> Path:
-    with path.open("w", newline="") as handle:
+def _write_csv(
+    path: Path, rows: list[dict], columns: tuple[str, ...], overwrite: bool = False
+) -> Path:
+    with atomic_open(path, "w", newline="", overwrite=overwrite) as handle:
         writer = csv.DictWriter(handle, fieldnames=list(columns), lineterminator="\n")
         writer.writeheader()
         for row in rows:
@@ -67,16 +70,20 @@ def table5_rows(m: int) -> list[dict[str, int | str]]:
     return rows
 
 
-def write_tables(result: ExperimentResult, folder: Path) -> list[Path]:
-    """``table3.csv`` (noise-free), ``table4.csv`` (noisy), ``table5.csv`` and one per extra case."""
+def write_tables(result: ExperimentResult, folder: Path, *, overwrite: bool = False) -> list[Path]:
+    """``table3.csv`` (noise-free), ``table4.csv`` (noisy), ``table5.csv`` and one per extra case.
+
+    Each file is written atomically; an existing one is refused unless ``overwrite``.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for label in result.cases:
         name = {"noise-free": "table3", "noisy": "table4"}.get(label, f"table4_{label}")
-        written.append(_write_csv(folder / f"{name}.csv", result.table(label), TABLE_COLUMNS))
+        path = folder / f"{name}.csv"
+        written.append(_write_csv(path, result.table(label), TABLE_COLUMNS, overwrite))
     m = next(iter(result.cases.values())).methods["LS"].theta.shape[0]
     rows5 = table5_rows(m)
-    written.append(_write_csv(folder / "table5.csv", rows5, tuple(rows5[0])))
+    written.append(_write_csv(folder / "table5.csv", rows5, tuple(rows5[0]), overwrite))
     return written
 
 
@@ -119,8 +126,13 @@ def _snr_db(result: ExperimentResult, sigma: float) -> str:
     return ", ".join(f"{k} {10 * np.log10(v.var() / sigma**2):.1f} dB" for k, v in signals.items())
 
 
-def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
-    """Write ``report.md``: the tables beside the paper's, the settings, the P0s, the deviations."""
+def write_report(
+    result: ExperimentResult, folder: Path, command: str, *, overwrite: bool = False
+) -> Path:
+    """Write ``report.md``: the tables beside the paper's, the settings, the P0s, the deviations.
+
+    Written atomically; an existing report is refused unless ``overwrite``.
+    """
     cfg = result.config
     spec = cfg.helix
     traj = result.trajectory
@@ -296,7 +308,7 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
         "",
     ]
     path = folder / "report.md"
-    path.write_text("\n".join(lines), encoding="utf-8")
+    atomic_write(path, "\n".join(lines), overwrite=overwrite)
     return path
 
 
