@@ -70,9 +70,27 @@ class Layout:
         self.h_ok = frozenset({self.h_shape, (self.r, self.M)})
 
     # -- one sample ---------------------------------------------------------------------------
+    def real(self, value: ArrayLike, name: str, where: str = "") -> NDArray[np.float64]:
+        """``value`` as a float array; strings, complex numbers and ragged lists are refused."""
+        owner = f"{self.owner}{where}"
+        try:
+            arr = np.asarray(value)
+        except ValueError:  # numpy refuses ragged nested sequences
+            raise ShapeError(
+                f"The '{name}' argument of {owner} must be a rectangular array of real numbers. "
+                "Got a ragged sequence instead."
+            ) from None
+        if arr.dtype.kind not in "biuf":
+            what = {"c": "complex numbers", "U": "strings", "S": "bytes", "O": "objects"}
+            raise ParameterError(
+                f"The '{name}' argument of {owner} must hold real numbers. Got "
+                f"{what.get(arr.dtype.kind, f'dtype {arr.dtype}')} instead."
+            )
+        return arr.astype(float, copy=False)
+
     def z_internal(self, z: ArrayLike) -> NDArray[np.float64]:
         """``z`` as an ``(r, q)`` float array (finiteness is checked by the kernel)."""
-        arr = np.asarray(z, dtype=float)
+        arr = self.real(z, "z", ".update")
         if arr.shape not in self.z_ok:
             raise ShapeError(
                 f"The 'z' argument of {self.owner}.update must have shape {self.z_shape}. "
@@ -82,7 +100,7 @@ class Layout:
 
     def h_internal(self, H: ArrayLike) -> NDArray[np.float64]:
         """``H`` as an ``(r, M)`` float array."""
-        arr = np.asarray(H, dtype=float)
+        arr = self.real(H, "H", ".update")
         if arr.shape not in self.h_ok:
             raise ShapeError(
                 f"The 'H' argument of {self.owner}.update must have shape {self.h_shape}. "
@@ -95,7 +113,7 @@ class Layout:
         self, zs: ArrayLike, name: str = "zs", *, check_finite: bool = True
     ) -> NDArray[np.float64]:
         """``zs`` as a C-contiguous ``(n, r, q)`` array, checked finite unless told not to."""
-        arr = np.asarray(zs, dtype=float)
+        arr = self.real(zs, name)
         if self.dim_z == 1 and arr.ndim == 1:
             arr = arr[:, None]
         convert = as_finite_array if check_finite else as_float_array
@@ -108,7 +126,7 @@ class Layout:
         self, Hs: ArrayLike, n: int, name: str = "Hs", *, check_finite: bool = True
     ) -> NDArray[np.float64]:
         """``Hs`` as a C-contiguous ``(n, r, M)`` array, checked finite unless told not to."""
-        arr = np.asarray(Hs, dtype=float)
+        arr = self.real(Hs, name)
         if self.r == 1 and arr.ndim == 3 and arr.shape[1] == 1:
             arr = arr[:, 0, :]
         shape = (n, self.M) if self.r == 1 else (n, self.r, self.M)

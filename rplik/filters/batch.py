@@ -8,7 +8,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array
-from rplik.exceptions import ParameterError
+from rplik.exceptions import ConvergenceError, ParameterError
+from rplik.filters._srif import covariance as _covariance
+from rplik.filters._srif import min_norm as _min_norm
+from rplik.filters._srif import srif_run
 from rplik.filters.base import (
     FilterResult,
     Layout,
@@ -19,15 +22,23 @@ from rplik.filters.base import (
 
 __all__ = ["BatchLeastSquares"]
 
+#: Rows per chunk of :meth:`BatchLeastSquares.fit`'s QR accumulation (memory ~ chunk x M floats).
+FIT_CHUNK_ROWS = 65536
+
 
 class BatchLeastSquares:
     r"""Least squares over all samples seen so far, with the estimators' common protocol.
 
     Minimises ``Σ_k w_k ||z_k - H_k x||² + (x - x0)ᵀ P0⁻¹ (x - x0)`` (the prior term only when
-    ``P0`` is given). :meth:`fit` is the paper's one-shot Eq. 21, ``x = Φ* y`` with an SVD-based
-    pseudo-inverse; :meth:`update` and :meth:`batch_filter` keep the information matrix
-    ``Λ = P0⁻¹ + Σ w HᵀH`` and give, after every sample, the least-squares answer of the data so
-    far. With the same prior this is exactly :class:`RecursiveLeastSquares` at ``lam = 1``.
+    ``P0`` is given). :meth:`fit` is the paper's one-shot Eq. 21: the rows are folded chunk by
+    chunk into the triangular factor of a QR decomposition and solved with an SVD pseudo-inverse.
+    :meth:`update` and :meth:`batch_filter` fold the samples one by one into the same factor by
+    Givens rotations (a square-root information filter, :mod:`rplik.filters._srif`) and give,
+    after every sample, the least-squares answer of the data so far. Both are orthogonal: the
+    condition number of the regressor is not squared (as the normal equations
+    ``Λ = P0⁻¹ + Σ w HᵀH`` would square it), and the memory is ``O(M²)`` beyond the inputs and
+    the per-sample results (covariances per sample only with ``store_covariance=True``). With
+    the same prior this is exactly :class:`RecursiveLeastSquares` at ``lam = 1``.
 
     Parameters
     ----------
@@ -89,14 +100,15 @@ class BatchLeastSquares:
         lay = self._layout
         M, q = lay.M, lay.q
         if self._P0 is None:
-            self._info = np.zeros((M, M))
-            self._eta = np.zeros((M, q))
+            self._R = np.zeros((M, M))
+            self._d = np.zeros((M, q))
             X = np.zeros((M, q))
             P = np.full((M, M), np.nan)
         else:
-            self._info = np.linalg.inv(self._P0)
-            self._info = 0.5 * (self._info + self._info.T)
-            self._eta = self._info @ self._x0
+            info = np.linalg.inv(self._P0)
+            info = 0.5 * (info + info.T)
+            self._R = np.ascontiguousarray(np.linalg.cholesky(info).T)  # info = RᵀR
+            self._d = self._R @ self._x0
             X = self._x0.copy()
             P = self._P0.copy()
         reset_protocol_attributes(self, X, P)
@@ -131,24 +143,6 @@ class BatchLeastSquares:
             )
         return w
 
-    @staticmethod
-    def _solve(
-        info: NDArray[np.float64], eta: NDArray[np.float64]
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Min-norm solution of ``info X = eta`` (stacked) and ``info⁻¹`` (NaN when singular)."""
-        evals, evecs = np.linalg.eigh(info)
-        top = np.max(np.abs(evals), axis=-1, keepdims=True)
-        tol = info.shape[-1] * np.finfo(float).eps * top
-        keep = evals > tol
-        inv_e = np.where(keep, 1.0 / np.where(keep, evals, 1.0), 0.0)
-        vt = np.swapaxes(evecs, -1, -2)
-        X = evecs @ (inv_e[..., :, None] * (vt @ eta))
-        P = evecs @ (inv_e[..., :, None] * vt)
-        P = 0.5 * (P + np.swapaxes(P, -1, -2))
-        full = np.all(keep, axis=-1)
-        P = np.where(full[..., None, None], P, np.nan)
-        return X, P
-
     # -- the protocol ---------------------------------------------------------------------------
     def predict(self) -> None:
         """No dynamics: ``x_prior = x`` and ``P_prior = P``."""
@@ -162,12 +156,12 @@ class BatchLeastSquares:
         ------
         ShapeError, NonFiniteError, ParameterError
             On a wrong shape, NaN/inf in ``z`` or ``H``, or a non-positive weight; the state
-            is left unchanged.
+            (``x_prior`` and ``P_prior`` included) is left unchanged.
         """
         lay = self._layout
-        self.x_prior = np.array(self.x, dtype=float, copy=True)
-        self.P_prior = np.array(self.P, dtype=float, copy=True)
         if z is None:
+            self.x_prior = np.array(self.x, dtype=float, copy=True)
+            self.P_prior = np.array(self.P, dtype=float, copy=True)
             self.z = np.full(lay.z_shape, np.nan)
             self.y = np.zeros(lay.z_shape)
             self.x_post, self.P_post = self.x_prior.copy(), self.P_prior.copy()
@@ -193,6 +187,11 @@ class BatchLeastSquares:
         store_covariance: bool = False,
     ) -> FilterResult:
         """Least-squares answer after every sample of a sequence (the state advances).
+
+        The samples are folded one by one into the triangular factor ``R`` of the (weighted)
+        regressor by Givens rotations (a square-root information filter), so the memory is
+        ``O(M²)`` beyond the inputs and the per-sample results, and the condition number is
+        not squared as it is by the normal equations.
 
         Parameters
         ----------
@@ -222,9 +221,10 @@ class BatchLeastSquares:
     ) -> BatchLeastSquares:
         """Solve Eq. 21 in one shot over ``zs``, ``Hs`` (after :meth:`reset`).
 
-        The stacked (weighted) regressor, with the prior's square-root rows appended when
-        ``P0`` is given, is solved with an SVD pseudo-inverse (rank-deficient problems get the
-        minimum-norm solution and a NaN ``P``).
+        The (weighted) rows, after the prior's square-root rows when ``P0`` is given, are
+        folded chunk by chunk into the triangular factor of a QR decomposition (``O(M²)``
+        memory beyond the inputs), which is then solved with an SVD pseudo-inverse:
+        rank-deficient problems get the minimum-norm solution and a NaN ``P``.
 
         Returns
         -------
@@ -237,24 +237,19 @@ class BatchLeastSquares:
         Hm = lay.hs_internal(Hs, n)
         w = self._weights(weights, n)
         self.reset()
-        sw = np.sqrt(w)[:, None, None]
-        A = (Hm * sw).reshape(n * lay.r, lay.M)
-        B = (Zs * sw).reshape(n * lay.r, lay.q)
-        if self._P0 is not None:
-            C = np.linalg.cholesky(self._info)  # info = C Cᵀ
-            A = np.vstack([A, C.T])
-            B = np.vstack([B, C.T @ self._x0])
-        U, s, Vt = np.linalg.svd(A, full_matrices=False)
-        keep = s > max(A.shape) * np.finfo(float).eps * (s[0] if s.size else 0.0)
-        inv_s = np.where(keep, 1.0 / np.where(keep, s, 1.0), 0.0)
-        X = Vt.T @ (inv_s[:, None] * (U.T @ B))
-        if np.all(keep) and keep.size == lay.M:
-            P = Vt.T @ (inv_s[:, None] ** 2 * Vt)
-            P = 0.5 * (P + P.T)
-        else:
-            P = np.full((lay.M, lay.M), np.nan)
-        self._info = self._info + np.einsum("nri,nrj->ij", Hm * w[:, None, None], Hm)
-        self._eta = self._eta + np.einsum("nri,nrc->ic", Hm * w[:, None, None], Zs)
+        M, q = lay.M, lay.q
+        Rd = np.hstack([self._R, self._d])  # [R | d]: the factor of the augmented [A | b]
+        step = max(1, FIT_CHUNK_ROWS // lay.r)
+        for lo in range(0, n, step):
+            sw = np.sqrt(w[lo : lo + step])[:, None, None]
+            rows = np.concatenate([Hm[lo : lo + step] * sw, Zs[lo : lo + step] * sw], axis=2)
+            stacked = np.vstack([Rd, rows.reshape(-1, M + q)])
+            Rd = np.linalg.qr(stacked, mode="r")[: M + q]
+            if Rd.shape[0] < M + q:
+                Rd = np.vstack([Rd, np.zeros((M + q - Rd.shape[0], M + q))])
+        R, d = np.triu(Rd[:M, :M]), Rd[:M, M:]
+        X, P = _min_norm(R, d, max(n * lay.r + (M if self._P0 is not None else 0), M))
+        self._R, self._d = np.ascontiguousarray(R), np.ascontiguousarray(d)
         self.x = X.reshape(lay.x_shape)
         self.P = P
         self.x_post, self.P_post = self.x.copy(), P.copy()
@@ -270,42 +265,64 @@ class BatchLeastSquares:
         store_covariance: bool,
     ) -> FilterResult:
         lay = self._layout
-        r, q = lay.r, lay.q
-        Hw = Hm * w[:, None, None]
-        info = self._info + np.cumsum(np.einsum("nri,nrj->nij", Hw, Hm), axis=0)
-        eta = self._eta + np.cumsum(np.einsum("nri,nrc->nic", Hw, Zs), axis=0)
-        X, P = self._solve(info, eta)
-        X0, P0 = self.x_prior.reshape(lay.M, q), self.P_prior
-        Xp = np.concatenate([X0[None], X[:-1]])
-        Pp = np.concatenate([P0[None], P[:-1]])
-        Y = Zs - Hm @ Xp
-        Ht = np.swapaxes(Hm, -1, -2)
-        S = Hm @ Pp @ Ht + np.eye(r)[None] / w[:, None, None]
-        K = P @ Ht * w[:, None, None]
-        y_pub = lay.z_public(Y)
+        M, r, q = lay.M, lay.r, lay.q
+        n = Zs.shape[0]
+        R = np.ascontiguousarray(self._R, dtype=np.float64).copy()
+        d = np.ascontiguousarray(self._d, dtype=np.float64).copy()
+        X0 = np.array(self.x, dtype=float).reshape(M, q)
+        xs = np.empty((n, M, q))
+        K = np.empty((n, M, r))
+        Y = np.empty((n, r, q))
+        S = np.empty((n, r, r))
+        Ps = np.empty((n if store_covariance else 0, M, M))
+        R_prev = np.empty((M, M))
+        srif_run(
+            R,
+            d,
+            X0.copy(),
+            np.ascontiguousarray(Zs, dtype=np.float64),
+            np.ascontiguousarray(Hm, dtype=np.float64),
+            np.sqrt(w),
+            xs,
+            K,
+            Y,
+            S,
+            Ps,
+            R_prev,
+        )
+        bad = ~np.isfinite(xs.reshape(n, -1)).all(axis=1)
+        if bad.any():
+            k = int(np.flatnonzero(bad)[0])
+            raise ConvergenceError(
+                f"The estimate of {type(self).__name__} is not finite at sample {k}: the "
+                "regressor or measurement values overflow float64 (rescale them); the state "
+                "was left unchanged."
+            )
+        P_last = _covariance(R)
+        P_prev = np.array(self.P, dtype=float, copy=True) if n == 1 else _covariance(R_prev)
         return FilterResult(
-            x=lay.x_public(X),
+            x=lay.x_public(xs),
             x_start=lay.x_public(X0),
-            P=P if store_covariance else None,
+            P=Ps if store_covariance else None,
             K=K,
-            y=y_pub,
+            y=lay.z_public(Y),
             S=S,
             zs=lay.z_public(Zs),
             meta={
                 "estimator": repr(self),
-                "_P_last": P[-1],
-                "_P_prev": Pp[-1],
-                "_info": info[-1],
-                "_eta": eta[-1],
+                "_P_last": P_last,
+                "_P_prev": P_prev,
+                "_R": R,
+                "_d": d,
             },
         )
 
     def _commit(self, res: FilterResult, Z: NDArray[np.float64], Hm: NDArray[np.float64]) -> None:
         lay = self._layout
-        self._info = res.meta.pop("_info")
-        self._eta = res.meta.pop("_eta")
+        self._R = res.meta.pop("_R")
+        self._d = res.meta.pop("_d")
         P = res.meta.pop("_P_last")
-        self.P_prior = res.meta.pop("_P_prev").copy()
+        self.P_prior = res.meta.pop("_P_prev")
         self.x_prior = res.x_prior[-1].copy()
         self.x = res.x[-1].copy()
         self.P = P.copy()

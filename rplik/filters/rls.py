@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import check_in_interval, check_positive
-from rplik.exceptions import ConvergenceError
+from rplik.exceptions import ConvergenceError, ParameterError
 from rplik.filters import _kernels
 from rplik.filters.base import (
     WINDUP_MESSAGE,
@@ -127,6 +127,11 @@ class RecursiveLeastSquares:
     def _configure(self) -> None:
         owner = type(self).__name__
         self._layout = Layout(self.dim_x, self.dim_z, self.shared_regressor, owner)
+        if isinstance(self.lam, (str, bytes)):  # float("0.9") would accept it silently
+            raise ParameterError(
+                f"The 'lam' parameter of {owner} must be a float in (0, 1]. "
+                f"Got {self.lam!r} instead."
+            )
         self._lam = check_in_interval(self.lam, "lam", 0.0, 1.0, owner, closed="right")
         self._max_trace = (
             0.0 if self.max_trace is None else check_positive(self.max_trace, "max_trace", owner)
@@ -179,17 +184,12 @@ class RecursiveLeastSquares:
         if x is cached[0] and P is cached[2]:  # the arrays the last update() set
             return cached[1], P
         lay = self._layout
-        if not (
-            type(x) is np.ndarray
-            and x.dtype == np.float64
-            and x.shape == lay.x_shape
-            and type(P) is np.ndarray
-            and P.dtype == np.float64
-            and P.shape == lay.P_shape
-        ):
-            x = lay.x_internal(x, "x")
-            P = covariance_from(P, lay.M, type(self).__name__, "P")
-        return x.reshape(lay.M, lay.q), P
+        # Set by the user (or reset): checked before use, so a NaN x or a P = -I is refused
+        # here instead of surfacing as "wind-up" or a wrong estimate.
+        X = lay.x_internal(x, "x")
+        P = covariance_from(P, lay.M, type(self).__name__, "P")
+        self._state_cache = (self.x, X, self.P)
+        return X, P
 
     # -- the protocol ---------------------------------------------------------------------------
     def predict(self) -> None:
@@ -202,6 +202,7 @@ class RecursiveLeastSquares:
         self.P_prior = P * (1.0 / lam_k)  # as the kernels compute it
         self.x = self.x_prior.copy()
         self.P = self.P_prior.copy()
+        self._state_cache = (self.x, self.x.reshape(self._layout.M, self._layout.q), self.P)
         self._predicted = True
 
     def update(self, z: ArrayLike | None, H: ArrayLike | None = None) -> None:
@@ -239,10 +240,12 @@ class RecursiveLeastSquares:
                     f"{type(self).__name__}.update needs a regressor 'H' on the first call."
                 )
             H = self.H
-        Z = np.asarray(z, dtype=float)
+        # np.asarray(dtype=float) would read "0.9" as 0.9 and drop an imaginary part: only
+        # real numbers and real arrays take the fast path; the rest gets the clear error
+        Z = np.asarray(z, dtype=float) if _real(z) else lay.real(z, "z", ".update")
+        Hm = np.asarray(H, dtype=float) if _real(H) else lay.real(H, "H", ".update")
         if Z.shape not in lay.z_ok:
             Z = lay.z_internal(Z)  # raises the ShapeError
-        Hm = np.asarray(H, dtype=float)
         if Hm.shape not in lay.h_ok:
             Hm = lay.h_internal(Hm)
         X, P = self._state()
@@ -404,6 +407,7 @@ class RecursiveLeastSquares:
         self.P_prior = Pp_last
         self.x = X.reshape(lay.x_shape)
         self.P = P
+        self._state_cache = (self.x, X, P)
         self.x_post = self.x.copy()
         self.P_post = P.copy()
         self.K = Ks[-1].copy()
@@ -424,3 +428,10 @@ class RecursiveLeastSquares:
             zs=lay.z_public(Zs),
             meta={"estimator": repr(self)},
         )
+
+
+def _real(value: Any) -> bool:
+    """Whether ``value`` is a real number or a real numpy array (the fast path of update)."""
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "biuf"
+    return isinstance(value, (float, int, np.floating, np.integer))

@@ -71,3 +71,53 @@ def test_covariance_spd_for_any_data(seed, M, r, lam, p0, scale):
     for P in res.P:
         np.testing.assert_array_equal(P, P.T)
         assert np.linalg.eigvalsh(P).min() > 0
+
+
+# -- issue 14: the estimators' corners ------------------------------------------------------------
+from rplik.exceptions import NonFiniteError, ParameterError, ShapeError  # noqa: E402
+from rplik.filters import BatchLeastSquares  # noqa: E402
+
+
+def test_a_user_set_negative_covariance_is_refused():
+    rls = RecursiveLeastSquares(2)
+    rls.P = -np.eye(2)
+    with pytest.raises(ParameterError, match="'P' parameter of RecursiveLeastSquares must be pos"):
+        rls.update(1.0, [1.0, 0.0])
+    with pytest.raises(ParameterError, match="positive definite"):
+        rls.batch_filter([1.0], [[1.0, 0.0]])
+    with pytest.raises(ParameterError, match="positive definite"):
+        rls.predict()
+
+
+def test_a_user_set_nan_state_is_named_not_called_wind_up():
+    rls = RecursiveLeastSquares(2)
+    rls.x = np.array([np.nan, 0.0])
+    with pytest.raises(NonFiniteError, match="'x' argument of RecursiveLeastSquares") as info:
+        rls.update(1.0, [1.0, 0.0])
+    assert "wind-up" not in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("z", "H", "error", "words"),
+    [
+        ("1.0", [1.0, 0.0], ParameterError, "'z' argument .* must hold real numbers. Got strings"),
+        (1.0, ["a", "b"], ParameterError, "'H' argument .* Got strings"),
+        (1.0 + 2.0j, [1.0, 0.0], ParameterError, "'z' argument .* Got complex numbers"),
+        (1.0, np.array([1.0 + 1j, 0.0]), ParameterError, "'H' argument .* complex numbers"),
+        (1.0, [[1.0, 0.0], [1.0]], ShapeError, "'H' argument .* ragged sequence"),
+    ],
+)
+@pytest.mark.parametrize("cls", [RecursiveLeastSquares, BatchLeastSquares])
+def test_strings_complex_and_ragged_inputs_are_clear_errors(cls, z, H, error, words):
+    est = cls(2)
+    with pytest.raises(error, match=words):
+        est.update(z, H)
+    with pytest.raises(error, match=words.replace("'z'", "'zs'").replace("'H'", "'Hs'")):
+        est.batch_filter([z, z], [H, H])
+    np.testing.assert_array_equal(est.x, np.zeros(2))
+
+
+@pytest.mark.parametrize("lam", ["0.9", b"0.9", "1"])
+def test_lam_as_a_string_is_refused(lam):
+    with pytest.raises(ParameterError, match="'lam' parameter of RecursiveLeastSquares"):
+        RecursiveLeastSquares(2, lam=lam)
