@@ -5,13 +5,15 @@ Column names carry their unit (``t_s``, ``q1_rad``, ``q2_m``, ``tau1_Nm``, ``f2_
 block or a ``<stem>.meta.yaml`` / ``.meta.json`` sidecar (:mod:`rplik.datasets.metadata`).
 
 * :func:`load_encoder_log` / :func:`save_encoder_log` -- exact round trip, every problem of a
-  malformed file listed in one :class:`~rplik.exceptions.DataFormatError`;
+  malformed file listed in one :class:`~rplik.exceptions.DataFormatError`; atomic writes that
+  never overwrite unless asked; :class:`ReadLimits` caps what the loader accepts;
 * :class:`ColumnMap` -- read foreign logs (other names, other units) without editing them;
 * :func:`list_datasets` / :func:`load_dataset` -- the logs shipped with rplik, checksum-verified.
 """
 
 from __future__ import annotations
 
+from rplik.datasets._csvread import ReadLimits
 from rplik.datasets.columnmap import ColumnMap
 from rplik.datasets.loader import load_encoder_log
 from rplik.datasets.registry import dataset_path, list_datasets, load_dataset
@@ -24,6 +26,7 @@ __all__ = [
     "ColumnMap",
     "ColumnSpec",
     "EncoderResolution",
+    "ReadLimits",
     "column_name",
     "dataset_path",
     "list_datasets",
