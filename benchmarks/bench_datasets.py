@@ -65,7 +65,7 @@ def main() -> int:
     df = make_log(args.rows)
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "log.csv"
-        t_save = best(lambda: save_encoder_log(df, path), args.repeat)
+        t_save = best(lambda: save_encoder_log(df, path, overwrite=True), args.repeat)
         size = path.stat().st_size
         t_load = best(lambda: load_encoder_log(path), args.repeat)
         t_c = best(lambda: pd.read_csv(path, comment="#"), args.repeat)

@@ -3,13 +3,14 @@
 Usage::
 
     python benchmarks/bench_memory.py [--rows 100000 1000000 10000000] [--cap-gb 6]
-        [--skip-identify-above N] [--out benchmarks/results/memory.json]
+        [--identify-cap-gb 4] [--skip-identify-above N] [--out benchmarks/results/memory.json]
 
 Each measurement runs in its own subprocess and reports that process's peak resident memory
 (``resource.getrusage(RUSAGE_SELF).ru_maxrss``) and its wall time; the baseline of a process that
 only imports the same modules and builds the inputs is measured the same way, so "beyond the
 inputs" is the difference. Every subprocess runs under ``RLIMIT_AS = --cap-gb`` so that a case
-that would need more fails (reported as "over the cap") instead of exhausting a shared machine.
+that would need more fails (reported as "over the cap") instead of exhausting a shared machine;
+``rplik identify`` runs under ``--identify-cap-gb`` (default 4, the issue's target).
 
 Cases, at each row count ``n`` (``M = 14`` parameters, three effort rows per sample as in the RPP
 identification):
@@ -124,6 +125,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rows", type=int, nargs="+", default=[100_000, 1_000_000, 10_000_000])
     parser.add_argument("--cap-gb", type=float, default=6.0)
+    parser.add_argument(
+        "--identify-cap-gb", type=float, default=4.0, help="the issue's target for identify"
+    )
     parser.add_argument("--skip-identify-above", type=int, default=10_000_000)
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/memory.json")
     args = parser.parse_args()
@@ -145,7 +149,7 @@ def main() -> int:
                     r = base
                 elif case == "identify_cli":
                     log = write_log(n, Path(tmp))
-                    r = run_case(case, n, args.cap_gb, str(log))
+                    r = run_case(case, n, args.identify_cap_gb, str(log))
                     r["log_mb"] = log.stat().st_size / 2**20
                     log.unlink()
                 else:
