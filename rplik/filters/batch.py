@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array
-from rplik.exceptions import ConvergenceError, ParameterError
+from rplik.exceptions import ConvergenceError, NonFiniteError, ParameterError
 from rplik.filters._srif import covariance as _covariance
 from rplik.filters._srif import min_norm as _min_norm
 from rplik.filters._srif import srif_run
@@ -232,9 +232,10 @@ class BatchLeastSquares:
             ``self``, with ``x`` and ``P`` set.
         """
         lay = self._layout
-        Zs = lay.zs_internal(zs)
+        # finiteness is checked chunk by chunk below (a whole-array check costs O(n) memory)
+        Zs = lay.zs_internal(zs, check_finite=False)
         n = Zs.shape[0]
-        Hm = lay.hs_internal(Hs, n)
+        Hm = lay.hs_internal(Hs, n, check_finite=False)
         w = self._weights(weights, n)
         self.reset()
         M, q = lay.M, lay.q
@@ -243,6 +244,13 @@ class BatchLeastSquares:
         for lo in range(0, n, step):
             sw = np.sqrt(w[lo : lo + step])[:, None, None]
             rows = np.concatenate([Hm[lo : lo + step] * sw, Zs[lo : lo + step] * sw], axis=2)
+            if not np.isfinite(rows).all():
+                lay.zs_internal(zs)  # raises the NonFiniteError naming the first bad value
+                lay.hs_internal(Hs, n)
+                raise NonFiniteError(
+                    f"The weighted rows of {type(self).__name__}.fit overflow float64 from "
+                    f"sample {lo} on (weights times values too large); nothing was fitted."
+                )
             stacked = np.vstack([Rd, rows.reshape(-1, M + q)])
             Rd = np.linalg.qr(stacked, mode="r")[: M + q]
             if Rd.shape[0] < M + q:
