@@ -161,3 +161,34 @@ def test_encoder_resolution_closed_form():
     assert res.to_si(np.array([512 + 2048]))[0] == pytest.approx(-2 * np.pi)
     with pytest.raises(ValueError, match="'lead_m' must be a positive"):
         EncoderResolution.from_metadata({"counts_per_rev": 1, "gear_ratio": 1, "lead_m": -1})
+
+
+# -- issue 14: caps, line endings, logs rplik did not write ---------------------------------------
+def test_limits_are_stated_and_overridable(tmp_path):
+    from rplik.datasets import ReadLimits
+
+    path = tmp_path / "wide.csv"
+    path.write_text(
+        "t_s," + ",".join(f"q{j}_rad" for j in range(1, 5000)) + "\n" + "0" + ",0" * 4999 + "\n"
+    )
+    with pytest.raises(DataFormatError, match=r"5000 columns, more than the limit of 4096"):
+        load_encoder_log(path)
+    df = load_encoder_log(path, limits=ReadLimits(max_columns=5000))
+    assert df.shape == (1, 4999)
+    with pytest.raises(ParameterError, match="'max_columns' parameter of ReadLimits"):
+        ReadLimits(max_columns=0)
+
+
+def test_crlf_is_read_and_cr_only_is_refused(tmp_path):
+    (tmp_path / "crlf.csv").write_bytes(b"# robot: rpp\r\nt_s,q1_rad\r\n0,1\r\n0.1,2\r\n")
+    df = load_encoder_log(tmp_path / "crlf.csv")
+    assert df["q1_rad"].tolist() == [1.0, 2.0] and df.attrs["robot"] == "rpp"
+    (tmp_path / "cr.csv").write_bytes(b"t_s,q1_rad\r0,1\r0.1,2\r")
+    with pytest.raises(DataFormatError, match="line 1: lines end in CR only"):
+        load_encoder_log(tmp_path / "cr.csv")
+
+
+def test_a_log_without_the_first_line_loads_as_before(tmp_path):
+    (tmp_path / "old.csv").write_text("t_s,q1_rad\n0,1\n0.1,2\n")
+    (tmp_path / "old.meta.yaml").write_text("robot: rpp\n")
+    assert load_encoder_log(tmp_path / "old.csv").attrs["robot"] == "rpp"
