@@ -17,7 +17,9 @@ __all__ = [
     "as_finite_array",
     "as_float_array",
     "as_trajectory",
+    "check_choice",
     "check_in_interval",
+    "check_integer",
     "check_positive",
 ]
 
@@ -184,3 +186,30 @@ def check_in_interval(
     if not (np.isfinite(x) and lo_ok and hi_ok):
         raise ParameterError(f"{text} Got {value!r} instead.")
     return x
+
+
+def check_integer(
+    value: object, name: str, owner: str | None = None, minimum: int | None = None
+) -> int:
+    """Check that ``value`` is an integer (not a bool or a float), at least ``minimum``."""
+    where = f" of {owner}" if owner else ""
+    bound = "" if minimum is None else f" >= {minimum}"
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ParameterError(
+            f"The '{name}' parameter{where} must be an int{bound}. Got {value!r} instead."
+        )
+    if minimum is not None and value < minimum:
+        raise ParameterError(
+            f"The '{name}' parameter{where} must be an int{bound}. Got {value!r} instead."
+        )
+    return int(value)
+
+
+def check_choice(value: object, name: str, choices: Sequence[object], owner: str | None = None):  # type: ignore[no-untyped-def]
+    """Check that ``value`` is one of ``choices``; returns it."""
+    where = f" of {owner}" if owner else ""
+    if not any(value == c and type(value) is type(c) for c in choices):
+        raise ParameterError(
+            f"The '{name}' parameter{where} must be one of {list(choices)}. Got {value!r} instead."
+        )
+    return value

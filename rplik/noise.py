@@ -18,22 +18,30 @@ non-Gaussian case with outliers (the paper's "non-Gaussian noise ... outliers"):
 from __future__ import annotations
 
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import as_finite_array, check_in_interval, check_positive
+from rplik._validation import as_finite_array, check_choice, check_in_interval, check_positive
 from rplik.exceptions import ParameterError
+
+if TYPE_CHECKING:  # the sensor model only calls the resolutions' methods
+    from rplik.datasets.units import EncoderResolution
 
 __all__ = [
     "NOISE_KINDS",
     "NOISE_TARGETS",
     "PAPER_NOISE_CASES",
     "NoiseSpec",
+    "SensorNoise",
+    "SensorReadings",
     "add_noise",
     "case_seed",
     "measure",
+    "sensor_readings",
 ]
 
 NOISE_KINDS = ("none", "gaussian", "snr", "outliers")
@@ -74,11 +82,7 @@ class NoiseSpec:
     outlier_scale: float = 10.0
 
     def __post_init__(self) -> None:
-        if self.kind not in NOISE_KINDS:
-            raise ParameterError(
-                f"The 'kind' parameter of NoiseSpec must be one of {list(NOISE_KINDS)}. "
-                f"Got {self.kind!r} instead."
-            )
+        check_choice(self.kind, "kind", NOISE_KINDS, "NoiseSpec")
         check_positive(self.sigma, "sigma", "NoiseSpec", strict=False)
         as_finite_array(self.snr_db, "snr_db", (), "NoiseSpec")
         check_in_interval(
@@ -211,11 +215,127 @@ def measure(
     >>> bool((pm == p).all()), bool((qm != q).any())
     (True, True)
     """
-    if noise_on not in NOISE_TARGETS:
-        raise ParameterError(
-            f"The 'noise_on' parameter must be one of {list(NOISE_TARGETS)}. "
-            f"Got {noise_on!r} instead."
-        )
+    check_choice(noise_on, "noise_on", NOISE_TARGETS, "measure")
     p_meas = add_noise(p, spec, rng) if noise_on in ("inputs", "both") else np.array(p, float)
     q_meas = add_noise(q, spec, rng) if noise_on in ("outputs", "both") else np.array(q, float)
     return p_meas, q_meas
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Standard deviations of the white Gaussian sensor noise of a simulated log.
+
+    Per joint or one for all (:func:`rplik.simulate.simulate`, :func:`sensor_readings`).
+
+    Parameters
+    ----------
+    position : float or array_like (3,)
+        Added to the joint position before encoder quantisation, rad / m.
+    velocity, acceleration : float or array_like (3,)
+        Added to the logged joint velocities (rad/s, m/s) and accelerations (rad/s², m/s²).
+    torque : float or array_like (3,)
+        Added to the logged joint torque/forces, N·m / N.
+    current : float or array_like (3,)
+        Added to the logged motor currents, A.
+
+    Examples
+    --------
+    >>> SensorNoise(current=0.05).current.tolist()
+    [0.05, 0.05, 0.05]
+    """
+
+    position: Any = 0.0
+    velocity: Any = 0.0
+    acceleration: Any = 0.0
+    torque: Any = 0.0
+    current: Any = 0.0
+
+    def __post_init__(self) -> None:
+        for key in ("position", "velocity", "acceleration", "torque", "current"):
+            val = np.broadcast_to(np.asarray(getattr(self, key), dtype=float), (3,)).copy()
+            val = as_finite_array(val, key, (3,), "SensorNoise")
+            if np.any(val < 0):
+                raise ParameterError(
+                    f"The '{key}' parameter of SensorNoise must be non-negative. "
+                    f"Got {val.tolist()} instead."
+                )
+            val.setflags(write=False)
+            object.__setattr__(self, key, val)
+
+    def as_dict(self) -> dict[str, list[float]]:
+        """The standard deviations as plain lists (for a log's metadata)."""
+        keys = ("position", "velocity", "acceleration", "torque", "current")
+        return {key: getattr(self, key).tolist() for key in keys}
+
+
+@dataclass(frozen=True)
+class SensorReadings:
+    """What the sensors of a simulated arm report; arrays ``(n, 3)``.
+
+    Attributes
+    ----------
+    counts : numpy.ndarray of int64
+        Encoder counts on the motor shafts.
+    q, qd, qdd, tau, current : numpy.ndarray
+        Positions from the counts (rad, m), velocities, accelerations, joint torque/forces
+        (N·m, N) and motor currents (A), with the noise of :class:`SensorNoise`.
+    """
+
+    counts: NDArray[np.int64]
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    qdd: NDArray[np.float64]
+    tau: NDArray[np.float64]
+    current: NDArray[np.float64]
+
+
+def sensor_readings(
+    q: NDArray[np.float64],
+    qd: NDArray[np.float64],
+    qdd: NDArray[np.float64],
+    tau: NDArray[np.float64],
+    current: NDArray[np.float64],
+    resolutions: Sequence[EncoderResolution],
+    noise: SensorNoise,
+    rng: np.random.Generator,
+) -> SensorReadings:
+    """The sensor model of a simulated log: encoders after position noise, noisy signals.
+
+    The noise is drawn from ``rng`` in a fixed order (position, velocity, acceleration, torque,
+    current), each ``(n, 3)``, so a seed gives the same log. Positions are quantised to the
+    encoders' counts and read back through ``resolutions``.
+
+    Parameters
+    ----------
+    q, qd, qdd, tau, current : numpy.ndarray, shape (n, 3)
+        True joint motion (rad, m; /s; /s²), joint torque/forces (N·m, N) and currents (A).
+    resolutions : sequence of three EncoderResolution
+        Encoder of each joint.
+    noise : SensorNoise
+        Standard deviations.
+    rng : numpy.random.Generator
+        The source of randomness.
+
+    Returns
+    -------
+    SensorReadings
+
+    Examples
+    --------
+    >>> from rplik.datasets import EncoderResolution
+    >>> res = [EncoderResolution(counts_per_rev=1024, gear_ratio=1.0)] * 3
+    >>> z = np.zeros((4, 3))
+    >>> r = sensor_readings(z + 0.01, z, z, z, z, res, SensorNoise(), np.random.default_rng(0))
+    >>> r.counts[0].tolist(), bool(np.allclose(r.q, 0.01, atol=2 * np.pi / 1024))
+    ([2, 2, 2], True)
+    """
+    q_noisy = q + rng.standard_normal(q.shape) * noise.position
+    counts = np.column_stack(
+        [np.round(q_noisy[:, j] / res.si_per_count) for j, res in enumerate(resolutions)]
+    ).astype(np.int64)
+    q_meas = np.column_stack([res.to_si(counts[:, j]) for j, res in enumerate(resolutions)])
+    qd_meas = qd + rng.standard_normal(q.shape) * noise.velocity
+    qdd_meas = qdd + rng.standard_normal(q.shape) * noise.acceleration
+    tau_meas = tau + rng.standard_normal(q.shape) * noise.torque
+    i_meas = current + rng.standard_normal(q.shape) * noise.current
+    return SensorReadings(counts, q_meas, qd_meas, qdd_meas, tau_meas, i_meas)

@@ -12,6 +12,7 @@ smoothstep ramps, so velocities and accelerations are continuous and exact.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +22,7 @@ from rplik._validation import as_finite_array, check_positive
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
 
-__all__ = ["HelixSpec", "Trajectory", "helix"]
+__all__ = ["HelixSpec", "Trajectory", "demo_helix", "helix"]
 
 _P_COLUMNS = ("px_m", "py_m", "pz_m")
 _Q_COLUMNS = ("q1_rad", "q2_m", "q3_m")
@@ -277,3 +278,57 @@ def helix(
     )
     q, qd, qdd = arm.ikine_motion(p, pd, pdd)
     return Trajectory(t, p, pd, pdd, q, qd, qdd)
+
+
+def demo_helix(
+    duration: float = 15.0,
+    rate_hz: float = 1000.0,
+    *,
+    turns: float = 1.0,
+    rise: float = 0.5,
+    d2_start: float = 0.1,
+    d3: float = 0.45,
+) -> tuple[NDArray[np.float64], ...]:
+    """A helix in joint space, with a quintic time scaling (rest to rest).
+
+    The cylindrical arm draws a helix about its own base axis when ``theta1`` turns, ``d2``
+    rises and ``d3`` is constant: a quick joint-space reference for the drives. The
+    reproduction's Cartesian helix (off the base axis, inside the joint limits) is
+    :func:`rplik.trajectory.helix`. With ``turns = 1`` ``theta1`` runs from 0 to 2 pi,
+    beyond the default joint-1 limits of ``ikine``; the dynamics do not depend on ``theta1``.
+
+    Parameters
+    ----------
+    duration : float
+        s.
+    rate_hz : float
+        Sample rate, Hz.
+    turns : float
+        Revolutions of joint 1.
+    rise : float
+        Rise of joint 2, m.
+    d2_start, d3 : float
+        Start height (m) and constant radial extension (m).
+
+    Returns
+    -------
+    t, q, qd, qdd : numpy.ndarray
+        ``(n,)`` and ``(n, 3)`` arrays (rad, m; /s; /s²).
+
+    Examples
+    --------
+    >>> t, q, qd, qdd = demo_helix(10.0, 100.0)
+    >>> q.shape, round(float(q[-1, 0]), 6)
+    ((1001, 3), 6.283185)
+    """
+    dur = check_positive(duration, "duration", "demo_helix")
+    rate = check_positive(rate_hz, "rate_hz", "demo_helix")
+    t = np.arange(round(dur * rate) + 1) / rate
+    tau = t / dur
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    sd = (30 * tau**2 - 60 * tau**3 + 30 * tau**4) / dur
+    sdd = (60 * tau - 180 * tau**2 + 120 * tau**3) / dur**2
+    span = np.array([2.0 * math.pi * turns, rise, 0.0])
+    start = np.array([0.0, d2_start, d3])
+    q = start + s[:, None] * span
+    return t, q, sd[:, None] * span, sdd[:, None] * span

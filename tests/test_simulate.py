@@ -13,10 +13,11 @@ from rplik.datasets import load_encoder_log
 from rplik.drives import FocTuning
 from rplik.exceptions import NonFiniteError, ParameterError, ShapeError
 from rplik.manipulator import CylindricalManipulator
+from rplik.ctrl.integrate import ReducedLoop
+from rplik.ctrl.loop import initial_state
+from rplik.ctrl.plant import PlantModel
 from rplik.simulate import (
     SensorNoise,
-    _initial_state,
-    _ReducedLoop,
     closed_loop,
     default_drives,
     demo_helix,
@@ -67,10 +68,10 @@ def test_fused_rhs_equals_the_interconnect(controller, rng):
     from rplik.ctrl import feedforward_torque
 
     t_ff = feedforward_torque(ARM, DRIVES, q, qd, qdd) if use_ff else np.zeros_like(q)
-    loop = _ReducedLoop(ARM, DRIVES, gains, tuning, t, q, qd, t_ff)
+    loop = ReducedLoop(PlantModel(ARM, DRIVES), gains, tuning.current_bandwidth, t, q, qd, t_ff)
     for k in rng.integers(0, t.size, 5):
         x = rng.normal(size=sys.nstates) * 0.3
-        x[list(sys.state_labels).index("arm_q2")] = 0.4
+        x[list(sys.state_labels).index("arm_q[1]")] = 0.4
         u = np.r_[q[k], qd[k]] if not use_ff else np.r_[q[k], qd[k], qdd[k]]
         dx = sys.dynamics(t[k], x, u)
         ref = np.r_[q[k], qd[k], t_ff[k]]
@@ -91,7 +92,7 @@ def test_fast_path_equals_input_output_response_of_the_interconnect():
     gains = design_gains(ARM, DRIVES)
     sys = closed_loop(ARM, DRIVES, gains, feedforward=False)
     t_hold = res.T_e[0]
-    x0 = _initial_state(sys, DRIVES, FocTuning(), "reduced", q[0], qd[0], t_hold)
+    x0 = initial_state(sys, DRIVES, FocTuning(), "reduced", q[0], qd[0], t_hold)
     ref = control.input_output_response(
         sys,
         t,

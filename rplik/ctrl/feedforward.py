@@ -17,7 +17,7 @@ import control
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik.ctrl.plant import JointDrives, _names
+from rplik.ctrl.plant import JointDrives, vector_signals
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
 
@@ -104,7 +104,11 @@ def computed_torque(
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs ``q_ref1..3, qd_ref1..3, qdd_ref1..3``; outputs ``T_ff1..3`` (N·m); no state.
+        Inputs ``q_ref[0..2], qd_ref[0..2], qdd_ref[0..2]``; outputs ``T_ff[0..2]`` (N·m); no
+        state. Parameters ``ff_arm``, ``ff_drives``, ``include_friction`` (default: the
+        arguments; named apart from the plant's ``arm`` and ``drives``, since python-control
+        hands one ``params`` dict to every block of an interconnection) may be overridden in
+        ``control.input_output_response(..., params=)``.
 
     Examples
     --------
@@ -123,13 +127,19 @@ def computed_torque(
 
     def outfcn(t, x, u, prm):
         return feedforward_torque(
-            arm, drives, u[0:3], u[3:6], u[6:9], include_friction=include_friction
+            prm.get("ff_arm", arm),
+            prm.get("ff_drives", drives),
+            u[0:3],
+            u[3:6],
+            u[6:9],
+            include_friction=prm.get("include_friction", include_friction),
         )
 
     return control.nlsys(
         None,
         outfcn,
-        inputs=[*_names("q_ref"), *_names("qd_ref"), *_names("qdd_ref")],
-        outputs=_names("T_ff"),
+        inputs=[*vector_signals("q_ref"), *vector_signals("qd_ref"), *vector_signals("qdd_ref")],
+        outputs=vector_signals("T_ff"),
+        params={"ff_arm": arm, "ff_drives": drives, "include_friction": include_friction},
         name=name,
     )

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array, check_positive
-from rplik.ctrl.plant import JointDrives, _names
+from rplik.ctrl.plant import JointDrives, vector_signals
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
 
@@ -64,6 +64,37 @@ class PidGains:
     def is_pd(self) -> bool:
         """True when every integral gain is zero."""
         return not np.any(self.ki)
+
+    def command(
+        self,
+        e: NDArray[np.float64],
+        ed: NDArray[np.float64],
+        feedforward: NDArray[np.float64] | float = 0.0,
+        xi: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.float64]:
+        """The control law ``Kp e + Kd ė + T_ff (+ Ki ξ)``, motor torques in N·m (unchecked).
+
+        The one place the law is written as arithmetic (:func:`pid_controller` is its
+        state-space realisation); rplik's integrators and the simulation's logged commands
+        call it.
+
+        Parameters
+        ----------
+        e, ed : numpy.ndarray, shape (3,) or (n, 3)
+            Position and velocity errors ``q_ref - q``, ``q̇_ref - q̇`` (rad, m; /s).
+        feedforward : numpy.ndarray or float, optional
+            Feedforward torque ``T_ff`` added to the feedback, N·m.
+        xi : numpy.ndarray, optional
+            Integrated position error (rad·s, m·s); ``None`` for a PD.
+
+        Examples
+        --------
+        >>> g = PidGains([1.0, 2.0, 3.0], [0.1, 0.2, 0.3], [10.0, 0.0, 0.0])
+        >>> g.command(np.ones(3), np.zeros(3), 0.5, xi=np.ones(3)).tolist()
+        [11.5, 2.5, 3.5]
+        """
+        t = self.kp * e + self.kd * ed + feedforward
+        return t + self.ki * xi if xi is not None else t
 
 
 def design_gains(
@@ -128,8 +159,9 @@ def pid_controller(gains: PidGains, *, name: str = "pid") -> control.StateSpace:
     Returns
     -------
     control.StateSpace
-        Inputs ``q_ref1..3, qd_ref1..3, q1..3, qd1..3``; outputs ``T_fb1..3`` (N·m);
-        states ``xi1..3`` (integrated position error) for a PID.
+        Inputs ``q_ref[0..2], qd_ref[0..2], q[0..2], qd[0..2]``; outputs ``T_fb[0..2]``
+        (N·m); states ``xi[0..2]`` (integrated position error) for a PID. The same law as
+        :meth:`PidGains.command`.
 
     Examples
     --------
@@ -143,7 +175,12 @@ def pid_controller(gains: PidGains, *, name: str = "pid") -> control.StateSpace:
         )
     kp, kd, ki = np.diag(gains.kp), np.diag(gains.kd), np.diag(gains.ki)
     d = np.hstack([kp, kd, -kp, -kd])
-    inputs = [*_names("q_ref"), *_names("qd_ref"), *_names("q"), *_names("qd")]
+    inputs = [
+        *vector_signals("q_ref"),
+        *vector_signals("qd_ref"),
+        *vector_signals("q"),
+        *vector_signals("qd"),
+    ]
     if gains.is_pd:
         return control.ss(
             np.zeros((0, 0)),
@@ -151,7 +188,7 @@ def pid_controller(gains: PidGains, *, name: str = "pid") -> control.StateSpace:
             np.zeros((3, 0)),
             d,
             inputs=inputs,
-            outputs=_names("T_fb"),
+            outputs=vector_signals("T_fb"),
             name=name,
         )
     eye = np.eye(3)
@@ -162,7 +199,7 @@ def pid_controller(gains: PidGains, *, name: str = "pid") -> control.StateSpace:
         ki,
         d,
         inputs=inputs,
-        outputs=_names("T_fb"),
-        states=_names("xi"),
+        outputs=vector_signals("T_fb"),
+        states=vector_signals("xi"),
         name=name,
     )

@@ -14,24 +14,32 @@ the two differ only while the rotor's inertial torque exceeds the load torque).
 
 from __future__ import annotations
 
+import dataclasses
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import control
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik.drives.params import InductionMotorParams
-from rplik.drives.transmission import Transmission
+from rplik._validation import as_finite_array, as_trajectory
+from rplik.drives.params import InductionMotorParams, load_motor
+from rplik.drives.transmission import Transmission, default_transmissions, effective_efficiency
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
 
 __all__ = [
     "COULOMB_SMOOTHING",
     "JointDrives",
+    "PlantModel",
     "arm_plant",
     "bias_forces",
     "coulomb_smoothing_correction",
+    "default_drives",
     "joint_accelerations",
+    "vector_signals",
 ]
 
 #: Velocity scale (rad/s, m/s) of the Coulomb friction the *simulated* arm feels:
@@ -163,10 +171,9 @@ class JointDrives:
 
     def efficiency(self, power_W: ArrayLike) -> NDArray[np.float64]:
         """Effective efficiency of each transmission at motor-side power ``power_W`` (..., 3)."""
-        p = np.asarray(power_W, dtype=float)
-        return np.stack(
-            [t.effective_efficiency(p[..., j]) for j, t in enumerate(self.transmissions)], axis=-1
-        )
+        eta = np.array([t.efficiency for t in self.transmissions])
+        p0 = np.array([t.power_scale_W for t in self.transmissions])
+        return effective_efficiency(power_W, eta, p0)
 
     def reflected_inertia(self) -> NDArray[np.float64]:
         """Rotor inertia seen at each joint while driving, ``η r² J`` (kg·m², kg, kg)."""
@@ -214,20 +221,103 @@ def joint_accelerations(
     >>> np.allclose(arm.inverse_dynamics(q, qd, qdd), tau)
     True
     """
-    q2 = np.atleast_2d(np.asarray(q, dtype=float))
-    qd2 = np.atleast_2d(np.asarray(qd, dtype=float))
-    te = np.atleast_2d(np.asarray(T_e, dtype=float))
-    r, jm, bm, bt = drives.ratio, drives.rotor_inertia, drives.rotor_friction, drives.joint_viscous
-    eta = drives.efficiency(te * r * qd2)
-    m = arm.inertia(q2)
-    m = m.reshape(-1, 3, 3) + np.einsum("ni,ij->nij", eta * r**2 * jm, np.eye(3))
-    h = bias_forces(arm, q2, qd2).reshape(-1, 3)
-    rhs = eta * r * te - (eta * r**2 * bm + bt) * qd2 - h
-    qdd = np.linalg.solve(m, rhs[..., None])[..., 0]
-    tau = eta * r * (te - jm * r * qdd - bm * r * qd2) - bt * qd2
-    if np.ndim(q) == 1:
+    owner = "joint_accelerations"
+    model = PlantModel(arm, drives)
+    q2, single = as_trajectory(q, "q", owner=owner)
+    qd2 = as_finite_array(np.atleast_2d(np.asarray(qd, dtype=float)), "qd", q2.shape, owner)
+    te = as_finite_array(np.atleast_2d(np.asarray(T_e, dtype=float)), "T_e", q2.shape, owner)
+    qdd, tau = model.accelerations_and_torques(q2, qd2, te)
+    if single:
         return qdd[0], tau[0]
     return qdd, tau
+
+
+class PlantModel:
+    """The arm with its drive trains, prepared for a simulator's inner loop.
+
+    The one implementation of the plant's law (module docstring): :func:`joint_accelerations`,
+    the :func:`arm_plant` system and rplik's integrators (:mod:`rplik.ctrl.integrate`) all call
+    :meth:`accelerations`. Its methods are **unchecked**: they take float arrays of shape
+    ``(n, 3)`` and validate nothing (the constructor checks the types once).
+
+    Parameters
+    ----------
+    arm : CylindricalManipulator
+        The arm.
+    drives : JointDrives
+        Motors and transmissions.
+
+    Examples
+    --------
+    >>> drives = default_drives()
+    >>> model = PlantModel(CylindricalManipulator(), drives)
+    >>> q, qd, te = np.array([[0.0, 0.3, 0.4]]), np.zeros((1, 3)), np.array([[0.0, 3.2, 0.0]])
+    >>> bool(np.allclose(model.accelerations(q, qd, te),
+    ...                  joint_accelerations(model.arm, drives, q, qd, te)[0]))
+    True
+    """
+
+    __slots__ = ("arm", "bm", "bt", "drives", "eta", "jm", "p0", "r")
+
+    def __init__(self, arm: CylindricalManipulator, drives: JointDrives) -> None:
+        _check_types(arm, drives, "PlantModel")
+        self.arm, self.drives = arm, drives
+        self.r, self.jm = drives.ratio, drives.rotor_inertia
+        self.bm, self.bt = drives.rotor_friction, drives.joint_viscous
+        self.eta = np.array([t.efficiency for t in drives.transmissions])
+        self.p0 = np.array([t.power_scale_W for t in drives.transmissions])
+
+    def _terms(self, q, qd, te):  # type: ignore[no-untyped-def]
+        r = self.r
+        eta = effective_efficiency(te * r * qd, self.eta, self.p0)
+        m_arm, h = self.arm.inertia_and_bias(q, qd)
+        m = m_arm + np.einsum("ni,ij->nij", eta * r**2 * self.jm, np.eye(3))
+        h = h + coulomb_smoothing_correction(self.arm, qd)  # = bias_forces(arm, q, qd)
+        rhs = eta * r * te - (eta * r**2 * self.bm + self.bt) * qd - h
+        return np.linalg.solve(m, rhs[..., None])[..., 0], eta
+
+    def accelerations(
+        self, q: NDArray[np.float64], qd: NDArray[np.float64], T_e: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """Joint accelerations ``(n, 3)`` under motor torques ``T_e`` ``(n, 3)``, N·m (unchecked)."""
+        return self._terms(q, qd, T_e)[0]
+
+    def accelerations_and_torques(
+        self, q: NDArray[np.float64], qd: NDArray[np.float64], T_e: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Accelerations and the joint torque/forces applied to the arm, both ``(n, 3)``."""
+        qdd, eta = self._terms(q, qd, T_e)
+        r, jm, bm, bt = self.r, self.jm, self.bm, self.bt
+        tau = eta * r * (T_e - jm * r * qdd - bm * r * qd) - bt * qd
+        return qdd, tau
+
+
+def _check_types(arm: Any, drives: Any, owner: str) -> None:
+    if not isinstance(arm, CylindricalManipulator):
+        raise ParameterError(
+            f"The 'arm' argument of {owner} must be a CylindricalManipulator. "
+            f"Got {type(arm).__name__} instead."
+        )
+    if not isinstance(drives, JointDrives):
+        raise ParameterError(
+            f"The 'drives' argument of {owner} must be a JointDrives. "
+            f"Got {type(drives).__name__} instead."
+        )
+
+
+def model_from_params(
+    params: Mapping[str, Any], default: PlantModel, arm_key: str = "arm", drives_key: str = "drives"
+) -> PlantModel:
+    """The :class:`PlantModel` a python-control ``params`` dict asks for (``default`` if none).
+
+    Lets ``control.input_output_response(sys, ..., params={"arm": other_arm})`` simulate
+    another arm without rebuilding the system.
+    """
+    arm = params.get(arm_key, default.arm)
+    drives = params.get(drives_key, default.drives)
+    if arm is default.arm and drives is default.drives:
+        return default
+    return PlantModel(arm, drives)
 
 
 def arm_plant(
@@ -247,10 +337,11 @@ def arm_plant(
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs ``T_e1, T_e2, T_e3`` (N·m, motor electromagnetic torques);
-        states ``q1, q2, q3, qd1, qd2, qd3``;
-        outputs ``q1, q2, q3`` (rad, m, m), ``qd1, qd2, qd3`` (rad/s, m/s, m/s) and
-        ``omega_m1, omega_m2, omega_m3`` (motor speeds, rad/s).
+        Inputs ``T_e[0..2]`` (N·m, motor electromagnetic torques);
+        states ``q[0..2], qd[0..2]``;
+        outputs ``q[0..2]`` (rad, m, m), ``qd[0..2]`` (rad/s, m/s, m/s) and
+        ``omega_m[0..2]`` (motor speeds, rad/s). Parameters ``arm`` and ``drives`` (default:
+        the arguments) may be overridden in ``control.input_output_response(..., params=)``.
 
     Examples
     --------
@@ -260,34 +351,68 @@ def arm_plant(
     >>> plant.ninputs, plant.nstates, plant.noutputs
     (3, 6, 9)
     """
-    if not isinstance(arm, CylindricalManipulator):
-        raise ParameterError(
-            f"The 'arm' argument of arm_plant must be a CylindricalManipulator. "
-            f"Got {type(arm).__name__} instead."
-        )
-    if not isinstance(drives, JointDrives):
-        raise ParameterError(
-            f"The 'drives' argument of arm_plant must be a JointDrives. "
-            f"Got {type(drives).__name__} instead."
-        )
-    r = drives.ratio
+    model = PlantModel(arm, drives)
+    cache = [model]
 
     def updfcn(t, x, u, prm):
-        qdd, _ = joint_accelerations(arm, drives, x[:3], x[3:], u)
-        return np.concatenate([x[3:], qdd])
+        m = model_from_params(prm, model)
+        if m is not model and m.arm is cache[0].arm and m.drives is cache[0].drives:
+            m = cache[0]  # the same params again: reuse their prepared model
+        cache[0] = m
+        qdd = m.accelerations(x[None, :3], x[None, 3:], u[None, :])
+        return np.concatenate([x[3:], qdd[0]])
 
     def outfcn(t, x, u, prm):
-        return np.concatenate([x, r * x[3:]])
+        return np.concatenate([x, model_from_params(prm, model).r * x[3:]])
 
     return control.nlsys(
         updfcn,
         outfcn,
-        inputs=["T_e1", "T_e2", "T_e3"],
-        outputs=[*_names("q"), *_names("qd"), *_names("omega_m")],
-        states=[*_names("q"), *_names("qd")],
+        inputs=vector_signals("T_e"),
+        outputs=[*vector_signals("q"), *vector_signals("qd"), *vector_signals("omega_m")],
+        states=[*vector_signals("q"), *vector_signals("qd")],
+        params={"arm": arm, "drives": drives},
         name=name,
     )
 
 
-def _names(prefix: str) -> list[str]:
-    return [f"{prefix}{j}" for j in (1, 2, 3)]
+def vector_signals(name: str, n: int = 3) -> list[str]:
+    """python-control's vector signal names ``name[0] .. name[n-1]``.
+
+    Examples
+    --------
+    >>> vector_signals("q")
+    ['q[0]', 'q[1]', 'q[2]']
+    """
+    return [f"{name}[{i}]" for i in range(n)]
+
+
+def default_drives(motor: str = "Imc112M04", temperature_C: float = 95.0) -> JointDrives:
+    """rplik's drive trains for the paper's arm: three equal motors, gear + two lead screws.
+
+    The rotor friction ``B`` is set from the record's friction loss at rated speed
+    (``B = P_friction / ω_rated²``) when the record has rated data.
+
+    Parameters
+    ----------
+    motor : str, optional
+        A :func:`rplik.drives.list_motors` name (default the 4 kW ``"Imc112M04"``).
+    temperature_C : float, optional
+        Winding temperature, degC (records without temperature data are used as stored).
+
+    Returns
+    -------
+    JointDrives
+
+    Examples
+    --------
+    >>> d = default_drives()
+    >>> d.motors[0].name, round(d.motors[0].B, 5)
+    ('Imc112M04', 0.00267)
+    """
+    m = load_motor(motor)
+    if m.rated is not None:
+        m = m.at_temperature(temperature_C)
+        w = m.rated.n_rpm * 2.0 * math.pi / 60.0
+        m = dataclasses.replace(m, B=m.rated.P_friction_W / w**2)
+    return JointDrives((m, m, m), default_transmissions())

@@ -14,15 +14,65 @@ machines), current and voltage limits, parameter mismatch, the PWM inverter.
 
 from __future__ import annotations
 
+import math
+
 import control
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import check_positive
 from rplik.drives.foc import FocTuning
 from rplik.drives.motor import _check_params
 from rplik.drives.params import InductionMotorParams
 
-__all__ = ["reduced_speed_drive", "reduced_torque_drive"]
+__all__ = [
+    "reduced_speed_drive",
+    "reduced_torque_drive",
+    "torque_lag_held",
+    "torque_lag_rate",
+]
+
+
+def torque_lag_rate(T_ref: ArrayLike, T_e: ArrayLike, bandwidth: float) -> NDArray[np.float64]:
+    """``dT_e/dt = w_c (T_ref - T_e)``: the closed current loop's lag (unchecked).
+
+    The law :func:`reduced_torque_drive` realises as a state-space system; simulators call
+    this function so the lag is written once.
+
+    Parameters
+    ----------
+    T_ref, T_e : array_like
+        Commanded and produced electromagnetic torques, N·m.
+    bandwidth : float
+        ``w_c``, the current-loop bandwidth, rad/s.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``dT_e/dt``, N·m/s.
+
+    Examples
+    --------
+    >>> torque_lag_rate(np.array([2.0]), np.array([1.0]), 100.0).tolist()
+    [100.0]
+    """
+    return bandwidth * (T_ref - T_e)
+
+
+def torque_lag_held(
+    T_e0: NDArray[np.float64], T_ref: NDArray[np.float64], bandwidth: float, t: float
+) -> NDArray[np.float64]:
+    """The lag's exact response ``t`` seconds after ``T_e0`` with ``T_ref`` held (unchecked).
+
+    ``T_e(t) = T_ref + (T_e0 - T_ref) exp(-w_c t)``, the solution of
+    :func:`torque_lag_rate` over a zero-order-hold interval.
+
+    Examples
+    --------
+    >>> round(float(torque_lag_held(np.array([0.0]), np.array([1.0]), 1.0, 1.0)[0]), 6)
+    0.632121
+    """
+    return T_ref + (T_e0 - T_ref) * math.exp(-bandwidth * t)
 
 
 def reduced_torque_drive(

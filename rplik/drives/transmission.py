@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from rplik._validation import check_in_interval, check_positive
 from rplik.exceptions import ParameterError
 
-__all__ = ["Transmission", "default_transmissions"]
+__all__ = ["Transmission", "default_transmissions", "effective_efficiency"]
 
 
 @dataclass(frozen=True)
@@ -108,8 +108,39 @@ class Transmission:
         >>> np.round(tr.effective_efficiency([1e3, -1e3]), 6).tolist()
         [0.9, 1.111111]
         """
-        x = np.tanh(np.asarray(power_W, dtype=float) / self.power_scale_W)
-        return np.exp(math.log(self.efficiency) * x)
+        return effective_efficiency(power_W, self.efficiency, self.power_scale_W)
+
+
+def effective_efficiency(
+    power_W: ArrayLike, efficiency: ArrayLike, power_scale_W: ArrayLike
+) -> NDArray[np.float64]:
+    """The smoothed efficiency law ``η ** tanh(P / P0)`` (the one place it is written).
+
+    ``η`` while the motor drives the joint (``P >> P0``), ``1/η`` while the joint back-drives
+    the motor (``P << -P0``). Unchecked and broadcasting, so a simulator's inner loop calls it
+    with the three joints' ``η`` and ``P0`` at once.
+
+    Parameters
+    ----------
+    power_W : array_like
+        Motor-side power ``P``, W.
+    efficiency : array_like
+        Forward efficiency ``η`` in (0, 1].
+    power_scale_W : array_like
+        ``P0`` of the smooth switch, W.
+
+    Returns
+    -------
+    numpy.ndarray
+        The effective efficiency, broadcast shape of the arguments.
+
+    Examples
+    --------
+    >>> np.round(effective_efficiency([1e3, -1e3, 0.0], 0.9, 5.0), 6).tolist()
+    [0.9, 1.111111, 1.0]
+    """
+    x = np.tanh(np.asarray(power_W, dtype=float) / power_scale_W)
+    return np.exp(np.log(efficiency) * x)
 
 
 def default_transmissions() -> tuple[Transmission, Transmission, Transmission]:

@@ -9,10 +9,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import as_finite_array, as_trajectory, check_positive
+from rplik._validation import as_finite_array, as_trajectory, check_choice, check_positive
 from rplik.exceptions import ParameterError, RplikWarning, ShapeError
 from rplik.manipulator import dynamics, kinematics
-from rplik.manipulator.links import TABLE1_LENGTHS, Link, default_links
+from rplik.manipulator.links import (
+    TABLE1_LENGTHS,
+    Link,
+    default_links,
+    links_from_base_parameters,
+)
 from rplik.manipulator.paper import paper_torques_eq17_19
 
 __all__ = ["DEFAULT_JOINT_LIMITS", "CylindricalManipulator"]
@@ -305,8 +310,23 @@ class CylindricalManipulator:
             + dynamics.friction(qd, self._pi)
         )
 
-    def _inertia_and_bias(self, q, qd):  # type: ignore[no-untyped-def]
-        """``M (n, 3, 3)`` and :meth:`bias_torques` ``(n, 3)`` of trusted ``(n, 3)`` arrays (no checks)."""
+    def inertia_and_bias(
+        self, q: NDArray[np.float64], qd: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``M(q)`` ``(n, 3, 3)`` and :meth:`bias_torques` ``(n, 3)``, **unchecked**.
+
+        The entry for a simulator's inner loop: ``q`` and ``qd`` must be float arrays of
+        shape ``(n, 3)`` (rad, m, m; /s); nothing is validated or converted. Everyone else
+        calls :meth:`inertia` and :meth:`bias_torques`, which check their arguments.
+
+        Examples
+        --------
+        >>> arm = CylindricalManipulator()
+        >>> q, qd = np.array([[0.1, 0.3, 0.4]]), np.array([[0.2, -0.1, 0.05]])
+        >>> m, h = arm.inertia_and_bias(q, qd)
+        >>> bool(np.allclose(m[0], arm.inertia(q[0])) and np.allclose(h, arm.bias_torques(q, qd)))
+        True
+        """
         return dynamics.inertia(q, self._pi, self._geo), self._bias_torques(q, qd)
 
     def _inverse_dynamics(self, q, qd, qdd):  # type: ignore[no-untyped-def]
@@ -410,11 +430,7 @@ class CylindricalManipulator:
         ([0.0, 0.0, 0.0], 'Negative friction set to zero: FC3 = -0.02.')
         """
         owner = "CylindricalManipulator.with_base_parameters"
-        if negative_friction not in ("raise", "zero"):
-            raise ParameterError(
-                f"The 'negative_friction' parameter of {owner} must be 'raise' or 'zero'. "
-                f"Got {negative_friction!r} instead."
-            )
+        check_choice(negative_friction, "negative_friction", ("raise", "zero"), owner)
         b = as_finite_array(beta, "beta", (11,), owner)
         zzr, mx3r, mz3, m2, m3 = b[:5]
         fv, fc = b[5:8].copy(), b[8:11].copy()
@@ -429,34 +445,9 @@ class CylindricalManipulator:
                 )
             warnings.warn(f"Negative friction set to zero: {listed}.", RplikWarning, stacklevel=2)
             fv, fc = np.maximum(fv, 0.0), np.maximum(fc, 0.0)
-        a = self.a2
-        base, carriage, arm3 = self.links
-        if m2 <= 0 or m3 <= 0:
-            raise ParameterError(
-                f"The masses in 'beta' must be positive. Got M2 = {m2!r} kg, M3 = {m3!r} kg."
-            )
-        mx3 = mx3r - a * m3
-        com3 = np.array([mx3 / m3, arm3.com[1], mz3 / m3])
-        new_arm3 = Link(m3, com3, arm3.inertia, arm3.name)
-        new_carriage = Link(m2, carriage.com, carriage.inertia, carriage.name)
-        p2, p3 = new_carriage.standard_parameters(), new_arm3.standard_parameters()
-        rest = p2[3] + p3[3] + 2 * a * (p2[6] + p3[6]) + a**2 * (m2 + m3)
-        zz1_origin = zzr - rest
-        c1 = base.com
-        zz1_com = zz1_origin - base.mass * (c1[0] ** 2 + c1[1] ** 2)
-        if zz1_com < 0:
-            raise ParameterError(
-                f"The base parameter ZZR = {zzr:.6g} kg·m² is smaller than the axial inertia "
-                f"links 2 and 3 already contribute ({rest:.6g} kg·m²): no physical arm has it."
-            )
-        inertia1 = base.inertia.copy()
-        inertia1[2, 2] = zz1_com
-        # Keep the triangle inequality: a flat disc has Ixx = Iyy = Izz / 2.
-        inertia1[0, 0] = max(inertia1[0, 0], zz1_com / 2)
-        inertia1[1, 1] = max(inertia1[1, 1], zz1_com / 2)
-        new_base = Link(base.mass, base.com, inertia1, base.name)
+        links = links_from_base_parameters(self.links, self.a2, zzr, mx3r, mz3, m2, m3)
         return self.replace(
-            links=(new_base, new_carriage, new_arm3),
+            links=links,
             viscous_friction=fv,
             coulomb_friction=fc,
         )

@@ -24,6 +24,7 @@ __all__ = [
     "TABLE1_MASSES",
     "Link",
     "default_links",
+    "links_from_base_parameters",
 ]
 
 #: Link masses of the paper's Table 1, kg (base turntable, vertical carriage, radial arm).
@@ -238,3 +239,71 @@ def default_links(
     # DH frame 3: origin at the tip, z3 radial outwards; the arm lies behind the tip.
     arm = Link(m[2], [0.0, 0.0, -length[2] / 2], _cylinder(m[2], r[2], length[2], 2), "arm")
     return base, carriage, arm
+
+
+def links_from_base_parameters(
+    links: tuple[Link, Link, Link],
+    a: float,
+    zzr: float,
+    mx3r: float,
+    mz3: float,
+    m2: float,
+    m3: float,
+) -> tuple[Link, Link, Link]:
+    """The links of an arm whose inertial base parameters are the given ones.
+
+    Link 3's mass and centre of mass and link 2's mass come from the base parameters; link 1's
+    axial inertia takes what remains of ``ZZR``; everything else is kept from ``links``.
+    Used by :meth:`rplik.manipulator.CylindricalManipulator.with_base_parameters`.
+
+    Parameters
+    ----------
+    links : tuple of three Link
+        The arm's current links.
+    a : float
+        The geometry's ``a2``, m.
+    zzr, mx3r, mz3, m2, m3 : float
+        The base parameters ZZR (kg·m²), MX3R, MZ3 (kg·m), M2, M3 (kg).
+
+    Returns
+    -------
+    tuple of three Link
+
+    Raises
+    ------
+    ParameterError
+        For non-positive masses or a ``ZZR`` that leaves link 1 a negative inertia.
+
+    Examples
+    --------
+    >>> links = default_links()
+    >>> new = links_from_base_parameters(links, 0.0, 10.0, 2.0, 1.0, 30.0, 20.0)
+    >>> [round(link.mass, 3) for link in new[1:]]
+    [30.0, 20.0]
+    """
+    base, carriage, arm3 = links
+    if m2 <= 0 or m3 <= 0:
+        raise ParameterError(
+            f"The masses in 'beta' must be positive. Got M2 = {m2!r} kg, M3 = {m3!r} kg."
+        )
+    mx3 = mx3r - a * m3
+    com3 = np.array([mx3 / m3, arm3.com[1], mz3 / m3])
+    new_arm3 = Link(m3, com3, arm3.inertia, arm3.name)
+    new_carriage = Link(m2, carriage.com, carriage.inertia, carriage.name)
+    p2, p3 = new_carriage.standard_parameters(), new_arm3.standard_parameters()
+    rest = p2[3] + p3[3] + 2 * a * (p2[6] + p3[6]) + a**2 * (m2 + m3)
+    zz1_origin = zzr - rest
+    c1 = base.com
+    zz1_com = zz1_origin - base.mass * (c1[0] ** 2 + c1[1] ** 2)
+    if zz1_com < 0:
+        raise ParameterError(
+            f"The base parameter ZZR = {zzr:.6g} kg·m² is smaller than the axial inertia "
+            f"links 2 and 3 already contribute ({rest:.6g} kg·m²): no physical arm has it."
+        )
+    inertia1 = base.inertia.copy()
+    inertia1[2, 2] = zz1_com
+    # Keep the triangle inequality: a flat disc has Ixx = Iyy = Izz / 2.
+    inertia1[0, 0] = max(inertia1[0, 0], zz1_com / 2)
+    inertia1[1, 1] = max(inertia1[1, 1], zz1_com / 2)
+    new_base = Link(base.mass, base.com, inertia1, base.name)
+    return (new_base, new_carriage, new_arm3)

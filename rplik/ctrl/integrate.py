@@ -1,0 +1,233 @@
+"""Fast integrators of the closed loop with reduced drives, continuous or sampled-data.
+
+:func:`rplik.ctrl.closed_loop` is the loop as python-control blocks; integrating it through
+:func:`control.input_output_response` pays python-control's per-block bookkeeping at every
+right-hand-side call. :class:`ReducedLoop` is the same loop as one numpy right-hand side
+assembled from the same laws, each written once: the plant
+(:meth:`rplik.ctrl.PlantModel.accelerations`), the control law
+(:meth:`rplik.ctrl.PidGains.command`) and the drive lag
+(:func:`rplik.drives.torque_lag_rate`, :func:`rplik.drives.torque_lag_held`).
+
+:func:`integrate_sampled` runs any discrete-time controller ``controller(k, t_k, q, qd) -> u``
+(:class:`SampledPid` is the PD/PID with feedforward) against the continuous plant and drives,
+its commands held between samples: the place for a block that estimates while it controls.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
+
+from rplik.ctrl.pid import PidGains
+from rplik.ctrl.plant import PlantModel
+from rplik.drives.reduced import torque_lag_held, torque_lag_rate
+from rplik.exceptions import SimulationError
+
+__all__ = ["ReducedLoop", "SampledPid", "integrate_continuous", "integrate_sampled"]
+
+#: A discrete-time controller: ``(k, t_k, q, qd) -> u`` (sample index, time in s, joint
+#: positions and velocities (3,), returned motor torque commands (3,) in N·m, held until the
+#: next sample).
+SampledController = Callable[[int, float, NDArray[np.float64], NDArray[np.float64]], NDArray]
+
+_SAMPLED_STEP = 0.5
+"""Largest Runge-Kutta step of :func:`integrate_sampled`, in units of ``1 / w_c``."""
+
+
+class ReducedLoop:
+    """The closed loop with reduced drives, as one numpy right-hand side.
+
+    States ``q, qd, T_e`` [, ``xi``]; the references and feedforward are interpolated between
+    samples with a cubic spline (smooth, so the implicit Radau integrator takes long steps
+    across the stiff current-loop lag).
+
+    Parameters
+    ----------
+    plant : PlantModel
+        The arm with its drive trains.
+    gains : PidGains
+        Feedback gains (a PID adds the integral states ``xi``).
+    bandwidth : float
+        Current-loop bandwidth ``w_c`` of the reduced drives, rad/s.
+    t : numpy.ndarray, shape (n,)
+        Sample times of the reference, s.
+    q_ref, qd_ref, T_ff : numpy.ndarray, shape (n, 3)
+        Reference (rad, m; /s) and feedforward torques (N·m) at ``t``.
+    """
+
+    def __init__(
+        self,
+        plant: PlantModel,
+        gains: PidGains,
+        bandwidth: float,
+        t: NDArray[np.float64],
+        q_ref: NDArray[np.float64],
+        qd_ref: NDArray[np.float64],
+        T_ff: NDArray[np.float64],
+    ) -> None:
+        self.plant, self.gains = plant, gains
+        self.pid = not gains.is_pd
+        self.wc = bandwidth
+        self.spline = CubicSpline(t, np.hstack([q_ref, qd_ref, T_ff]), axis=0)
+
+    @property
+    def state_labels(self) -> list[str]:
+        """State names, in the naming of :func:`rplik.ctrl.closed_loop`."""
+        names = [f"arm_q[{j}]" for j in range(3)] + [f"arm_qd[{j}]" for j in range(3)]
+        names += [f"drive{j}_T_e" for j in (1, 2, 3)]
+        return names + ([f"pid_xi[{j}]" for j in range(3)] if self.pid else [])
+
+    def from_interconnect_state(self, x: NDArray[np.float64], labels: list[str]) -> NDArray:
+        """Reorder a state vector of :func:`rplik.ctrl.closed_loop` into this loop's order."""
+        index = {name: k for k, name in enumerate(labels)}
+        return np.array([x[index[name]] for name in self.state_labels])
+
+    def refs(self, t: float) -> NDArray[np.float64]:
+        """``q_ref, qd_ref, T_ff`` at time ``t`` (9,)."""
+        return self.spline(t)
+
+    def accelerations(self, q: NDArray, qd: NDArray, te: NDArray) -> NDArray[np.float64]:
+        """Joint accelerations (3,) of the arm and its transmissions under motor torques ``te``."""
+        return self.plant.accelerations(q[None], qd[None], te[None])[0]
+
+    def command(self, q: NDArray, qd: NDArray, ref: NDArray, xi: NDArray | None) -> NDArray:
+        """Torque commands of the PD/PID plus feedforward for state ``q, qd``, integral ``xi``."""
+        return self.gains.command(ref[0:3] - q, ref[3:6] - qd, ref[6:9], xi if self.pid else None)
+
+    def rhs_at(self, x: NDArray[np.float64], ref: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The state derivative for state ``x`` and reference values ``ref`` (:meth:`refs`)."""
+        q, qd, te = x[0:3], x[3:6], x[6:9]
+        t_ref = self.command(q, qd, ref, x[9:12] if self.pid else None)
+        parts = [qd, self.accelerations(q, qd, te), torque_lag_rate(t_ref, te, self.wc)]
+        if self.pid:
+            parts.append(ref[0:3] - q)
+        return np.concatenate(parts)
+
+    def __call__(self, t: float, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        return self.rhs_at(x, self.refs(t))
+
+
+class SampledPid:
+    """The PD/PID plus feedforward of a :class:`ReducedLoop` as a sampled-data controller.
+
+    At sample ``k`` (time ``t_k``) it reads the reference, accumulates the integral
+    ``xi += e_k / rate`` (from the second sample on) and returns the command, which
+    :func:`integrate_sampled` holds until the next sample (no computation delay).
+
+    Parameters
+    ----------
+    loop : ReducedLoop
+        Supplies the reference, the feedforward and the control law.
+    rate_hz : float
+        Sample rate, Hz.
+    """
+
+    def __init__(self, loop: ReducedLoop, rate_hz: float) -> None:
+        self.loop = loop
+        self.period = 1.0 / rate_hz
+        self.xi = np.zeros(3)  # integral of the sampled error, rad·s or m·s
+
+    def __call__(self, k: int, t_k: float, q: NDArray, qd: NDArray) -> NDArray[np.float64]:
+        ref = self.loop.refs(t_k)
+        if self.loop.pid and k > 0:
+            self.xi = self.xi + (ref[0:3] - q) * self.period
+        return self.loop.command(q, qd, ref, self.xi)
+
+
+def integrate_continuous(
+    loop: ReducedLoop, t: NDArray[np.float64], x0: NDArray[np.float64], rtol: float, atol: float
+) -> NDArray[np.float64]:
+    """The continuous closed loop by Radau; the states at ``t``, ``(n, 9)`` or ``(n, 12)``."""
+    sol = solve_ivp(loop, (t[0], t[-1]), x0, method="Radau", t_eval=t, rtol=rtol, atol=atol)
+    if not sol.success:  # pragma: no cover - solver failure
+        raise SimulationError(f"The closed-loop simulation failed: {sol.message}")
+    return sol.y.T
+
+
+def integrate_sampled(
+    loop: ReducedLoop,
+    controller: SampledController,
+    t: NDArray[np.float64],
+    x0: NDArray[np.float64],
+    rate_hz: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The plant and drives of ``loop`` under ``controller`` sampled at ``rate_hz`` and held.
+
+    Between two instants of the union of controller and log times the command ``u`` is
+    constant, so each drive's lag is solved exactly (:func:`rplik.drives.torque_lag_held`)
+    and only the arm, which is not stiff, is integrated: classical Runge-Kutta with steps of
+    at most ``0.5 / w_c`` (0.27 ms for the default drives). Against scipy at rtol 1e-11 the
+    positions then agree to better than 1e-7 (2e-7 with ``1 / w_c`` steps, 1e-10 with
+    ``0.1 / w_c``), while holding the commands for 2 ms moves them by about 2e-4.
+
+    Parameters
+    ----------
+    loop : ReducedLoop
+        The plant and drives (its own controller is not used here).
+    controller : callable
+        ``controller(k, t_k, q, qd) -> u``, called at ``t_k = t[0] + k / rate_hz``.
+    t : numpy.ndarray, shape (n,)
+        Log times, s.
+    x0 : numpy.ndarray, shape (9,) or more
+        Initial ``q, qd, T_e``.
+    rate_hz : float
+        Controller rate, Hz.
+
+    Returns
+    -------
+    states : numpy.ndarray, shape (n, 9)
+        ``q, qd, T_e`` at ``t``.
+    held : numpy.ndarray, shape (n, 3)
+        The command held at each log time, N·m.
+    """
+    q, qd, te = x0[0:3].copy(), x0[3:6].copy(), x0[6:9].copy()
+    period = 1.0 / rate_hz
+    snap = 1e-9 * period
+    n_ctrl = int(np.floor((t[-1] - t[0]) / period * (1.0 + 1e-12))) + 1
+    t_ctrl = t[0] + period * np.arange(n_ctrl)
+    out = np.empty((t.size, 9))
+    held = np.empty((t.size, 3))
+    i_log = 0
+    for k in range(n_ctrl):
+        t_k = t_ctrl[k]
+        u = controller(k, t_k, q, qd)
+        last = k + 1 == n_ctrl
+        t_end = t[-1] if last else t_ctrl[k + 1]
+        t_now = t_k
+        # log times of this hold interval [t_k, t_end) (the last one includes its end); a log
+        # time within rounding of t_end (0.036 against 9 * 0.004) belongs to the next one
+        while i_log < t.size and (last or t[i_log] < t_end - snap):
+            q, qd, te = _advance_held(loop, q, qd, te, u, t[i_log] - t_now)
+            t_now = max(t_now, t[i_log])  # a log time snapped to t_k leaves the state at t_k
+            out[i_log] = np.concatenate([q, qd, te])
+            held[i_log] = u
+            i_log += 1
+        q, qd, te = _advance_held(loop, q, qd, te, u, t_end - t_now)
+    return out, held
+
+
+def _advance_held(loop, q, qd, te, u, span):  # type: ignore[no-untyped-def]
+    """Arm state and motor torques ``span`` seconds on, with the command ``u`` held."""
+    if span <= 0.0:
+        return q, qd, te
+    wc = loop.wc
+    steps = max(1, math.ceil(span / (_SAMPLED_STEP / wc)))
+    h = span / steps
+
+    def rhs(qq, vv, t):  # type: ignore[no-untyped-def]
+        return vv, loop.accelerations(qq, vv, torque_lag_held(te, u, wc, t))
+
+    for step in range(steps):
+        a = step * h
+        k1q, k1v = rhs(q, qd, a)
+        k2q, k2v = rhs(q + 0.5 * h * k1q, qd + 0.5 * h * k1v, a + 0.5 * h)
+        k3q, k3v = rhs(q + 0.5 * h * k2q, qd + 0.5 * h * k2v, a + 0.5 * h)
+        k4q, k4v = rhs(q + h * k3q, qd + h * k3v, a + h)
+        q = q + h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
+        qd = qd + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+    return q, qd, torque_lag_held(te, u, wc, span)
