@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 
 from rplik.ctrl import design_gains
+from rplik.ctrl.integrate import ReducedLoop
+from rplik.ctrl.loop import initial_state
+from rplik.ctrl.plant import PlantModel
 from rplik.datasets import load_encoder_log
 from rplik.drives import FocTuning
 from rplik.exceptions import NonFiniteError, ParameterError, ShapeError
 from rplik.manipulator import CylindricalManipulator
-from rplik.ctrl.integrate import ReducedLoop
-from rplik.ctrl.loop import initial_state
-from rplik.ctrl.plant import PlantModel
 from rplik.simulate import (
     SensorNoise,
     closed_loop,
