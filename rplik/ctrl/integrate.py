@@ -93,7 +93,7 @@ class ReducedLoop:
 
     def accelerations(self, q: NDArray, qd: NDArray, te: NDArray) -> NDArray[np.float64]:
         """Joint accelerations (3,) of the arm and its transmissions under motor torques ``te``."""
-        return self.plant.accelerations(q[None], qd[None], te[None])[0]
+        return self.plant.accelerations(q, qd, te)
 
     def command(self, q: NDArray, qd: NDArray, ref: NDArray, xi: NDArray | None) -> NDArray:
         """Torque commands of the PD/PID plus feedforward for state ``q, qd``, integral ``xi``."""

@@ -26,7 +26,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array, as_trajectory
 from rplik.drives.params import InductionMotorParams, load_motor
-from rplik.drives.transmission import Transmission, default_transmissions, effective_efficiency
+from rplik.drives.transmission import (
+    Transmission,
+    default_transmissions,
+    effective_efficiency,
+    smooth_efficiency,
+)
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
 
@@ -47,6 +52,8 @@ __all__ = [
 #: side makes implicit integrators chatter or stall at every velocity reversal; 1 mm/s
 #: (1 mrad/s) is below the encoders' velocity resolution at 1 kHz, so the logs cannot tell.
 COULOMB_SMOOTHING = 1e-3
+
+_EYE3 = np.eye(3)
 
 
 def bias_forces(arm: CylindricalManipulator, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
@@ -238,7 +245,7 @@ class PlantModel:
     The one implementation of the plant's law (module docstring): :func:`joint_accelerations`,
     the :func:`arm_plant` system and rplik's integrators (:mod:`rplik.ctrl.integrate`) all call
     :meth:`accelerations`. Its methods are **unchecked**: they take float arrays of shape
-    ``(n, 3)`` and validate nothing (the constructor checks the types once).
+    ``(3,)`` or ``(n, 3)`` and validate nothing (the constructor checks the types once).
 
     Parameters
     ----------
@@ -257,35 +264,43 @@ class PlantModel:
     True
     """
 
-    __slots__ = ("arm", "bm", "bt", "drives", "eta", "jm", "p0", "r")
+    __slots__ = ("arm", "bm", "bt", "drives", "jm", "log_eta", "p0", "r")
 
     def __init__(self, arm: CylindricalManipulator, drives: JointDrives) -> None:
         _check_types(arm, drives, "PlantModel")
         self.arm, self.drives = arm, drives
         self.r, self.jm = drives.ratio, drives.rotor_inertia
         self.bm, self.bt = drives.rotor_friction, drives.joint_viscous
-        self.eta = np.array([t.efficiency for t in drives.transmissions])
+        self.log_eta = np.log([t.efficiency for t in drives.transmissions])
         self.p0 = np.array([t.power_scale_W for t in drives.transmissions])
 
     def _terms(self, q, qd, te):  # type: ignore[no-untyped-def]
         r = self.r
-        eta = effective_efficiency(te * r * qd, self.eta, self.p0)
-        m_arm, h = self.arm.inertia_and_bias(q, qd)
-        m = m_arm + np.einsum("ni,ij->nij", eta * r**2 * self.jm, np.eye(3))
+        eta = smooth_efficiency(te * r * qd, self.log_eta, self.p0)
+        single = q.ndim == 1
+        m_arm, h = (
+            self.arm.inertia_and_bias(q[None], qd[None])
+            if single
+            else (self.arm.inertia_and_bias(q, qd))
+        )
+        if single:
+            m_arm, h = m_arm[0], h[0]
+        m = m_arm + (eta * r**2 * self.jm)[..., None] * _EYE3  # + diag(η r² J)
         h = h + coulomb_smoothing_correction(self.arm, qd)  # = bias_forces(arm, q, qd)
         rhs = eta * r * te - (eta * r**2 * self.bm + self.bt) * qd - h
-        return np.linalg.solve(m, rhs[..., None])[..., 0], eta
+        qdd = np.linalg.solve(m, rhs) if single else np.linalg.solve(m, rhs[..., None])[..., 0]
+        return qdd, eta
 
     def accelerations(
         self, q: NDArray[np.float64], qd: NDArray[np.float64], T_e: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        """Joint accelerations ``(n, 3)`` under motor torques ``T_e`` ``(n, 3)``, N·m (unchecked)."""
+        """Joint accelerations, shape of ``q``, under motor torques ``T_e`` (N·m); unchecked."""
         return self._terms(q, qd, T_e)[0]
 
     def accelerations_and_torques(
         self, q: NDArray[np.float64], qd: NDArray[np.float64], T_e: NDArray[np.float64]
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Accelerations and the joint torque/forces applied to the arm, both ``(n, 3)``."""
+        """Accelerations and the joint torque/forces applied to the arm, shape of ``q``."""
         qdd, eta = self._terms(q, qd, T_e)
         r, jm, bm, bt = self.r, self.jm, self.bm, self.bt
         tau = eta * r * (T_e - jm * r * qdd - bm * r * qd) - bt * qd
@@ -359,8 +374,7 @@ def arm_plant(
         if m is not model and m.arm is cache[0].arm and m.drives is cache[0].drives:
             m = cache[0]  # the same params again: reuse their prepared model
         cache[0] = m
-        qdd = m.accelerations(x[None, :3], x[None, 3:], u[None, :])
-        return np.concatenate([x[3:], qdd[0]])
+        return np.concatenate([x[3:], m.accelerations(x[:3], x[3:], u)])
 
     def outfcn(t, x, u, prm):
         return np.concatenate([x, model_from_params(prm, model).r * x[3:]])

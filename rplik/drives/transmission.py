@@ -21,7 +21,12 @@ from numpy.typing import ArrayLike, NDArray
 from rplik._validation import check_in_interval, check_positive
 from rplik.exceptions import ParameterError
 
-__all__ = ["Transmission", "default_transmissions", "effective_efficiency"]
+__all__ = [
+    "Transmission",
+    "default_transmissions",
+    "effective_efficiency",
+    "smooth_efficiency",
+]
 
 
 @dataclass(frozen=True)
@@ -139,8 +144,20 @@ def effective_efficiency(
     >>> np.round(effective_efficiency([1e3, -1e3, 0.0], 0.9, 5.0), 6).tolist()
     [0.9, 1.111111, 1.0]
     """
-    x = np.tanh(np.asarray(power_W, dtype=float) / power_scale_W)
-    return np.exp(np.log(efficiency) * x)
+    return smooth_efficiency(np.asarray(power_W, dtype=float), np.log(efficiency), power_scale_W)
+
+
+def smooth_efficiency(
+    power_W: NDArray[np.float64], log_efficiency: ArrayLike, power_scale_W: ArrayLike
+) -> NDArray[np.float64]:
+    """:func:`effective_efficiency` from ``log(η)``, unconverted: for an inner loop.
+
+    Examples
+    --------
+    >>> float(smooth_efficiency(np.array(1e3), np.log(0.9), 5.0)) == 0.9
+    True
+    """
+    return np.exp(log_efficiency * np.tanh(power_W / power_scale_W))
 
 
 def default_transmissions() -> tuple[Transmission, Transmission, Transmission]:
