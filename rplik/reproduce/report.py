@@ -139,7 +139,7 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
         "correct dynamics (`docs/model.md`).",
         (
             "- Trajectory: the shipped dataset `helix` (`datasets/helix/`, made by "
-            "`python -m rplik.datasets.build helix` from the default helix below)."
+            "`python tools/build_datasets.py helix --in-place` from the default helix below)."
             if cfg.trajectory == "shipped"
             else "- Trajectory: generated from the helix below."
         ),

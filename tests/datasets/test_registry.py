@@ -15,10 +15,11 @@ import pytest
 import tomllib
 
 from rplik.datasets import dataset_path, list_datasets, load_dataset, registry
-from rplik.datasets.build import BUILDERS, build
 from rplik.exceptions import DataFormatError, ParameterError
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tools"))
+from build_datasets import BUILDERS, build  # noqa: E402  (tools/ is not part of the package)
 
 
 @pytest.mark.parametrize("name", list_datasets())
@@ -27,7 +28,7 @@ def test_every_shipped_dataset_loads(name):
     assert len(df) > 0 and df.index.name == "t_s"
     folder = dataset_path(name)
     readme = folder.joinpath("README.md").read_text()
-    assert "python -m rplik.datasets.build" in readme or "python -m rplik" in readme
+    assert "python tools/build_datasets.py" in readme or "python -m rplik" in readme
     sums = registry.read_checksums(folder.joinpath("SHA256SUMS").read_text(), name)
     assert f"{name}.csv" in sums
     for fname, digest in sums.items():
