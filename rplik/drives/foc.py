@@ -35,7 +35,7 @@ import control
 import numpy as np
 from numpy.typing import NDArray
 
-from rplik._validation import check_positive
+from rplik._validation import check_choice, check_positive
 from rplik.drives.motor import _check_params, induction_motor
 from rplik.drives.params import InductionMotorParams
 from rplik.exceptions import ParameterError
@@ -172,10 +172,7 @@ def foc_controller(
     ['T_ref', 'i_sd', 'i_sq', 'omega_m']
     """
     params = _check_params(params, "foc_controller")
-    if mode not in ("torque", "speed"):
-        raise ParameterError(
-            f"The 'mode' argument of foc_controller must be 'torque' or 'speed'. Got {mode!r}."
-        )
+    check_choice(mode, "mode", ("torque", "speed"), "foc_controller")
     tuning = FocTuning() if tuning is None else tuning
     g = tuning.gains(params)
     p, rr, lr, lm = params.pole_pairs, params.Rr, params.Lr, params.Lm

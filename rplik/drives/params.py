@@ -23,7 +23,7 @@ from functools import lru_cache
 from importlib import resources
 from typing import Any
 
-from rplik._validation import check_in_interval, check_positive
+from rplik._validation import check_choice, check_in_interval, check_integer, check_positive
 from rplik.exceptions import ParameterError
 
 __all__ = ["InductionMotorParams", "RatedData", "list_motors", "load_motor"]
@@ -140,11 +140,7 @@ class InductionMotorParams:
             object.__setattr__(self, key, check_positive(getattr(self, key), key, _OWNER))
         object.__setattr__(self, "B", check_positive(self.B, "B", _OWNER, strict=False))
         p = self.pole_pairs
-        if isinstance(p, bool) or not isinstance(p, int) or p < 1:
-            raise ParameterError(
-                f"The 'pole_pairs' parameter of {_OWNER} must be a positive int "
-                f"(pole PAIRS, not poles). Got {p!r} instead."
-            )
+        check_integer(p, "pole_pairs", _OWNER, minimum=1)  # pole PAIRS, not poles
 
     # --- derived quantities -------------------------------------------------
     @property
@@ -289,11 +285,7 @@ def load_motor(name: str, temperature_C: float | None = None) -> InductionMotorP
     0.1241
     """
     recs = _records()
-    if name not in recs:
-        raise ParameterError(
-            f"The 'name' argument of load_motor must be one of {sorted(recs)}. "
-            f"Got {name!r} instead."
-        )
+    check_choice(name, "name", sorted(recs), "load_motor")
     rec = dict(recs[name])
     rated = rec.pop("rated")
     rec.pop("catalogue", None)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import check_in_interval, check_positive
+from rplik._validation import check_choice, check_in_interval, check_positive
 from rplik.exceptions import ParameterError
 
 __all__ = [
@@ -69,11 +69,7 @@ class Transmission:
 
     def __post_init__(self) -> None:
         owner = "Transmission"
-        if self.kind not in ("gear", "leadscrew"):
-            raise ParameterError(
-                f"The 'kind' parameter of {owner} must be 'gear' or 'leadscrew'. "
-                f"Got {self.kind!r} instead."
-            )
+        check_choice(self.kind, "kind", ("gear", "leadscrew"), owner)
         check_positive(self.gear_ratio, "gear_ratio", owner)
         if self.kind == "leadscrew":
             if self.lead_m_per_rev is None:

@@ -28,7 +28,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from rplik.exceptions import ParameterError, WorkspaceError
+from rplik._validation import check_choice
+from rplik.exceptions import WorkspaceError
 
 __all__ = [
     "GEOMETRIES",
@@ -74,13 +75,7 @@ GEOMETRIES: dict[str, Geometry] = {
 
 def get_geometry(name: str) -> Geometry:
     """Look up a geometry by name, with a clear error for unknown names."""
-    try:
-        return GEOMETRIES[name]
-    except (KeyError, TypeError):
-        raise ParameterError(
-            f"The 'geometry' parameter of CylindricalManipulator must be one of "
-            f"{sorted(GEOMETRIES)}. Got {name!r} instead."
-        ) from None
+    return GEOMETRIES[check_choice(name, "geometry", sorted(GEOMETRIES), "CylindricalManipulator")]
 
 
 def fkine(q: NDArray[np.float64], geo: Geometry) -> NDArray[np.float64]:
