@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -320,21 +319,6 @@ def _check_types(arm: Any, drives: Any, owner: str) -> None:
         )
 
 
-def model_from_params(
-    params: Mapping[str, Any], default: PlantModel, arm_key: str = "arm", drives_key: str = "drives"
-) -> PlantModel:
-    """The :class:`PlantModel` a python-control ``params`` dict asks for (``default`` if none).
-
-    Lets ``control.input_output_response(sys, ..., params={"arm": other_arm})`` simulate
-    another arm without rebuilding the system.
-    """
-    arm = params.get(arm_key, default.arm)
-    drives = params.get(drives_key, default.drives)
-    if arm is default.arm and drives is default.drives:
-        return default
-    return PlantModel(arm, drives)
-
-
 def arm_plant(
     arm: CylindricalManipulator, drives: JointDrives, *, name: str = "arm"
 ) -> control.NonlinearIOSystem:
@@ -367,17 +351,19 @@ def arm_plant(
     (3, 6, 9)
     """
     model = PlantModel(arm, drives)
-    cache = [model]
+    cache = [model]  # the model of the last params seen (input_output_response repeats them)
+
+    def current(prm):  # type: ignore[no-untyped-def]
+        a, d = prm.get("arm", model.arm), prm.get("drives", model.drives)
+        if a is not cache[0].arm or d is not cache[0].drives:
+            cache[0] = model if (a is model.arm and d is model.drives) else PlantModel(a, d)
+        return cache[0]
 
     def updfcn(t, x, u, prm):
-        m = model_from_params(prm, model)
-        if m is not model and m.arm is cache[0].arm and m.drives is cache[0].drives:
-            m = cache[0]  # the same params again: reuse their prepared model
-        cache[0] = m
-        return np.concatenate([x[3:], m.accelerations(x[:3], x[3:], u)])
+        return np.concatenate([x[3:], current(prm).accelerations(x[:3], x[3:], u)])
 
     def outfcn(t, x, u, prm):
-        return np.concatenate([x, model_from_params(prm, model).r * x[3:]])
+        return np.concatenate([x, current(prm).r * x[3:]])
 
     return control.nlsys(
         updfcn,
