@@ -279,6 +279,12 @@ class SensorReadings:
     q, qd, qdd, tau, current : numpy.ndarray
         Positions from the counts (rad, m), velocities, accelerations, joint torque/forces
         (N·m, N) and motor currents (A), with the noise of :class:`SensorNoise`.
+
+    Examples
+    --------
+    >>> z = np.zeros((2, 3))
+    >>> SensorReadings(z.astype(np.int64), z, z, z, z, z).counts.dtype.name
+    'int64'
     """
 
     counts: NDArray[np.int64]

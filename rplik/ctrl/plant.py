@@ -379,6 +379,17 @@ def arm_plant(
 def vector_signals(name: str, n: int = 3) -> list[str]:
     """python-control's vector signal names ``name[0] .. name[n-1]``.
 
+    Parameters
+    ----------
+    name : str
+        The vector's name.
+    n : int, optional
+        Its length (default 3, one per joint).
+
+    Returns
+    -------
+    list of str
+
     Examples
     --------
     >>> vector_signals("q")

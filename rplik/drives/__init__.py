@@ -15,8 +15,13 @@ from rplik.drives.motor import (
     magnetic_energy,
 )
 from rplik.drives.params import InductionMotorParams, RatedData, list_motors, load_motor
-from rplik.drives.reduced import reduced_speed_drive, reduced_torque_drive
-from rplik.drives.transmission import Transmission, default_transmissions
+from rplik.drives.reduced import (
+    reduced_speed_drive,
+    reduced_torque_drive,
+    torque_lag_held,
+    torque_lag_rate,
+)
+from rplik.drives.transmission import Transmission, default_transmissions, effective_efficiency
 
 __all__ = [
     "FocTuning",
@@ -25,6 +30,7 @@ __all__ = [
     "Transmission",
     "currents_from_fluxes",
     "default_transmissions",
+    "effective_efficiency",
     "electrical_power",
     "equivalent_circuit",
     "foc_controller",
@@ -37,4 +43,6 @@ __all__ = [
     "rated_flux",
     "reduced_speed_drive",
     "reduced_torque_drive",
+    "torque_lag_held",
+    "torque_lag_rate",
 ]

@@ -67,6 +67,22 @@ def torque_lag_held(
     ``T_e(t) = T_ref + (T_e0 - T_ref) exp(-w_c t)``, the solution of
     :func:`torque_lag_rate` over a zero-order-hold interval.
 
+    Parameters
+    ----------
+    T_e0 : numpy.ndarray
+        Torques at the start of the interval, N·m.
+    T_ref : numpy.ndarray
+        The held command, N·m.
+    bandwidth : float
+        ``w_c``, rad/s.
+    t : float
+        Time since the start of the interval, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``T_e(t)``, N·m.
+
     Examples
     --------
     >>> round(float(torque_lag_held(np.array([0.0]), np.array([1.0]), 1.0, 1.0)[0]), 6)
