@@ -162,7 +162,9 @@ def foc_controller(
     control.NonlinearIOSystem
         Inputs ``T_ref`` or ``omega_ref``, ``i_sd, i_sq`` (A), ``omega_m`` (rad/s);
         outputs ``v_sd, v_sq`` (V, limited), ``w_frame`` (rad/s), ``T_cmd`` (N·m, limited);
-        states ``psi_hat`` (Wb), ``xi_d, xi_q`` (A·s) [, ``xi_w`` (rad)].
+        states ``psi_hat`` (Wb), ``xi_d, xi_q`` (A·s) [, ``xi_w`` (rad)]. Parameters
+        ``motor`` and ``tuning`` (default: the arguments) may be overridden in
+        ``control.input_output_response(..., params=)``.
 
     Examples
     --------
@@ -174,53 +176,77 @@ def foc_controller(
     params = _check_params(params, "foc_controller")
     check_choice(mode, "mode", ("torque", "speed"), "foc_controller")
     tuning = FocTuning() if tuning is None else tuning
-    g = tuning.gains(params)
-    p, rr, lr, lm = params.pole_pairs, params.Rr, params.Lr, params.Lm
-    sig_ls = params.sigma * params.Ls
-    kp, ki, psi_ref = g["kp_i"], g["ki_i"], g["psi_ref"]
-    k_flux = 1.5 * p * lm / lr
     speed = mode == "speed"
-    i_d_ref = psi_ref / lm
-    i_max = math.inf if tuning.i_max is None else float(tuning.i_max)
-    v_max = math.inf if tuning.v_max is None else float(tuning.v_max)
-    if i_max <= i_d_ref:
-        raise ParameterError(
-            f"The 'i_max' parameter of FocTuning ({i_max:g} A) must exceed the magnetising "
-            f"current psi_ref / Lm = {i_d_ref:.4g} A, or no torque current is left."
-        )
-    i_q_max = math.sqrt(i_max**2 - i_d_ref**2)
-    # back-calculation gains: 1 / (K_i T_t), T_t the loop's time constant
-    aw_i = tuning.current_bandwidth / ki if tuning.anti_windup else 0.0
-    aw_w = tuning.speed_bandwidth / g["ki_w"] if tuning.anti_windup else 0.0
 
-    def parts(x, u):
-        psi = max(x[0], 1e-3 * psi_ref)
-        t_free = g["kp_w"] * (u[0] - u[3]) + g["ki_w"] * x[3] if speed else u[0]
-        i_q_free = t_free / (k_flux * psi)
-        i_q_ref = min(max(i_q_free, -i_q_max), i_q_max)
-        t_cmd = i_q_ref * k_flux * psi
-        e_d, e_q = i_d_ref - u[1], i_q_ref - u[2]
-        i_sd, i_sq, w_m = u[1], u[2], u[3]
-        w = p * w_m + rr * lm * i_sq / (lr * psi)
-        v_d = kp * e_d + ki * x[1] - w * sig_ls * i_sq - lm * rr / lr**2 * psi
-        v_q = kp * e_q + ki * x[2] + w * sig_ls * i_sd + lm / lr * p * w_m * psi
-        scale = min(1.0, v_max / max(math.hypot(v_d, v_q), 1e-300))
-        return psi, t_free, t_cmd, e_d, e_q, w, v_d, v_q, scale
+    def laws(params, tuning):  # type: ignore[no-untyped-def]
+        """The controller's equations for one machine and tuning."""
+        g = tuning.gains(params)
+        p, rr, lr, lm = params.pole_pairs, params.Rr, params.Lr, params.Lm
+        sig_ls = params.sigma * params.Ls
+        kp, ki, psi_ref = g["kp_i"], g["ki_i"], g["psi_ref"]
+        k_flux = 1.5 * p * lm / lr
+        i_d_ref = psi_ref / lm
+        i_max = math.inf if tuning.i_max is None else float(tuning.i_max)
+        v_max = math.inf if tuning.v_max is None else float(tuning.v_max)
+        if i_max <= i_d_ref:
+            raise ParameterError(
+                f"The 'i_max' parameter of FocTuning ({i_max:g} A) must exceed the magnetising "
+                f"current psi_ref / Lm = {i_d_ref:.4g} A, or no torque current is left."
+            )
+        i_q_max = math.sqrt(i_max**2 - i_d_ref**2)
+        # back-calculation gains: 1 / (K_i T_t), T_t the loop's time constant
+        aw_i = tuning.current_bandwidth / ki if tuning.anti_windup else 0.0
+        aw_w = tuning.speed_bandwidth / g["ki_w"] if tuning.anti_windup else 0.0
+
+        def parts(x, u):
+            psi = max(x[0], 1e-3 * psi_ref)
+            t_free = g["kp_w"] * (u[0] - u[3]) + g["ki_w"] * x[3] if speed else u[0]
+            i_q_free = t_free / (k_flux * psi)
+            i_q_ref = min(max(i_q_free, -i_q_max), i_q_max)
+            t_cmd = i_q_ref * k_flux * psi
+            e_d, e_q = i_d_ref - u[1], i_q_ref - u[2]
+            i_sd, i_sq, w_m = u[1], u[2], u[3]
+            w = p * w_m + rr * lm * i_sq / (lr * psi)
+            v_d = kp * e_d + ki * x[1] - w * sig_ls * i_sq - lm * rr / lr**2 * psi
+            v_q = kp * e_q + ki * x[2] + w * sig_ls * i_sd + lm / lr * p * w_m * psi
+            scale = min(1.0, v_max / max(math.hypot(v_d, v_q), 1e-300))
+            return psi, t_free, t_cmd, e_d, e_q, w, v_d, v_q, scale
+
+        def rates(x, u):
+            _, t_free, t_cmd, e_d, e_q, _, v_d, v_q, scale = parts(x, u)
+            d = [
+                rr / lr * (lm * u[1] - x[0]),
+                e_d + aw_i * (scale - 1.0) * v_d,
+                e_q + aw_i * (scale - 1.0) * v_q,
+            ]
+            if speed:
+                d.append(u[0] - u[3] + aw_w * (t_cmd - t_free))
+            return np.array(d)
+
+        def outs(x, u):
+            _, _, t_cmd, _, _, w, v_d, v_q, scale = parts(x, u)
+            return np.array([scale * v_d, scale * v_q, w, t_cmd])
+
+        return rates, outs
+
+    cache = [(params, tuning, *laws(params, tuning))]  # the laws of the last params seen
+
+    def current(prm):  # type: ignore[no-untyped-def]
+        m, tu = prm.get("motor", params), prm.get("tuning", tuning)
+        if m is not cache[0][0] or tu is not cache[0][1]:
+            if not isinstance(tu, FocTuning):
+                raise ParameterError(
+                    f"The 'tuning' parameter of foc_controller must be a FocTuning. "
+                    f"Got {type(tu).__name__} instead."
+                )
+            cache[0] = (m, tu, *laws(_check_params(m, "foc_controller"), tu))
+        return cache[0]
 
     def updfcn(t, x, u, prm):
-        _, t_free, t_cmd, e_d, e_q, _, v_d, v_q, scale = parts(x, u)
-        d = [
-            rr / lr * (lm * u[1] - x[0]),
-            e_d + aw_i * (scale - 1.0) * v_d,
-            e_q + aw_i * (scale - 1.0) * v_q,
-        ]
-        if speed:
-            d.append(u[0] - u[3] + aw_w * (t_cmd - t_free))
-        return np.array(d)
+        return current(prm)[2](x, u)
 
     def outfcn(t, x, u, prm):
-        _, _, t_cmd, _, _, w, v_d, v_q, scale = parts(x, u)
-        return np.array([scale * v_d, scale * v_q, w, t_cmd])
+        return current(prm)[3](x, u)
 
     states = ["psi_hat", "xi_d", "xi_q"] + (["xi_w"] if speed else [])
     return control.nlsys(
@@ -229,6 +255,7 @@ def foc_controller(
         inputs=["omega_ref" if speed else "T_ref", "i_sd", "i_sq", "omega_m"],
         outputs=["v_sd", "v_sq", "w_frame", "T_cmd"],
         states=states,
+        params={"motor": params, "tuning": tuning},
         name=name,
     )
 

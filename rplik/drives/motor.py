@@ -176,7 +176,8 @@ def induction_motor(
         States ``psi_sd, psi_sq, psi_rd, psi_rq`` (Wb) [and ``omega_m`` (rad/s)];
         inputs ``v_sd, v_sq`` (V), ``w_frame`` (electrical rad/s), ``tau_load`` (N·m) or
         ``omega_m`` (rad/s); outputs ``omega_m`` (rad/s), ``T_e`` (N·m), ``i_sd, i_sq``
-        (A), ``psi_rd, psi_rq`` (Wb).
+        (A), ``psi_rd, psi_rq`` (Wb). Parameter ``motor`` (default: ``params``) may be
+        overridden in ``control.input_output_response(..., params=)``.
 
     Examples
     --------
@@ -193,20 +194,27 @@ def induction_motor(
     True
     """
     params = _check_params(params, "induction_motor")
-    p = params.pole_pairs
 
-    def outputs(x, u, omega_m):
-        i_s, _ = currents_from_fluxes(params, x[:4])
-        t_e = 1.5 * p * (x[0] * i_s[1] - x[1] * i_s[0])
+    checked = [params]  # the last 'motor' params seen, checked
+
+    def motor(prm):  # type: ignore[no-untyped-def]
+        m = prm.get("motor", params)
+        if m is not checked[0]:
+            checked[0] = _check_params(m, "induction_motor")
+        return checked[0]
+
+    def outputs(m, x, u, omega_m):  # type: ignore[no-untyped-def]
+        i_s, _ = currents_from_fluxes(m, x[:4])
+        t_e = 1.5 * m.pole_pairs * (x[0] * i_s[1] - x[1] * i_s[0])
         return np.array([omega_m, t_e, i_s[0], i_s[1], x[2], x[3]])
 
     if mechanical:
 
         def updfcn(t, x, u, prm):
-            return _motor_rhs(params, x, u, x[4], True)
+            return _motor_rhs(motor(prm), x, u, x[4], True)
 
         def outfcn(t, x, u, prm):
-            return outputs(x, u, x[4])
+            return outputs(motor(prm), x, u, x[4])
 
         return control.nlsys(
             updfcn,
@@ -214,14 +222,15 @@ def induction_motor(
             inputs=list(MOTOR_INPUTS),
             outputs=list(MOTOR_OUTPUTS),
             states=list(MOTOR_STATES),
+            params={"motor": params},
             name=name,
         )
 
     def updfcn_e(t, x, u, prm):
-        return _motor_rhs(params, x, u, u[3], False)
+        return _motor_rhs(motor(prm), x, u, u[3], False)
 
     def outfcn_e(t, x, u, prm):
-        return outputs(x, u, u[3])
+        return outputs(motor(prm), x, u, u[3])
 
     return control.nlsys(
         updfcn_e,
@@ -229,6 +238,7 @@ def induction_motor(
         inputs=["v_sd", "v_sq", "w_frame", "omega_m"],
         outputs=list(MOTOR_OUTPUTS),
         states=list(MOTOR_STATES[:4]),
+        params={"motor": params},
         name=name,
     )
 

@@ -140,3 +140,24 @@ def test_bad_limits_are_refused():
         FocTuning(v_max=-1.0)
     with pytest.raises(ParameterError, match="'anti_windup'"):
         FocTuning(anti_windup="yes")  # type: ignore[arg-type]
+
+
+def test_params_change_the_drive_like_rebuilding_it():
+    """The dq machine reads 'motor' and the FOC controller 'motor' and 'tuning' from params."""
+    slow = FocTuning(current_bandwidth=2 * np.pi * 100.0)
+    hot = MOTOR.at_temperature(150.0)
+    drv = foc_drive(MOTOR, mode="torque", mechanical=False)
+    x0 = foc_initial_state(drv, MOTOR, omega_m=60.0, T_e=5.0)
+    x = x0 + 0.01 * np.arange(x0.size)  # off the equilibrium, so every state matters
+    u = [8.0, 60.0]
+    for prm, rebuilt in [
+        ({"tuning": slow}, foc_drive(MOTOR, slow, mode="torque", mechanical=False)),
+        ({"motor": hot}, foc_drive(hot, mode="torque", mechanical=False)),
+    ]:
+        np.testing.assert_array_equal(
+            drv.dynamics(0.0, x, u, params=prm), rebuilt.dynamics(0.0, x, u)
+        )
+        np.testing.assert_array_equal(drv.output(0.0, x, u, params=prm), rebuilt.output(0.0, x, u))
+        assert not np.allclose(drv.dynamics(0.0, x, u, params=prm), drv.dynamics(0.0, x, u))
+    with pytest.raises(ParameterError, match="'tuning'"):
+        drv.dynamics(0.0, x, u, params={"tuning": "fast"})
