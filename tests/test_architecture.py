@@ -21,6 +21,7 @@ PACKAGE = ROOT / "rplik"
 LAYERS: dict[str, int] = {
     "rplik.exceptions": 0,
     "rplik._validation": 1,
+    "rplik._atomic": 1,
     # foundations: each stands on the two above alone
     "rplik.filters": 2,
     "rplik.metrics": 2,

@@ -42,6 +42,7 @@ import pandas as pd
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))  # build with this checkout's rplik, installed or not
 
+from rplik._atomic import atomic_write  # noqa: E402
 from rplik.datasets import save_encoder_log  # noqa: E402
 from rplik.datasets.registry import CHECKSUM_FILE  # noqa: E402
 from rplik.exceptions import ParameterError  # noqa: E402
@@ -405,10 +406,10 @@ def build(name: str, out: str | Path) -> Path:
     folder = Path(out) / name
     folder.mkdir(parents=True, exist_ok=True)
     df = builder.make()
-    save_encoder_log(df, folder / f"{name}.csv", metadata=builder.sidecar)
+    save_encoder_log(df, folder / f"{name}.csv", metadata=builder.sidecar, overwrite=True)
     files = sorted(p for p in folder.iterdir() if p.name.endswith((".csv", ".yaml", ".json")))
     sums = "".join(f"{_sha256(p)}  {p.name}\n" for p in files)
-    (folder / CHECKSUM_FILE).write_text(sums, encoding="utf-8")
+    atomic_write(folder / CHECKSUM_FILE, sums, overwrite=True)
     columns = ", ".join(f"`{c}`" for c in ["t_s", *df.columns])
     readme = f"""# {name}
 
@@ -431,7 +432,7 @@ def build(name: str, out: str | Path) -> Path:
 ```
 {sums}```
 """
-    (folder / "README.md").write_text(readme, encoding="utf-8")
+    atomic_write(folder / "README.md", readme, overwrite=True)
     return folder
 
 
