@@ -18,10 +18,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import check_in_interval, check_positive
+from rplik._validation import check_choice, check_in_interval, check_positive
 from rplik.exceptions import ParameterError
 
-__all__ = ["Transmission", "default_transmissions"]
+__all__ = [
+    "Transmission",
+    "default_transmissions",
+    "effective_efficiency",
+    "smooth_efficiency",
+]
 
 
 @dataclass(frozen=True)
@@ -64,11 +69,7 @@ class Transmission:
 
     def __post_init__(self) -> None:
         owner = "Transmission"
-        if self.kind not in ("gear", "leadscrew"):
-            raise ParameterError(
-                f"The 'kind' parameter of {owner} must be 'gear' or 'leadscrew'. "
-                f"Got {self.kind!r} instead."
-            )
+        check_choice(self.kind, "kind", ("gear", "leadscrew"), owner)
         check_positive(self.gear_ratio, "gear_ratio", owner)
         if self.kind == "leadscrew":
             if self.lead_m_per_rev is None:
@@ -108,8 +109,51 @@ class Transmission:
         >>> np.round(tr.effective_efficiency([1e3, -1e3]), 6).tolist()
         [0.9, 1.111111]
         """
-        x = np.tanh(np.asarray(power_W, dtype=float) / self.power_scale_W)
-        return np.exp(math.log(self.efficiency) * x)
+        return effective_efficiency(power_W, self.efficiency, self.power_scale_W)
+
+
+def effective_efficiency(
+    power_W: ArrayLike, efficiency: ArrayLike, power_scale_W: ArrayLike
+) -> NDArray[np.float64]:
+    """The smoothed efficiency law ``η ** tanh(P / P0)`` (the one place it is written).
+
+    ``η`` while the motor drives the joint (``P >> P0``), ``1/η`` while the joint back-drives
+    the motor (``P << -P0``). Unchecked and broadcasting, so a simulator's inner loop calls it
+    with the three joints' ``η`` and ``P0`` at once.
+
+    Parameters
+    ----------
+    power_W : array_like
+        Motor-side power ``P``, W.
+    efficiency : array_like
+        Forward efficiency ``η`` in (0, 1].
+    power_scale_W : array_like
+        ``P0`` of the smooth switch, W.
+
+    Returns
+    -------
+    numpy.ndarray
+        The effective efficiency, broadcast shape of the arguments.
+
+    Examples
+    --------
+    >>> np.round(effective_efficiency([1e3, -1e3, 0.0], 0.9, 5.0), 6).tolist()
+    [0.9, 1.111111, 1.0]
+    """
+    return smooth_efficiency(np.asarray(power_W, dtype=float), np.log(efficiency), power_scale_W)
+
+
+def smooth_efficiency(
+    power_W: NDArray[np.float64], log_efficiency: ArrayLike, power_scale_W: ArrayLike
+) -> NDArray[np.float64]:
+    """:func:`effective_efficiency` from ``log(η)``, unconverted: for an inner loop.
+
+    Examples
+    --------
+    >>> float(smooth_efficiency(np.array(1e3), np.log(0.9), 5.0)) == 0.9
+    True
+    """
+    return np.exp(log_efficiency * np.tanh(power_W / power_scale_W))
 
 
 def default_transmissions() -> tuple[Transmission, Transmission, Transmission]:
