@@ -27,6 +27,7 @@ LAYERS: dict[str, int] = {
     "rplik.metrics": 2,
     "rplik.noise": 2,
     "rplik.manipulator": 2,
+    "rplik.robots": 2,
     "rplik.drives": 2,
     "rplik.datasets": 2,
     # models built on one foundation
