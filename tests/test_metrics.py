@@ -88,7 +88,7 @@ def test_operation_counts_match_the_kernel(M, q):
     Ph = np.empty((2, M), dtype=object)
     E = np.empty((1, q), dtype=object)
     Counted.ops = {"add": 0, "mul": 0, "div": 0}
-    _kernels._step_r1.py_func(X, P, Counted(0.98), Z, H, 0, Ph, E, 0)
+    _kernels.step_r1.py_func(X, P, Counted(0.98), Z, H, 0, Ph, E, 0, M, q)
     c = rls_operation_counts(M, q)
     assert Counted.ops == {"add": c.additions, "mul": c.multiplications, "div": c.divisions}
 

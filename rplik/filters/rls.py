@@ -98,9 +98,9 @@ class RecursiveLeastSquares:
     array([ 1.5, -0.5])
     """
 
-    # The internal (M, q) view of the last x, kept out of __dict__: filterpy's Saver records
-    # every instance attribute, and this one is a cache, not state.
-    __slots__ = ("__dict__", "__weakref__", "_state_cache")
+    # The internal (M, q) view of the last x and the kernels' compile-time sizes, kept out of
+    # __dict__: filterpy's Saver records every instance attribute, and these are not state.
+    __slots__ = ("__dict__", "__weakref__", "_dims", "_state_cache")
 
     def __init__(
         self,
@@ -137,10 +137,19 @@ class RecursiveLeastSquares:
             self._x0 = np.zeros(self._layout.x_shape)
         else:
             self._x0 = self._layout.x_internal(self.x0, "x0").reshape(self._layout.x_shape).copy()
-        r = self._layout.r
-        self._L = np.empty((r, r))
-        self._W = np.empty((M, r))
+        r, q = self._layout.r, self._layout.q
+        # workspaces of the kernels, allocated once: update() and batch_filter() allocate only
+        # the arrays they hand out
         self._out = np.empty(2)
+        if r == 1:
+            self._G = np.empty((2, M))
+            self._dims = _kernels.static_dims(M, q)
+        else:
+            self._L = np.empty((r, r))
+            self._W = np.empty((M, r))
+            self._v = np.empty(r)
+        self._Xa = np.empty((M, q))
+        self._Pa = np.empty((M, M))
 
     def reset(self) -> None:
         """Return to ``x0`` and ``P0`` and forget the last step's quantities."""
@@ -195,7 +204,7 @@ class RecursiveLeastSquares:
     def predict(self) -> None:
         """Apply the forgetting factor: ``x_prior = x``, ``P_prior = P / λ_k``."""
         X, P = self._state()
-        lam_k = _kernels._effective_lambda(P, self._lam, self._max_trace)
+        lam_k = _kernels.effective_lambda(P, self._lam, self._max_trace)
         self.lam_k = lam_k
         self._x_before, self._P_before = X.copy(), P.copy()
         self.x_prior = X.reshape(self._layout.x_shape).copy()
@@ -265,24 +274,17 @@ class RecursiveLeastSquares:
         K = empty((M, r))
         Y = empty((r, q))
         S = empty((r, r))
-        status = _kernels.rls_step(
-            X,
-            P,
-            lam,
-            max_trace,
-            Z.reshape(r, q),
-            Hm.reshape(r, M),
-            Xn,
-            Pn,
-            Xp,
-            Pp,
-            K,
-            Y,
-            S,
-            self._L,
-            self._W,
-            self._out,
-        )
+        Hk = Hm.reshape(r, M)
+        Zk = Z.reshape(r, q)
+        if r == 1:
+            status = _kernels.rls_step_r1(
+                X, P, lam, max_trace, Zk, Hk, Xn, Pn, Xp, Pp, K, Y, S, self._G, self._out
+            )
+        else:
+            status = _kernels.rls_step_rows(
+                X, P, lam, max_trace, Zk, Hk, Xn, Pn, Xp, Pp, K, Y, S,
+                self._L, self._W, self._v, self._out,
+            )  # fmt: skip
         if status:
             check_finite_or_raise(status, type(self).__name__)
         if self._predicted:
@@ -360,38 +362,17 @@ class RecursiveLeastSquares:
         last = np.empty(2)  # lam_k and log-likelihood of the last sample
         if r == 1:  # the hot path, compiled per M
             failed = _kernels.rls_run_r1(
-                X,
-                P,
-                self._lam,
-                self._max_trace,
-                Zs.reshape(n, q),
-                Hm.reshape(n, M),
-                xs,
-                Ps,
-                Ks,
-                Ys.reshape(n, q),
-                Ss,
-                Pp_last,
-                last,
-                _kernels.static_dim(M),
-            )
+                X, P, self._lam, self._max_trace, Zs.reshape(n, q), Hm.reshape(n, M),
+                xs, Ps, Ks, Ys.reshape(n, q), Ss, Pp_last, last,
+                self._Xa, self._Pa, self._G, self._dims,
+            )  # fmt: skip
         else:
-            failed = _kernels.rls_run(
-                X,
-                P,
-                self._lam,
-                self._max_trace,
-                Zs,
-                Hm,
-                xs,
-                Ps,
-                Ks,
-                Ys,
-                Ss,
-                Pp_last,
-                last,
-                _kernels.static_dims(M, r),
-            )
+            work = (self._Xa, np.empty((M, q)), np.empty((M, q)), self._Pa, np.empty((M, M)))
+            work += (Pp_last, self._L, self._W, self._v)
+            failed = _kernels.rls_run_rows(
+                X, P, self._lam, self._max_trace, Zs, Hm, xs, Ps, Ks, Ys, Ss, Pp_last, last,
+                work, _kernels.static_dims(M, r),
+            )  # fmt: skip
         if failed >= 0:
             lay.zs_internal(zs)  # raise NonFiniteError naming the first bad value, if any
             lay.hs_internal(Hs, n)

@@ -6,6 +6,8 @@ RLS baseline, :func:`search_scalar_p0` (one bank for the whole grid).
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +24,13 @@ __all__ = ["PAPER_P0_GRID", "PredictionCost", "ScalarP0Search", "search_scalar_p
 #: P0 = 4.999 I (noise-free) and 8.999 I (noisy) without giving its grid; both lie on this one,
 #: which also spans the PSO bounds [0.01, 50]. This is an inference, not a documented setting.
 PAPER_P0_GRID = np.arange(1.0, 51.0) - 0.001
+
+
+def usable_cpus() -> int:
+    """Number of CPUs this process may run on (its affinity mask where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
 
 
 class PredictionCost:
@@ -41,6 +50,10 @@ class PredictionCost:
         Anti-windup bound passed to the filters.
     owner : str
         Name used in error messages.
+    threads : int, optional
+        Threads that evaluate slices of a bank in parallel (the kernels release the GIL);
+        default: the CPUs this process may use. Every filter is computed by the same code
+        whatever the slicing, so the costs do not depend on it.
 
     Notes
     -----
@@ -70,6 +83,8 @@ class PredictionCost:
         x0: ArrayLike | None = None,
         max_trace: float | None = None,
         owner: str = "PredictionCost",
+        *,
+        threads: int | None = None,
     ) -> None:
         self.layout = lay = Layout(dim_x, dim_z, shared_regressor, owner)
         self.Zs = lay.zs_internal(zs)
@@ -86,14 +101,51 @@ class PredictionCost:
             )
         self.sst = sst
         self.n_evaluations = 0
+        self._dims = _kernels.static_dims(lay.M, lay.q)
+        if threads is None:
+            threads = usable_cpus()
+        elif isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+            raise ParameterError(
+                f"The 'threads' parameter of {owner} must be an int >= 1 or None. "
+                f"Got {threads!r} instead."
+            )
+        self.threads = int(threads)
 
     def sse(self, P0diag: ArrayLike, lams: ArrayLike) -> NDArray[np.float64]:
         """Per-filter, per-output sums of squared a-priori errors, shape ``(B, dim_z)``."""
         P = np.ascontiguousarray(np.atleast_2d(np.asarray(P0diag, dtype=float)))
         lam = np.ascontiguousarray(np.broadcast_to(np.asarray(lams, dtype=float), P.shape[:1]))
-        out = _kernels.rls_bank_sse(P, lam, self.X0, self.Zs, self.Hs, self.max_trace)
-        self.n_evaluations += P.shape[0]
-        return out.reshape(P.shape[0], self.layout.dim_z)
+        B = P.shape[0]
+        lay = self.layout
+        M, r, q = lay.M, lay.r, lay.q
+        out = np.empty((B, r, q))
+        if r == 1:
+            Z2, H2, flat = self.Zs.reshape(-1, q), self.Hs.reshape(-1, M), out.reshape(B, q)
+
+            def run(b0: int, b1: int) -> None:
+                work = (np.empty((M, q)), np.empty((M, M)), np.empty((2, M)), np.empty((1, q)))
+                _kernels.rls_bank_sse_r1(
+                    P, lam, self.X0, Z2, H2, self.max_trace, b0, b1, flat, work, self._dims
+                )
+        else:
+
+            def run(b0: int, b1: int) -> None:
+                mq, mm, rr = (M, q), (M, M), (r, r)
+                work = tuple(np.empty(s) for s in (mq, mq, mq, mm, mm, mm, (M, r), (r, q), rr, rr))
+                work += (np.empty((M, r)), np.empty(r))
+                _kernels.rls_bank_sse_rows(
+                    P, lam, self.X0, self.Zs, self.Hs, self.max_trace, b0, b1, out, work
+                )
+
+        n_threads = min(self.threads, B)
+        if n_threads <= 1:
+            run(0, B)
+        else:  # contiguous slices: every filter costs the same (same data)
+            edges = np.linspace(0, B, n_threads + 1).round().astype(int)
+            with ThreadPoolExecutor(n_threads) as pool:
+                list(pool.map(run, edges[:-1].tolist(), edges[1:].tolist()))
+        self.n_evaluations += B
+        return out.reshape(B, lay.dim_z)
 
     def r2(self, P0diag: ArrayLike, lams: ArrayLike) -> NDArray[np.float64]:
         """R² per filter and output (Eq. 29), shape ``(B, dim_z)``."""

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from textbook import textbook_rls_run
 
 from rplik.exceptions import ConvergenceError
-from rplik.filters import RecursiveLeastSquares, _kernels
+from rplik.filters import RecursiveLeastSquares
 
 N = 10**6
 
@@ -36,7 +37,7 @@ def test_poor_excitation_textbook_blows_up_guarded_rls_stays_spd(rng):
     w = 0.01 * np.arange(N)
     Hs = np.column_stack([np.ones(N), np.sin(w), np.cos(w), np.ones(N)])
     zs = Hs @ [0.5, 1.0, 2.0, 0.5] + 0.01 * rng.normal(size=N)
-    steps = _kernels.textbook_rls_run(np.zeros(4), 100.0 * np.eye(4), 0.98, zs, Hs)
+    steps = textbook_rls_run(np.zeros(4), 100.0 * np.eye(4), 0.98, zs, Hs)
     assert steps < N  # the textbook Eq. 25 overflows (~35,000 steps)
     unguarded = RecursiveLeastSquares(4, lam=0.98, P0=100.0)
     with pytest.raises(ConvergenceError, match="max_trace"):
