@@ -42,10 +42,17 @@ def _pair(y_true: ArrayLike, y_pred: ArrayLike, owner: str) -> tuple[NDArray, ND
     return a, b
 
 
-def r2_score(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64]:
+def r2_score(
+    y_true: ArrayLike, y_pred: ArrayLike, *, constant: str = "raise"
+) -> float | NDArray[np.float64]:
     """Coefficient of determination per output (Eq. 29 of the RLSPSO paper).
 
-    ``R² = 1 - Σ (y - ŷ)² / Σ (y - ȳ)²``, computed per column.
+    ``R² = 1 - Σ (y - ŷ)² / Σ (y - ȳ)²``, computed per column. rplik has this one definition;
+    what differs between methods is which predictions ``ŷ`` are scored. For the recursive
+    estimators "the RLS R²" (the paper's cost J, ``PSOTunedRLS``, ``search_scalar_p0``, the
+    tables of ``rplik reproduce``, ``identify_kinematics(...).r2``) scores the one-step-ahead
+    predictions ``ŷ_k = H_k x_{k-1}`` (``FilterResult.z_pred``); the fit of the final estimate,
+    ``H_k x_n``, is reported under its own name (``r2_final``).
 
     Parameters
     ----------
@@ -53,6 +60,8 @@ def r2_score(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64
         Observed values, any unit.
     y_pred : array_like, same shape
         Predicted values, same unit.
+    constant : {"raise", "nan"}, default "raise"
+        What a constant output of ``y_true`` (R² undefined) gives: a ``ParameterError`` or NaN.
 
     Returns
     -------
@@ -78,11 +87,17 @@ def r2_score(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64
     >>> r2_score(np.column_stack([y, 2 * y]), np.column_stack([y, 2 * y + 1])).round(3).tolist()
     [1.0, 0.8]
     """
+    if constant not in ("raise", "nan"):
+        raise ParameterError(
+            "The 'constant' parameter of r2_score must be one of ['raise', 'nan']. "
+            f"Got {constant!r} instead."
+        )
     a, b = _pair(y_true, y_pred, "r2_score")
     sst = np.sum((a - a.mean(axis=0)) ** 2, axis=0)
-    if np.any(sst <= 0):
+    if np.any(sst <= 0) and constant == "raise":
         raise ParameterError("r2_score: an output of 'y_true' is constant, so R² is undefined.")
-    r2 = 1.0 - np.sum((a - b) ** 2, axis=0) / sst
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r2 = np.where(sst > 0, 1.0 - np.sum((a - b) ** 2, axis=0) / sst, np.nan)
     return float(r2) if a.ndim == 1 else r2
 
 
@@ -143,7 +158,7 @@ def _check_m(M: int, name: str = "M") -> int:
 def rls_operation_counts(M: int, n_outputs: int = 1) -> OperationCount:
     """Operations of one rplik RLS update with one regressor row, counted from its code.
 
-    The kernel (``rplik.filters._kernels._step_r1``) does, per sample, with ``q = n_outputs``:
+    The kernel (``rplik.filters._kernels.step.step_r1``) does, per sample, with ``q = n_outputs``:
     ``P h`` (M² mult, M² add, accumulating from 0), ``P h / λ`` (M mult),
     ``s = λ + hᵀ(P h)`` (M, M), ``1/s`` and ``1/λ`` (2 div), the innovations (qM, qM), the
     gains (M mult), the estimate update (qM, qM) and the upper triangle of ``P``

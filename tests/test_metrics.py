@@ -36,6 +36,15 @@ def test_metric_errors():
         r2_score([1.0, 2.0], [1.0])
     with pytest.raises(ParameterError, match="constant"):
         r2_score([1.0, 1.0], [1.0, 2.0])
+    with pytest.raises(ParameterError, match="'constant' parameter"):
+        r2_score([1.0, 2.0], [1.0, 2.0], constant="zero")
+
+
+def test_constant_output_can_give_nan():
+    y = np.array([[1.0, 0.0], [1.0, 1.0], [1.0, 3.0]])
+    r2 = r2_score(y, y + 0.1, constant="nan")
+    assert np.isnan(r2[0])
+    assert r2[1] == r2_score(y[:, 1], y[:, 1] + 0.1)
 
 
 class Counted:

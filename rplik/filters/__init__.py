@@ -1,5 +1,7 @@
 """Generic linear-in-parameters estimators: batch LS, RLS with forgetting, PSO-tuned RLS.
 
+Build one by name with :func:`make_estimator` (``"ls"``, ``"rls"``, ``"rlspso"``).
+
 Nothing here knows about robots: any problem ``z_k = H_k x + e_k`` fits. The shapes are listed
 in :mod:`rplik.filters.base`.
 """
@@ -8,12 +10,15 @@ from __future__ import annotations
 
 from rplik.filters.base import FilterResult
 from rplik.filters.batch import BatchLeastSquares
+from rplik.filters.factory import METHODS, PSO_DEFAULTS, make_estimator, pso_settings
 from rplik.filters.pso import PSO_PRESETS, PSOResult, PSOSettings, PSOTunedRLS
 from rplik.filters.rls import RecursiveLeastSquares
 from rplik.filters.search import PAPER_P0_GRID, PredictionCost, ScalarP0Search, search_scalar_p0
 
 __all__ = [
+    "METHODS",
     "PAPER_P0_GRID",
+    "PSO_DEFAULTS",
     "PSO_PRESETS",
     "BatchLeastSquares",
     "FilterResult",
@@ -23,5 +28,7 @@ __all__ = [
     "PredictionCost",
     "RecursiveLeastSquares",
     "ScalarP0Search",
+    "make_estimator",
+    "pso_settings",
     "search_scalar_p0",
 ]

@@ -21,11 +21,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rplik.exceptions import ParameterError, RplikError
+from rplik.filters.factory import METHODS, make_estimator, pso_settings
 
 __all__ = ["METHODS", "IdentifiabilityError", "LinearFit", "fit_linear", "friction_mask"]
-
-#: Estimation methods: batch least squares, recursive least squares, PSO-tuned RLS.
-METHODS: tuple[str, ...] = ("ls", "rls", "rlspso")
 
 #: Relative singular-value threshold (column-normalised regressor) below which a direction of
 #: the parameter space counts as not identified.
@@ -173,8 +171,9 @@ def fit_linear(
     P0 : float
         Initial covariance ``P0 I`` of RLS (parameter units² per effort unit²).
     pso : dict, optional
-        Keyword arguments for :class:`rplik.filters.PSOTunedRLS` (e.g. ``n_particles``,
-        ``iters``, ``n_runs``, ``bounds``, ``preset``).
+        Swarm settings of ``rlspso`` over :data:`rplik.filters.PSO_DEFAULTS` (e.g.
+        ``n_particles``, ``iters``, ``n_runs``, ``bounds``, ``preset``; see
+        :func:`rplik.filters.make_estimator`).
     seed : int or None
         Seed of the swarm.
 
@@ -189,8 +188,6 @@ def fit_linear(
     ParameterError
         If ``method`` is unknown or there are not more used rows than parameters.
     """
-    from rplik.filters import BatchLeastSquares, PSOTunedRLS, RecursiveLeastSquares
-
     _n, r, p = W.shape
     Wz = np.where(mask[:, :, None], W, 0.0)
     tz = np.where(mask, tau, 0.0)
@@ -201,8 +198,8 @@ def fit_linear(
     history = None
     pso_result = None
     settings: dict[str, Any] = {"method": method}
+    est = make_estimator(method, p, r, lam=lam, P0=P0, pso=pso, seed=seed)
     if method == "ls":
-        est = BatchLeastSquares(dim_x=p, dim_z=r)
         est.fit(tz, Wz)
         beta = np.asarray(est.x, dtype=float).copy()
         resid = b - A @ beta
@@ -211,14 +208,9 @@ def fit_linear(
         _, s, vt = np.linalg.svd(np.linalg.qr(A, mode="r"))
         cov = sigma2 * (vt.T / s**2) @ vt
     else:
-        if method == "rls":
-            est = RecursiveLeastSquares(dim_x=p, dim_z=r, lam=lam, P0=P0)
-        else:
-            kwargs = {"n_particles": 20, "iters": 10, "n_runs": 1, "bounds": (1e-2, 1e4)}
-            kwargs.update(pso or {})
-            est = PSOTunedRLS(dim_x=p, dim_z=r, lam=lam, P0=P0, seed=seed, **kwargs)
+        if method == "rlspso":
             pso_result = est.tune(tz, Wz)
-            settings["pso"] = {k: v for k, v in kwargs.items()}
+            settings["pso"] = pso_settings(pso)
             settings["P0_diag"] = pso_result.P0_diag.tolist()
         res = est.batch_filter(tz, Wz, store_covariance=False)
         history = np.asarray(res.x)

@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik.exceptions import ParameterError
+from rplik.filters import make_estimator, pso_settings
 from rplik.identification._common import check_signals
-from rplik.identification._linear import METHODS
 from rplik.manipulator import CylindricalManipulator
+from rplik.metrics import r2_score, rmse
 
 __all__ = ["KinematicsResult", "identify_kinematics"]
 
@@ -35,7 +35,14 @@ class KinematicsResult:
     method : str
         Estimator.
     r2, rmse : numpy.ndarray
-        R² and RMSE (rad, m, m) per joint on the identification log.
+        R² (:func:`rplik.metrics.r2_score`, Eq. 29) and RMSE (rad, m, m) per joint on the
+        identification log, of the method's own predictions: for ``rls`` and ``rlspso`` the
+        one-step-ahead predictions ``h_kᵀ θ_{k-1}`` (the RLS R², as the paper's cost J and
+        ``rplik reproduce`` score them), for ``ls`` the fit ``h_kᵀ θ``. NaN for a joint that
+        does not move.
+    r2_final : numpy.ndarray
+        R² per joint of the final ``theta`` on the identification log (equal to ``r2`` for
+        ``ls``), as :meth:`validate` scores another log.
     settings : dict
         Estimator settings.
     arm : CylindricalManipulator
@@ -61,6 +68,7 @@ class KinematicsResult:
     rmse: NDArray[np.float64]
     settings: dict[str, Any]
     arm: CylindricalManipulator
+    r2_final: NDArray[np.float64]
 
     def predict(self, p: ArrayLike) -> NDArray[np.float64]:
         """Joint values ``(n, 3)`` predicted from tip positions ``p`` ``(n, 3)`` (m)."""
@@ -71,17 +79,9 @@ class KinematicsResult:
     def validate(
         self, p: ArrayLike, q: ArrayLike
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """R² and RMSE per joint on another log."""
-        q = np.asarray(q, dtype=float)
-        return _scores(q, self.predict(p))
-
-
-def _scores(q: NDArray[np.float64], q_hat: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-    sse = np.sum((q - q_hat) ** 2, axis=0)
-    sst = np.sum((q - q.mean(axis=0)) ** 2, axis=0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r2 = np.where(sst > 0, 1.0 - sse / sst, np.nan)
-    return r2, np.sqrt(sse / q.shape[0])
+        """R² (:func:`rplik.metrics.r2_score`) and RMSE per joint of ``theta`` on another log."""
+        q_hat = self.predict(p)
+        return r2_score(q, q_hat, constant="nan"), rmse(q, q_hat)
 
 
 def identify_kinematics(
@@ -128,30 +128,34 @@ def identify_kinematics(
     >>> bool(np.all(res.r2 > 1 - 1e-12))
     True
     """
-    from rplik.filters import BatchLeastSquares, PSOTunedRLS, RecursiveLeastSquares
     from rplik.regressors import get_regressor
 
-    if method not in METHODS:
-        raise ParameterError(
-            f"The 'method' parameter must be one of {list(METHODS)}. Got {method!r} instead."
-        )
     arm = arm if arm is not None else CylindricalManipulator()
     p, q = check_signals("identify_kinematics", 3, p=p, q=q)
     H = get_regressor(regressor, arm)(p)
     M = H.shape[1]
+    est = make_estimator(method, M, 3, shared_regressor=True, lam=lam, P0=P0, pso=pso, seed=seed)
     settings: dict[str, Any] = {"method": method, "regressor": regressor}
     if method == "ls":
-        est = BatchLeastSquares(dim_x=M, dim_z=3, shared_regressor=True).fit(q, H)
-    elif method == "rls":
-        est = RecursiveLeastSquares(M, 3, lam=lam, P0=P0, shared_regressor=True)
-        est.batch_filter(q, H, store_covariance=False)
-        settings.update(lam=lam, P0=P0)
+        est.fit(q, H)
     else:
-        kwargs = {"n_particles": 20, "iters": 10, "n_runs": 1, **(pso or {})}
-        est = PSOTunedRLS(M, 3, lam=lam, shared_regressor=True, seed=seed, **kwargs)
-        tuning = est.tune(q, H)
-        est.batch_filter(q, H, store_covariance=False)
-        settings.update(lam=lam, P0_diag=tuning.P0_diag.tolist(), pso=kwargs)
+        if method == "rlspso":
+            tuning = est.tune(q, H)
+            settings.update(lam=lam, P0_diag=tuning.P0_diag.tolist(), pso=pso_settings(pso))
+        else:
+            settings.update(lam=lam, P0=P0)
+        q_ahead = est.batch_filter(q, H, store_covariance=False).z_pred
     theta = np.asarray(est.x, dtype=float).reshape(M, 3).copy()
-    r2, rmse = _scores(q, H @ theta)
-    return KinematicsResult(theta, regressor, method, r2, rmse, settings, arm)
+    q_fit = H @ theta
+    q_hat = q_fit if method == "ls" else q_ahead
+    r2_final = r2_score(q, q_fit, constant="nan")
+    return KinematicsResult(
+        theta,
+        regressor,
+        method,
+        r2_score(q, q_hat, constant="nan"),
+        rmse(q, q_hat),
+        settings,
+        arm,
+        r2_final,
+    )

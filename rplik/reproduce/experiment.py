@@ -22,9 +22,9 @@ from numpy.typing import NDArray
 from rplik.exceptions import ParameterError
 from rplik.filters import (
     PAPER_P0_GRID,
-    BatchLeastSquares,
     PSOTunedRLS,
     RecursiveLeastSquares,
+    make_estimator,
     search_scalar_p0,
 )
 from rplik.manipulator import CylindricalManipulator
@@ -293,13 +293,13 @@ def _identify(
 
     if "LS" in methods:
         start = time.perf_counter()
-        ls = BatchLeastSquares(dim_x=dim_x, dim_z=3, shared_regressor=True).fit(zs, hs)
+        ls = make_estimator("ls", dim_x, 3, shared_regressor=True).fit(zs, hs)
         cost = time.perf_counter() - start
         finish("LS", ls.x.copy(), hs @ ls.x, cost)
     if "RLS" in methods:
         start = time.perf_counter()
         search = search_scalar_p0(zs, hs, grid=config.p0_grid, shared_regressor=True)
-        rls = RecursiveLeastSquares(dim_x, 3, P0=search.best_p0, shared_regressor=True)
+        rls = make_estimator("rls", dim_x, 3, P0=search.best_p0, shared_regressor=True)
         res = rls.batch_filter(zs, hs)
         cost = time.perf_counter() - start
         finish(
@@ -312,15 +312,10 @@ def _identify(
         )
     if "RLSPSO" in methods:
         start = time.perf_counter()
-        tuner = PSOTunedRLS(
-            dim_x,
-            3,
-            shared_regressor=True,
-            preset=config.pso_preset,
-            n_particles=config.pso_particles,
-            iters=config.pso_iterations,
-            n_runs=config.pso_runs,
-            seed=int(seed.generate_state(1)[0]),
+        pso = {"preset": config.pso_preset, "n_particles": config.pso_particles}
+        pso.update(iters=config.pso_iterations, n_runs=config.pso_runs)
+        tuner = make_estimator(
+            "rlspso", dim_x, 3, shared_regressor=True, pso=pso, seed=int(seed.generate_state(1)[0])
         )
         tuning = tuner.tune(zs, hs, progress=progress)
         res = tuner.batch_filter(zs, hs)

@@ -7,7 +7,7 @@ import pytest
 from filters_data import make_problem
 
 from rplik.exceptions import ParameterError
-from rplik.filters import PAPER_P0_GRID, RecursiveLeastSquares, search_scalar_p0
+from rplik.filters import PAPER_P0_GRID, PredictionCost, RecursiveLeastSquares, search_scalar_p0
 
 
 def test_grid_costs_equal_individual_filters(rng):
@@ -36,3 +36,24 @@ def test_bad_grid(rng):
         search_scalar_p0(zs, Hs, [1.0, -1.0])
     with pytest.raises(ParameterError, match="'lam'"):
         search_scalar_p0(zs, Hs, lam=0.0)
+
+
+@pytest.mark.parametrize("shared", [True, False])
+def test_threads_give_the_serial_costs_bit_for_bit(rng, shared):
+    n, M = 300, 3
+    Hs = rng.normal(size=(n, M)) if shared else rng.normal(size=(n, 2, M))
+    zs = rng.normal(size=(n, 2))
+    P0 = rng.uniform(0.1, 10.0, size=(7, M))
+    lam = rng.uniform(0.9, 1.0, size=7)
+    serial = PredictionCost(zs, Hs, M, 2, shared, threads=1).sse(P0, lam)
+    for threads in (2, 3, 16):
+        np.testing.assert_array_equal(
+            PredictionCost(zs, Hs, M, 2, shared, threads=threads).sse(P0, lam), serial
+        )
+
+
+@pytest.mark.parametrize("threads", [0, 1.5, True])
+def test_bad_threads(rng, threads):
+    Hs = rng.normal(size=(20, 2))
+    with pytest.raises(ParameterError, match="'threads'"):
+        PredictionCost(Hs[:, 0], Hs, 2, 1, False, threads=threads)

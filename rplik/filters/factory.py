@@ -1,0 +1,108 @@
+"""One way to build an estimator by name: batch LS, RLS or PSO-tuned RLS.
+
+Every part of rplik that lets its user choose the method (``identify_rpp`` and the axis models,
+``identify_kinematics``, ``rplik reproduce``) builds it here, so a method name means the same
+estimator, with the same PSO settings, everywhere.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from rplik.exceptions import ParameterError
+from rplik.filters.batch import BatchLeastSquares
+from rplik.filters.pso import PSOTunedRLS
+from rplik.filters.rls import RecursiveLeastSquares
+
+__all__ = ["METHODS", "PSO_DEFAULTS", "make_estimator", "pso_settings"]
+
+#: Method names: batch least squares, recursive least squares, PSO-tuned RLS.
+METHODS: tuple[str, ...] = ("ls", "rls", "rlspso")
+
+#: Swarm settings of ``make_estimator("rlspso")`` unless ``pso`` names a preset: the ``"stable"``
+#: coefficients with a small swarm (20 particles, 10 iterations, 1 run: a few hundred filter
+#: passes) and bounds wide enough for the scales of dynamic parameters.
+PSO_DEFAULTS: dict[str, Any] = {"n_particles": 20, "iters": 10, "n_runs": 1, "bounds": (1e-2, 1e4)}
+
+
+def make_estimator(
+    method: str,
+    dim_x: int,
+    dim_z: int = 1,
+    *,
+    shared_regressor: bool = False,
+    lam: float = 1.0,
+    P0: ArrayLike = 1000.0,
+    x0: ArrayLike | None = None,
+    max_trace: float | None = None,
+    pso: dict[str, Any] | None = None,
+    seed: int | np.random.Generator | None = 0,
+) -> BatchLeastSquares | RecursiveLeastSquares | PSOTunedRLS:
+    """The estimator that ``method`` names, not yet fitted.
+
+    Parameters
+    ----------
+    method : {"ls", "rls", "rlspso"}
+        :class:`BatchLeastSquares` (no prior: ``lam``, ``P0``, ``x0``, ``max_trace`` and ``pso``
+        are not used), :class:`RecursiveLeastSquares`, or :class:`PSOTunedRLS` (call its
+        ``tune`` before filtering).
+    dim_x, dim_z, shared_regressor
+        Problem size and layout, as in :class:`RecursiveLeastSquares`.
+    lam, P0, x0, max_trace
+        Settings of the recursive methods (``P0`` is replaced by the tuned one in ``rlspso``).
+    pso : dict, optional
+        Settings of :class:`PSOTunedRLS` (``preset``, ``n_particles``, ``iters``, ``n_runs``,
+        ``bounds``, ...). Without a ``preset`` key they override :data:`PSO_DEFAULTS`; with one,
+        they override that preset. A value of None keeps the preset's setting.
+    seed : int, numpy.random.Generator or None, default 0
+        Seed of the swarm (``rlspso``).
+
+    Returns
+    -------
+    BatchLeastSquares, RecursiveLeastSquares or PSOTunedRLS
+
+    Raises
+    ------
+    ParameterError
+        If ``method`` is not one of :data:`METHODS` (or a setting is invalid).
+
+    Examples
+    --------
+    >>> from rplik.filters import make_estimator
+    >>> make_estimator("rls", 4, 3, shared_regressor=True, P0=5.0)
+    RecursiveLeastSquares(dim_x=4, dim_z=3, lam=1.0, P0=5.0, shared_regressor=True, max_trace=None)
+    >>> s = make_estimator("rlspso", 4).settings
+    >>> s.n_particles, s.iters, s.n_runs, s.bounds
+    (20, 10, 1, (0.01, 10000.0))
+    >>> make_estimator("rlspso", 4, pso={"preset": "paper"}).settings.n_particles
+    60
+    """
+    if method not in METHODS:
+        raise ParameterError(
+            f"The 'method' parameter of make_estimator must be one of {list(METHODS)}. "
+            f"Got {method!r} instead."
+        )
+    if method == "ls":
+        return BatchLeastSquares(dim_x, dim_z, shared_regressor=shared_regressor)
+    common = {"lam": lam, "P0": P0, "x0": x0, "shared_regressor": shared_regressor}
+    if method == "rls":
+        return RecursiveLeastSquares(dim_x, dim_z, max_trace=max_trace, **common)
+    return PSOTunedRLS(dim_x, dim_z, max_trace=max_trace, seed=seed, **common, **pso_settings(pso))
+
+
+def pso_settings(pso: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The :class:`PSOTunedRLS` keyword arguments that ``make_estimator("rlspso", pso=pso)`` uses.
+
+    Examples
+    --------
+    >>> pso_settings({"n_runs": 3})
+    {'n_particles': 20, 'iters': 10, 'n_runs': 3, 'bounds': (0.01, 10000.0)}
+    >>> pso_settings({"preset": "paper", "n_particles": None})
+    {'preset': 'paper'}
+    """
+    given = dict(pso or {})
+    merged = given if "preset" in given else {**PSO_DEFAULTS, **given}
+    return {k: v for k, v in merged.items() if v is not None}
