@@ -1,4 +1,4 @@
-"""Shared fixtures: seeded generators and the location of the shared real data."""
+"""Shared fixtures: seeded generators, the shared real data, one ``rplik reproduce --quick`` run."""
 
 from __future__ import annotations
 
@@ -26,3 +26,23 @@ def realdata() -> Path:
     if not REALDATA.is_dir():
         pytest.skip("../shared/realdata is absent")
     return REALDATA
+
+
+@pytest.fixture(scope="session")
+def reproduce_seed() -> int:
+    """The ``--seed`` of :func:`reproduce_quick`."""
+    return 7
+
+
+@pytest.fixture(scope="session")
+def reproduce_quick(tmp_path_factory: pytest.TempPathFactory, reproduce_seed: int) -> Path:
+    """The output folder of one ``rplik reproduce --quick --seed 7`` run, shared by the session.
+
+    The command (tables, 33 figures, report) is the slowest thing the tests run; every test that
+    reads its output shares this one run (read-only: copy before changing anything).
+    """
+    from rplik.cli import main
+
+    out = tmp_path_factory.mktemp("reproduce")
+    assert main(["reproduce", "--out", str(out), "--quick", "--seed", str(reproduce_seed)]) == 0
+    return out

@@ -10,20 +10,41 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from rplik.cli import main
+from rplik.cli import build_parser, main
+from rplik.cli.reproduce import _config as reproduce_config
 from rplik.reproduce.experiment import ExperimentConfig, run_experiment
+from rplik.reproduce.report import write_tables
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.fixture(scope="module")
-def quick_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("reproduce")
-    assert main(["reproduce", "--out", str(out), "--quick", "--seed", "7"]) == 0
-    return out
+@pytest.fixture
+def quick_run(reproduce_quick: Path) -> Path:
+    return reproduce_quick
 
 
-def test_every_file_exists_and_parses(quick_run: Path) -> None:
+def _tables_of(argv: list[str], folder: Path) -> Path:
+    """Tables of ``rplik reproduce argv`` computed in-process, without figures or report."""
+    args = build_parser().parse_args(argv)
+    write_tables(run_experiment(reproduce_config(args)), folder)
+    return folder
+
+
+def _quick(seed: int, folder: Path) -> Path:
+    return _tables_of(["reproduce", "--out", "x", "--quick", "--seed", str(seed)], folder)
+
+
+def _same_tables(a: Path, b: Path) -> bool:
+    for name in ("table3.csv", "table4.csv", "table4_outliers.csv", "table4_snr-10db.csv"):
+        ta = pd.read_csv(a / name).drop(columns="cost_s")
+        tb = pd.read_csv(b / name).drop(columns="cost_s")
+        if not ta.equals(tb):
+            return False
+    return True
+
+
+@pytest.mark.slow
+def test_every_file_exists_and_parses(quick_run: Path, reproduce_seed: int, tmp_path: Path) -> None:
     for name in ("table3.csv", "table4.csv"):
         table = pd.read_csv(quick_run / name)
         assert list(table.columns) == ["method", "r2_joint1", "r2_joint2", "r2_joint3", "cost_s"]
@@ -41,20 +62,17 @@ def test_every_file_exists_and_parses(quick_run: Path) -> None:
     assert len(figures) >= 1 + 4 * 8
     for path in figures:
         assert path.read_bytes()[:8] == PNG_MAGIC
+    # the command's tables are a function of its settings alone: the same run in this process
+    assert _same_tables(quick_run, _quick(reproduce_seed, tmp_path))
 
 
-def test_same_seed_gives_identical_tables(quick_run: Path, tmp_path: Path) -> None:
-    assert main(["reproduce", "--out", str(tmp_path), "--quick", "--seed", "7"]) == 0
-    for name in ("table3.csv", "table4.csv", "table4_outliers.csv", "table4_snr-10db.csv"):
-        a = pd.read_csv(quick_run / name).drop(columns="cost_s")
-        b = pd.read_csv(tmp_path / name).drop(columns="cost_s")
-        pd.testing.assert_frame_equal(a, b, check_exact=True)
+def test_same_seed_gives_identical_tables(tmp_path: Path) -> None:
+    assert _same_tables(_quick(7, tmp_path / "a"), _quick(7, tmp_path / "b"))
 
 
-def test_another_seed_changes_the_noisy_table(quick_run: Path, tmp_path: Path) -> None:
-    assert main(["reproduce", "--out", str(tmp_path), "--quick", "--seed", "8"]) == 0
-    a = pd.read_csv(quick_run / "table4.csv").drop(columns="cost_s")
-    b = pd.read_csv(tmp_path / "table4.csv").drop(columns="cost_s")
+def test_another_seed_changes_the_noisy_table(tmp_path: Path) -> None:
+    a = pd.read_csv(_quick(7, tmp_path / "a") / "table4.csv").drop(columns="cost_s")
+    b = pd.read_csv(_quick(8, tmp_path / "b") / "table4.csv").drop(columns="cost_s")
     assert not a.equals(b)
 
 

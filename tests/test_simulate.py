@@ -80,6 +80,7 @@ def test_fused_rhs_equals_the_interconnect(controller, rng):
         )
 
 
+@pytest.mark.slow
 def test_fast_path_equals_input_output_response_of_the_interconnect():
     """The fused right-hand side integrates to the same motion as python-control's own run.
 

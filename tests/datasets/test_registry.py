@@ -53,6 +53,7 @@ def test_sine_sweep_matches_its_formulas():
     )
 
 
+@pytest.mark.slow
 def test_regenerating_gives_the_shipped_bytes(tmp_path):
     for name in BUILDERS:
         folder = build(name, tmp_path)

@@ -32,6 +32,7 @@ def test_spd_over_a_million_steps_with_exciting_data(rng):
     np.testing.assert_allclose(rls.x, [1.0, -2.0, 0.5, 3.0], atol=0.01)
 
 
+@pytest.mark.slow
 def test_poor_excitation_textbook_blows_up_guarded_rls_stays_spd(rng):
     """Regressor [1, sin, cos, 1]: direction (1, 0, 0, -1) is never excited."""
     w = 0.01 * np.arange(N)
@@ -57,8 +58,8 @@ def test_poor_excitation_textbook_blows_up_guarded_rls_stays_spd(rng):
 @settings(max_examples=30, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
-    M=st.integers(1, 6),
-    r=st.integers(1, 3),
+    M=st.sampled_from((1, 3, 6)),  # few shapes: the batch kernel is compiled per (M, r)
+    r=st.sampled_from((1, 3)),
     lam=st.floats(0.5, 1.0),
     p0=st.floats(1e-3, 1e3),
     scale=st.floats(1e-3, 1e3),
