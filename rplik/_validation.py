@@ -6,7 +6,9 @@ received: ``"The 'lam' parameter of RecursiveLeastSquares must be a float in (0,
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import operator
+from collections.abc import Collection, Sequence
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -17,9 +19,13 @@ __all__ = [
     "as_finite_array",
     "as_float_array",
     "as_trajectory",
+    "check_choice",
     "check_in_interval",
+    "check_int",
     "check_positive",
 ]
+
+_T = TypeVar("_T")
 
 
 def as_float_array(
@@ -184,3 +190,54 @@ def check_in_interval(
     if not (np.isfinite(x) and lo_ok and hi_ok):
         raise ParameterError(f"{text} Got {value!r} instead.")
     return x
+
+
+def check_int(value: object, name: str, owner: str | None = None, minimum: int = 1) -> int:
+    """Check that ``value`` is an integer (Python or numpy, not bool) of at least ``minimum``.
+
+    ``operator.index`` decides what an integer is (it refuses floats such as ``3.0``).
+
+    Examples
+    --------
+    >>> check_int(3, "n_runs", "PSOTunedRLS")
+    3
+    >>> check_int(0, "n_runs", "PSOTunedRLS")
+    Traceback (most recent call last):
+    ...
+    rplik.exceptions.ParameterError: The 'n_runs' parameter of PSOTunedRLS must be an int >= 1. Got 0 instead.
+    """
+    where = f" of {owner}" if owner else ""
+    text = f"The '{name}' parameter{where} must be an int >= {minimum}. Got {value!r} instead."
+    if isinstance(value, (bool, np.bool_)):
+        raise ParameterError(text)
+    try:
+        n = operator.index(value)  # type: ignore[arg-type]
+    except TypeError as exc:
+        raise ParameterError(text) from exc
+    if n < minimum:
+        raise ParameterError(text)
+    return n
+
+
+def check_choice(value: _T, name: str, choices: Collection[_T], owner: str | None = None) -> _T:
+    """Check that ``value`` is one of ``choices``; the message lists them.
+
+    Examples
+    --------
+    >>> check_choice("ls", "method", ("ls", "rls"))
+    'ls'
+    >>> check_choice("qr", "method", ("ls", "rls"), "fit")
+    Traceback (most recent call last):
+    ...
+    rplik.exceptions.ParameterError: The 'method' parameter of fit must be one of ['ls', 'rls']. Got 'qr' instead.
+    """
+    try:
+        ok = value in choices
+    except TypeError:  # e.g. an unhashable value tested against a set or dict
+        ok = False
+    if not ok:
+        where = f" of {owner}" if owner else ""
+        raise ParameterError(
+            f"The '{name}' parameter{where} must be one of {list(choices)}. Got {value!r} instead."
+        )
+    return value

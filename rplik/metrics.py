@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import as_finite_array
+from rplik._validation import as_finite_array, check_choice, check_int
 from rplik.exceptions import ParameterError, ShapeError
 
 __all__ = [
@@ -87,11 +87,7 @@ def r2_score(
     >>> r2_score(np.column_stack([y, 2 * y]), np.column_stack([y, 2 * y + 1])).round(3).tolist()
     [1.0, 0.8]
     """
-    if constant not in ("raise", "nan"):
-        raise ParameterError(
-            "The 'constant' parameter of r2_score must be one of ['raise', 'nan']. "
-            f"Got {constant!r} instead."
-        )
+    check_choice(constant, "constant", ("raise", "nan"), "r2_score")
     a, b = _pair(y_true, y_pred, "r2_score")
     sst = np.sum((a - a.mean(axis=0)) ** 2, axis=0)
     if np.any(sst <= 0) and constant == "raise":
@@ -150,9 +146,7 @@ class OperationCount:
 
 
 def _check_m(M: int, name: str = "M") -> int:
-    if isinstance(M, bool) or not isinstance(M, (int, np.integer)) or M < 1:
-        raise ParameterError(f"The '{name}' parameter must be an int >= 1. Got {M!r} instead.")
-    return int(M)
+    return check_int(M, name)
 
 
 def rls_operation_counts(M: int, n_outputs: int = 1) -> OperationCount:

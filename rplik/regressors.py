@@ -19,8 +19,7 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import as_trajectory
-from rplik.exceptions import ParameterError
+from rplik._validation import as_trajectory, check_choice
 from rplik.manipulator import CylindricalManipulator
 
 __all__ = ["REGRESSORS", "affine", "cylindrical", "get_regressor"]
@@ -121,10 +120,5 @@ def get_regressor(name: str, arm: CylindricalManipulator | None = None) -> Regre
     >>> get_regressor("affine")([[0.1, 0.2, 0.3]]).tolist()
     [[0.1, 0.2, 0.3, 1.0]]
     """
-    try:
-        factory = REGRESSORS[name]
-    except KeyError:
-        raise ParameterError(
-            f"The 'regressor' parameter must be one of {sorted(REGRESSORS)}. Got {name!r} instead."
-        ) from None
+    factory = REGRESSORS[check_choice(name, "regressor", sorted(REGRESSORS))]
     return factory(arm if arm is not None else CylindricalManipulator())

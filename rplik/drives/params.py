@@ -23,7 +23,7 @@ from functools import lru_cache
 from importlib import resources
 from typing import Any
 
-from rplik._validation import check_in_interval, check_positive
+from rplik._validation import check_choice, check_in_interval, check_positive
 from rplik.exceptions import ParameterError
 
 __all__ = ["InductionMotorParams", "RatedData", "list_motors", "load_motor"]
@@ -289,11 +289,7 @@ def load_motor(name: str, temperature_C: float | None = None) -> InductionMotorP
     0.1241
     """
     recs = _records()
-    if name not in recs:
-        raise ParameterError(
-            f"The 'name' argument of load_motor must be one of {sorted(recs)}. "
-            f"Got {name!r} instead."
-        )
+    check_choice(name, "name", sorted(recs), "load_motor")
     rec = dict(recs[name])
     rated = rec.pop("rated")
     rec.pop("catalogue", None)

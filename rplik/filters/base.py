@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import as_finite_array, as_float_array, check_positive
+from rplik._validation import as_finite_array, as_float_array, check_int, check_positive
 from rplik.exceptions import ConvergenceError, NonFiniteError, ParameterError, ShapeError
 
 __all__ = ["FilterResult", "Layout"]
@@ -46,11 +46,8 @@ class Layout:
     """
 
     def __init__(self, dim_x: int, dim_z: int, shared_regressor: bool, owner: str) -> None:
-        for name, value in (("dim_x", dim_x), ("dim_z", dim_z)):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise ParameterError(
-                    f"The '{name}' parameter of {owner} must be an int >= 1. Got {value!r} instead."
-                )
+        dim_x = check_int(dim_x, "dim_x", owner)
+        dim_z = check_int(dim_z, "dim_z", owner)
         if not isinstance(shared_regressor, (bool, np.bool_)):
             raise ParameterError(
                 f"The 'shared_regressor' parameter of {owner} must be a bool. "

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rplik.exceptions import ParameterError
+from rplik._validation import check_choice
 from rplik.filters.batch import BatchLeastSquares
 from rplik.filters.pso import PSOTunedRLS
 from rplik.filters.rls import RecursiveLeastSquares
@@ -80,11 +80,7 @@ def make_estimator(
     >>> make_estimator("rlspso", 4, pso={"preset": "paper"}).settings.n_particles
     60
     """
-    if method not in METHODS:
-        raise ParameterError(
-            f"The 'method' parameter of make_estimator must be one of {list(METHODS)}. "
-            f"Got {method!r} instead."
-        )
+    check_choice(method, "method", METHODS, "make_estimator")
     if method == "ls":
         return BatchLeastSquares(dim_x, dim_z, shared_regressor=shared_regressor)
     common = {"lam": lam, "P0": P0, "x0": x0, "shared_regressor": shared_regressor}

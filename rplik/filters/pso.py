@@ -12,7 +12,7 @@ from unittest import mock
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import check_in_interval
+from rplik._validation import check_choice, check_in_interval, check_int
 from rplik.exceptions import ParameterError
 from rplik.filters.rls import RecursiveLeastSquares
 from rplik.filters.search import PredictionCost
@@ -280,12 +280,7 @@ class PSOTunedRLS(RecursiveLeastSquares):
 
     def _settings(self) -> PSOSettings:
         owner = type(self).__name__
-        if self.preset not in PSO_PRESETS:
-            raise ParameterError(
-                f"The 'preset' parameter of {owner} must be one of {sorted(PSO_PRESETS)}. "
-                f"Got {self.preset!r} instead."
-            )
-        s = PSO_PRESETS[self.preset]
+        s = PSO_PRESETS[check_choice(self.preset, "preset", sorted(PSO_PRESETS), owner)]
         over = {
             k: getattr(self, k)
             for k in ("n_particles", "iters", "n_runs", "c1", "c2", "w", "bounds", "bh_strategy")
@@ -295,11 +290,7 @@ class PSOTunedRLS(RecursiveLeastSquares):
             over["velocity_clamp"] = tuple(float(v) for v in self.velocity_clamp)
         s = replace(s, **over)
         for name in ("n_particles", "iters", "n_runs"):
-            v = getattr(s, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise ParameterError(
-                    f"The '{name}' parameter of {owner} must be an int >= 1. Got {v!r} instead."
-                )
+            check_int(getattr(s, name), name, owner)
         for name in ("c1", "c2", "w"):
             v = getattr(s, name)
             if not isinstance(v, (int, float, np.floating)) or not np.isfinite(v) or v < 0:
@@ -314,11 +305,7 @@ class PSOTunedRLS(RecursiveLeastSquares):
                 f"variances). Got {s.bounds!r} instead."
             )
         s = replace(s, bounds=(lo, hi))
-        if s.bh_strategy not in _BH_STRATEGIES:
-            raise ParameterError(
-                f"The 'bh_strategy' parameter of {owner} must be one of {list(_BH_STRATEGIES)}. "
-                f"Got {s.bh_strategy!r} instead."
-            )
+        check_choice(s.bh_strategy, "bh_strategy", _BH_STRATEGIES, owner)
         if self.tune_lam:
             llo, lhi = _interval(self.lam_bounds, "lam_bounds", owner)
             check_in_interval(llo, "lam_bounds", 0.0, 1.0, owner, closed="right")

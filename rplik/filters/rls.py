@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import check_in_interval, check_positive
-from rplik.exceptions import ConvergenceError
+from rplik.exceptions import ConvergenceError, ParameterError
 from rplik.filters import _kernels
 from rplik.filters.base import (
     WINDUP_MESSAGE,
@@ -244,7 +244,7 @@ class RecursiveLeastSquares:
             return
         if H is None:
             if not self._has_H:
-                raise ValueError(
+                raise ParameterError(
                     f"{type(self).__name__}.update needs a regressor 'H' on the first call."
                 )
             H = self.H

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import as_finite_array, check_in_interval, check_positive
+from rplik._validation import as_finite_array, check_in_interval, check_int, check_positive
 from rplik.exceptions import ParameterError, ShapeError
 from rplik.filters import _kernels
 from rplik.filters.base import Layout
@@ -102,14 +102,7 @@ class PredictionCost:
         self.sst = sst
         self.n_evaluations = 0
         self._dims = _kernels.static_dims(lay.M, lay.q)
-        if threads is None:
-            threads = usable_cpus()
-        elif isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-            raise ParameterError(
-                f"The 'threads' parameter of {owner} must be an int >= 1 or None. "
-                f"Got {threads!r} instead."
-            )
-        self.threads = int(threads)
+        self.threads = usable_cpus() if threads is None else check_int(threads, "threads", owner)
 
     def sse(self, P0diag: ArrayLike, lams: ArrayLike) -> NDArray[np.float64]:
         """Per-filter, per-output sums of squared a-priori errors, shape ``(B, dim_z)``."""

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import as_finite_array
+from rplik._validation import as_finite_array, check_choice
 from rplik.exceptions import ParameterError, ShapeError
 from rplik.identification._linear import _rank_check, fit_linear, friction_mask, precheck
 from rplik.identification.results import IdentificationResult, evaluate
@@ -104,11 +104,7 @@ def run_identification(
     """Build ``W``, fit, wrap the identified model and its statistics."""
     W = regressor(q, qd, qdd)
     mask = friction_mask(qd, threshold)
-    if weighting not in WEIGHTINGS:
-        raise ParameterError(
-            f"The 'weighting' parameter must be one of {list(WEIGHTINGS)}. "
-            f"Got {weighting!r} instead."
-        )
+    check_choice(weighting, "weighting", WEIGHTINGS)
     precheck(W, mask, names, method)
     extra: dict[str, Any] = {"weighting": weighting}
     if weighting == "joint" and tau.shape[1] > 1:

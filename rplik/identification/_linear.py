@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from rplik._validation import check_choice
 from rplik.exceptions import ParameterError, RplikError
 from rplik.filters.factory import METHODS, make_estimator, pso_settings
 
@@ -124,10 +125,7 @@ def precheck(
     W: NDArray[np.float64], mask: NDArray[np.bool_], names: tuple[str, ...], method: str
 ) -> tuple[float, float]:
     """Check the method, the number of used rows and the rank; return the condition numbers."""
-    if method not in METHODS:
-        raise ParameterError(
-            f"The 'method' parameter must be one of {list(METHODS)}. Got {method!r} instead."
-        )
+    check_choice(method, "method", METHODS)
     p = W.shape[2]
     n_rows = int(mask.sum())
     if n_rows <= p:

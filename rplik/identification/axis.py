@@ -23,8 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import as_finite_array, check_positive
-from rplik.exceptions import ParameterError
+from rplik._validation import as_finite_array, check_choice, check_positive
 from rplik.identification._common import check_signals, check_threshold, run_identification
 from rplik.identification.results import IdentificationResult
 
@@ -84,11 +83,7 @@ class AxisModel:
     g: float = 9.81
 
     def __post_init__(self) -> None:
-        if self.kind not in AXIS_KINDS:
-            raise ParameterError(
-                f"The 'kind' parameter of AxisModel must be one of {list(AXIS_KINDS)}. "
-                f"Got {self.kind!r} instead."
-            )
+        check_choice(self.kind, "kind", AXIS_KINDS, "AxisModel")
         p = as_finite_array(self.parameters, "parameters", (len(self.names),), "AxisModel")
         object.__setattr__(self, "parameters", p)
         object.__setattr__(self, "g", check_positive(self.g, "g", "AxisModel", strict=False))

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from rplik._validation import check_positive
+from rplik._validation import check_int, check_positive
 from rplik.exceptions import DataFormatError, ParameterError
 
 __all__ = ["axis_signals", "rpp_signals"]
@@ -195,10 +195,7 @@ def axis_signals(
         raise ParameterError(
             f"The 'kind' parameter of axis_signals must be 'prismatic' or 'revolute'. Got {kind!r}."
         )
-    if isinstance(joint, bool) or not isinstance(joint, (int, np.integer)) or joint < 1:
-        raise ParameterError(
-            f"The 'joint' parameter of axis_signals must be an int >= 1. Got {joint!r}."
-        )
+    joint = check_int(joint, "joint", "axis_signals")
     if cutoff_hz is not None:
         cutoff_hz = check_positive(cutoff_hz, "cutoff_hz", "axis_signals")
     pu, eu = ("m", "N") if kind == "prismatic" else ("rad", "Nm")
