@@ -202,16 +202,17 @@ def step_rows(X, P, lam_k, Z, H, Xn, Pn, Xp, Pp, K, Y, S, L, W, v, want_ll, M, r
     return -0.5 * (q * (r * _LOG_2PI + logdet) + maha)
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def all_finite(A):
-    """True when no entry of ``A`` is NaN or infinite."""
-    for v in A.flat:
-        if not math.isfinite(v):
-            return False
+    """True when no entry of the 2-D array ``A`` is NaN or infinite."""
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            if not math.isfinite(A[i, j]):
+                return False
     return True
 
 
-@njit(**_JIT)
+@njit(inline="always", **_JIT)
 def state_finite(X, P):
     """True when ``X`` and the diagonal of ``P`` are finite (enough: see the callers)."""
     for i in range(P.shape[0]):

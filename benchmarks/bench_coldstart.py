@@ -1,0 +1,185 @@
+"""Cold start: fresh processes with an empty numba cache, to the first estimator call.
+
+    python benchmarks/bench_coldstart.py [--repo PATH] [--out benchmarks/results/coldstart.json]
+                                         [--skip-reproduce]
+
+Each row runs in a new interpreter (a subprocess) with ``NUMBA_CACHE_DIR`` pointed at a new
+empty directory, so every kernel it calls is compiled; the same snippet is then run again on
+that now-filled cache ("warm"). ``import`` is the time of ``import rplik.filters``, ``first
+call`` the time of the first call (numba compilation included), ``process`` the wall time of
+the whole subprocess (interpreter start-up included); each also as CPU seconds of that process
+(``process_time`` inside it, ``getrusage`` of the child for the whole process), which a loaded
+machine inflates far less than wall-clock time. The last row times
+``python -m rplik reproduce --quick --out DIR`` as a whole. ``--repo`` runs the snippets
+against another checkout (e.g. an older commit, for a before/after table in one run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+_PRELUDE = """
+import json, time
+t0, c0 = time.perf_counter(), time.process_time()
+import numpy as np
+from rplik.filters import PredictionCost, RecursiveLeastSquares
+t1, c1 = time.perf_counter(), time.process_time()
+g = np.random.default_rng(0)
+"""
+
+_EPILOGUE = """
+t2, c2 = time.perf_counter(), time.process_time()
+print(json.dumps({"import_s": t1 - t0, "first_call_s": t2 - t1,
+                  "import_cpu_s": c1 - c0, "first_call_cpu_s": c2 - c1}))
+"""
+
+#: name -> (what it measures, the first call)
+SNIPPETS: dict[str, tuple[str, str]] = {
+    "update M=4": (
+        "RecursiveLeastSquares(4).update() (one output)",
+        "RecursiveLeastSquares(4).update(1.0, g.normal(size=4))",
+    ),
+    "update M=4, r=3": (
+        "update() with 3 regressor rows",
+        "RecursiveLeastSquares(4, 3).update(g.normal(size=3), g.normal(size=(3, 4)))",
+    ),
+    "batch_filter M=4, q=3": (
+        "batch_filter, 3 outputs sharing the row (the paper's)",
+        "RecursiveLeastSquares(4, 3, shared_regressor=True).batch_filter("
+        "g.normal(size=(50, 3)), g.normal(size=(50, 4)))",
+    ),
+    "batch_filter M=4, r=3": (
+        "batch_filter with 3 rows per sample",
+        "RecursiveLeastSquares(4, 3).batch_filter(g.normal(size=(50, 3)), "
+        "g.normal(size=(50, 3, 4)))",
+    ),
+    "bank M=4, q=3": (
+        "PredictionCost of a swarm of 8 (the PSO's cost)",
+        "PredictionCost(g.normal(size=(50, 3)), g.normal(size=(50, 4)), 4, 3, True)("
+        "g.uniform(1, 2, size=(8, 4)), 1.0)",
+    ),
+}
+
+
+def _env(repo: Path, cache: str) -> dict[str, str]:
+    env = dict(os.environ)
+    env["NUMBA_CACHE_DIR"] = cache
+    env["PYTHONPATH"] = str(repo)
+    env.pop("NUMBA_DISABLE_JIT", None)
+    return env
+
+
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def run_snippet(repo: Path, code: str, cache: str) -> dict[str, float]:
+    """Run one snippet in a fresh interpreter; its own timings and the process wall time."""
+    src = _PRELUDE + code + "\n" + _EPILOGUE
+    cpu0 = _children_cpu()
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-c", src],
+        env=_env(repo, cache),
+        cwd=tempfile.gettempdir(),
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"snippet failed:\n{code}\n{proc.stderr}")
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    out["process_s"] = wall
+    out["process_cpu_s"] = _children_cpu() - cpu0
+    return out
+
+
+def run_reproduce(repo: Path, cache: str) -> dict[str, float]:
+    """Wall and CPU time of ``python -m rplik reproduce --quick`` in a fresh interpreter."""
+    cpu0 = _children_cpu()
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-m", "rplik", "reproduce", "--quick", "--out", out],
+            env=_env(repo, cache),
+            cwd=tempfile.gettempdir(),
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"rplik reproduce failed:\n{proc.stderr}")
+    return {"process_s": wall, "process_cpu_s": _children_cpu() - cpu0}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repo", default=str(ROOT), help="checkout to import rplik from")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "coldstart.json"))
+    ap.add_argument("--skip-reproduce", action="store_true", help="only the estimator calls")
+    args = ap.parse_args(argv)
+    repo = Path(args.repo).resolve()
+    rows: dict[str, dict[str, object]] = {}
+    for name, (what, code) in SNIPPETS.items():
+        with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
+            cold = run_snippet(repo, code, cache)
+            warm = run_snippet(repo, code, cache)
+        rows[name] = {"what": what, "cold": cold, "warm": warm}
+    if not args.skip_reproduce:
+        with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
+            cold = run_reproduce(repo, cache)
+            warm = run_reproduce(repo, cache)
+        rows["rplik reproduce --quick"] = {
+            "what": "python -m rplik reproduce --quick --out DIR, whole command",
+            "cold": cold,
+            "warm": warm,
+        }
+    result = {
+        "machine": {
+            "python": platform.python_version(),
+            "platform": platform.platform(),
+            "cpus": os.cpu_count(),
+            "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+        },
+        "repo": str(repo),
+        "rows": rows,
+    }
+    print(f"rplik from {repo}; empty numba cache (cold) and filled (warm), seconds")
+    print("wall-clock (CPU of the process in brackets):")
+    print(f"  {'':24s} {'import':>13s} {'1st call':>13s} {'process':>13s}   {'process':>13s}")
+    print(f"  {'':24s} {'cold':>13s} {'cold':>13s} {'cold':>13s}   {'warm':>13s}")
+
+    def cell(d: dict, key: str) -> str:
+        if key + "_s" not in d:
+            return f"{'':13s}"
+        return f"{d[key + '_s']:6.2f} ({d[key + '_cpu_s']:5.2f})"
+
+    for name, row in rows.items():
+        c, w = row["cold"], row["warm"]
+        print(
+            f"  {name:24s} {cell(c, 'import')} {cell(c, 'first_call')} {cell(c, 'process')}   "
+            f"{cell(w, 'process')}"
+        )
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"\nwritten to {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
