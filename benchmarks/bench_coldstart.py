@@ -1,7 +1,7 @@
 """Cold start: fresh processes with an empty numba cache, to the first estimator call.
 
     python benchmarks/bench_coldstart.py [--repo PATH] [--out benchmarks/results/coldstart.json]
-                                         [--skip-reproduce]
+                                         [--skip-reproduce] [--skip-specialisation]
 
 Each row runs in a new interpreter (a subprocess) with ``NUMBA_CACHE_DIR`` pointed at a new
 empty directory, so every kernel it calls is compiled; the same snippet is then run again on
@@ -10,8 +10,11 @@ call`` the time of the first call (numba compilation included), ``process`` the 
 the whole subprocess (interpreter start-up included); each also as CPU seconds of that process
 (``process_time`` inside it, ``getrusage`` of the child for the whole process), which a loaded
 machine inflates far less than wall-clock time. The last row times
-``python -m rplik reproduce --quick --out DIR`` as a whole. ``--repo`` runs the snippets
-against another checkout (e.g. an older commit, for a before/after table in one run).
+``python -m rplik reproduce --quick --out DIR`` as a whole. A last table weighs the per-shape
+compilation of the batch kernel with several rows per sample: CPU seconds of its first call on
+an empty cache against CPU nanoseconds per sample, with sizes fixed at compile time or not.
+``--repo`` runs the snippets against another checkout (e.g. an older commit, for a before/after
+table in one run; add ``--skip-specialisation`` there).
 """
 
 from __future__ import annotations
@@ -70,6 +73,57 @@ SNIPPETS: dict[str, tuple[str, str]] = {
         "g.uniform(1, 2, size=(8, 4)), 1.0)",
     ),
 }
+
+
+_SPECIALISATION = """
+import json, time
+import numpy as np
+from rplik.filters import _kernels as kk
+M, r, n = {M}, {r}, 20000
+g = np.random.default_rng(0)
+H = g.normal(size=(n, r, M)); Z = (H @ g.normal(size=M))[..., None]
+e = np.empty
+xs, Ps, Ks, Y, S = e((n, M, 1)), e((0, M, M)), e((n, M, r)), e((n, r, 1)), e((n, r, r))
+Pp, last = e((M, M)), e(2)
+work = (e((M, 1)), e((M, 1)), e((M, 1)), e((M, M)), e((M, M)), Pp, e((r, r)), e((M, r)), e(r))
+dims = {dims}
+def run():
+    X, P = np.zeros((M, 1)), 1e3 * np.eye(M)
+    kk.rls_run_rows(X, P, 1.0, 0.0, Z, H, xs, Ps, Ks, Y, S, Pp, last, work, dims)
+c0 = time.process_time(); run(); c1 = time.process_time()
+ts = []
+for _ in range(7):
+    c = time.process_time(); run(); ts.append(time.process_time() - c)
+print(json.dumps({{"first_call_cpu_s": c1 - c0, "ns_per_sample": 1e9 * min(ts) / n}}))
+"""
+
+#: variant -> the ``dims`` argument of rls_run_rows (which sizes are compile-time constants)
+_VARIANTS = {
+    "generic": "((), ())",
+    "r fixed": "((), kk.static_dim(r))",
+    "M and r fixed (rplik)": "kk.static_dims(M, r)",
+}
+
+
+def specialisation(repo: Path) -> dict[str, dict[str, float]]:
+    """Compile cost (CPU, empty cache) against per-sample speed of the rows batch kernel."""
+    rows = {}
+    for M, r in ((4, 3), (14, 3)):
+        for name, dims in _VARIANTS.items():
+            src = _SPECIALISATION.format(M=M, r=r, dims=dims)
+            with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
+                proc = subprocess.run(
+                    [sys.executable, "-c", src],
+                    env=_env(repo, cache),
+                    cwd=tempfile.gettempdir(),
+                    capture_output=True,
+                    text=True,
+                    check=False,
+                )
+            if proc.returncode != 0:
+                raise RuntimeError(f"specialisation snippet failed:\n{proc.stderr}")
+            rows[f"M={M}, r={r}: {name}"] = json.loads(proc.stdout.strip().splitlines()[-1])
+    return rows
 
 
 def _env(repo: Path, cache: str) -> dict[str, str]:
@@ -131,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repo", default=str(ROOT), help="checkout to import rplik from")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "coldstart.json"))
     ap.add_argument("--skip-reproduce", action="store_true", help="only the estimator calls")
+    ap.add_argument(
+        "--skip-specialisation", action="store_true", help="skip the rows-kernel variants"
+    )
     args = ap.parse_args(argv)
     repo = Path(args.repo).resolve()
     rows: dict[str, dict[str, object]] = {}
@@ -148,7 +205,9 @@ def main(argv: list[str] | None = None) -> int:
             "cold": cold,
             "warm": warm,
         }
+    spec = {} if args.skip_specialisation else specialisation(repo)
     result = {
+        "specialisation_rows_kernel": spec,
         "machine": {
             "python": platform.python_version(),
             "platform": platform.platform(),
@@ -174,6 +233,11 @@ def main(argv: list[str] | None = None) -> int:
             f"  {name:24s} {cell(c, 'import')} {cell(c, 'first_call')} {cell(c, 'process')}   "
             f"{cell(w, 'process')}"
         )
+    if spec:
+        print("\nbatch kernel with r rows per sample: which sizes are compile-time constants")
+        print(f"  {'':38s} {'compile, CPU s':>15s} {'ns/sample':>10s}")
+        for name, row in spec.items():
+            print(f"  {name:38s} {row['first_call_cpu_s']:15.2f} {row['ns_per_sample']:10.1f}")
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
