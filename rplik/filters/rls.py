@@ -98,9 +98,13 @@ class RecursiveLeastSquares:
     array([ 1.5, -0.5])
     """
 
-    # The internal (M, q) view of the last x and the kernels' compile-time sizes, kept out of
-    # __dict__: filterpy's Saver records every instance attribute, and these are not state.
-    __slots__ = ("__dict__", "__weakref__", "_dims", "_state_cache")
+    # The internal (M, q) view of the last x, the kernels' compile-time sizes and workspaces,
+    # kept out of __dict__: filterpy's Saver records every instance attribute, and these are
+    # not state.
+    __slots__ = (
+        "_G", "_L", "_Pa", "_W", "_Xa", "__dict__", "__weakref__", "_dims", "_out",
+        "_state_cache", "_v",
+    )  # fmt: skip
 
     def __init__(
         self,
