@@ -56,11 +56,9 @@ def static_dim(M: int) -> tuple[int, ...]:
 def static_dims(M: int, r: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """The ``dims`` argument of the kernels: :func:`static_dim` of ``M`` and of ``r`` (or ``q``).
 
-    Both are fixed at compile time only when both are at most 16 (one compilation per pair).
+    Each size up to 16 is fixed at compile time (one compilation per pair); a larger one is not.
     """
-    if M <= MAX_STATIC_DIM and r <= MAX_STATIC_DIM:
-        return static_dim(M), static_dim(r)
-    return (), ()
+    return static_dim(M), static_dim(r)
 
 
 @njit(**_JIT)
@@ -136,8 +134,9 @@ def rls_run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, Pp_last, last, 
     per pair, loops unrolled).
     Every step is :func:`~rplik.filters._kernels.step.step_r1`, so the results are
     bit-identical to a loop of ``update``.
-    Returns -1, or the index of the first sample after which ``x`` or ``P`` was not finite
-    (then ``X`` and ``P`` are left as they were).
+    Returns -1, or the index of the sample where the recursion was found not finite (a
+    non-finite ``x`` or datum at its own sample, a non-finite ``P`` at the next one or at the
+    end); then ``X`` and ``P`` are left as they were.
     """
     n = Z2.shape[0]
     m_static, q_static = dims
