@@ -92,6 +92,17 @@ def make_estimator(
 def pso_settings(pso: dict[str, Any] | None = None) -> dict[str, Any]:
     """The :class:`PSOTunedRLS` keyword arguments that ``make_estimator("rlspso", pso=pso)`` uses.
 
+    Parameters
+    ----------
+    pso : dict, optional
+        Settings given by the caller (see :func:`make_estimator`).
+
+    Returns
+    -------
+    dict
+        :data:`PSO_DEFAULTS` updated by ``pso`` (or ``pso`` alone when it names a preset),
+        without the entries that are None.
+
     Examples
     --------
     >>> pso_settings({"n_runs": 3})
