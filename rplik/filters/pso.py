@@ -104,7 +104,8 @@ class PSOResult:
     settings : PSOSettings
         The settings used.
     n_evaluations : int
-        Number of filters run.
+        Number of ``(P0, λ)`` settings scored (identical settings within one swarm evaluation,
+        such as particles clipped onto the same corner of the bounds, are run once).
 
     Examples
     --------

@@ -109,6 +109,20 @@ class PredictionCost:
         P = np.ascontiguousarray(np.atleast_2d(np.asarray(P0diag, dtype=float)))
         lam = np.ascontiguousarray(np.broadcast_to(np.asarray(lams, dtype=float), P.shape[:1]))
         B = P.shape[0]
+        self.n_evaluations += B
+        # a swarm held by its bounds puts many particles on the same corner: run each distinct
+        # (P0, λ) once (every filter is computed alone, so the costs are the same bit for bit)
+        _, first, inverse = np.unique(
+            np.column_stack([P, lam]), axis=0, return_index=True, return_inverse=True
+        )
+        if first.size < B:
+            out = self._bank(np.ascontiguousarray(P[first]), np.ascontiguousarray(lam[first]))
+            return out[inverse.ravel()]
+        return self._bank(P, lam)
+
+    def _bank(self, P: NDArray[np.float64], lam: NDArray[np.float64]) -> NDArray[np.float64]:
+        """:meth:`sse` of distinct filters, computed by the kernels on the thread pool."""
+        B = P.shape[0]
         lay = self.layout
         M, r, q = lay.M, lay.r, lay.q
         out = np.empty((B, r, q))
@@ -137,7 +151,6 @@ class PredictionCost:
             edges = np.linspace(0, B, n_threads + 1).round().astype(int)
             with ThreadPoolExecutor(n_threads) as pool:
                 list(pool.map(run, edges[:-1].tolist(), edges[1:].tolist()))
-        self.n_evaluations += B
         return out.reshape(B, lay.dim_z)
 
     def r2(self, P0diag: ArrayLike, lams: ArrayLike) -> NDArray[np.float64]:

@@ -57,3 +57,16 @@ def test_bad_threads(rng, threads):
     Hs = rng.normal(size=(20, 2))
     with pytest.raises(ParameterError, match="'threads'"):
         PredictionCost(Hs[:, 0], Hs, 2, 1, False, threads=threads)
+
+
+def test_repeated_settings_are_run_once_and_score_the_same(rng):
+    Hs = rng.normal(size=(200, 3))
+    zs = Hs @ np.array([1.0, -1.0, 0.5]) + 0.1 * rng.normal(size=200)
+    cost = PredictionCost(zs, Hs, 3, 1, False)
+    P0 = rng.uniform(0.1, 10.0, size=(4, 3))
+    rows = P0[[0, 1, 0, 2, 3, 3, 1]]
+    lam = np.array([1.0, 0.95, 1.0, 1.0, 0.9, 0.9, 0.95])
+    repeated = cost.sse(rows, lam)
+    alone = np.vstack([cost.sse(rows[i : i + 1], lam[i : i + 1]) for i in range(len(rows))])
+    np.testing.assert_array_equal(repeated, alone)
+    assert cost.n_evaluations == 2 * len(rows)
