@@ -23,7 +23,7 @@ from functools import lru_cache
 from importlib import resources
 from typing import Any
 
-from rplik._validation import check_choice, check_in_interval, check_integer, check_positive
+from rplik._validation import check_choice, check_in_interval, check_int, check_positive
 from rplik.exceptions import ParameterError
 
 __all__ = ["InductionMotorParams", "RatedData", "list_motors", "load_motor"]
@@ -140,7 +140,7 @@ class InductionMotorParams:
             object.__setattr__(self, key, check_positive(getattr(self, key), key, _OWNER))
         object.__setattr__(self, "B", check_positive(self.B, "B", _OWNER, strict=False))
         p = self.pole_pairs
-        check_integer(p, "pole_pairs", _OWNER, minimum=1)  # pole PAIRS, not poles
+        check_int(p, "pole_pairs", _OWNER, minimum=1)  # pole PAIRS, not poles
 
     # --- derived quantities -------------------------------------------------
     @property

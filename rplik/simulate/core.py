@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.integrate import cumulative_trapezoid
 
-from rplik._validation import as_finite_array, check_choice, check_integer, check_positive
+from rplik._validation import as_finite_array, check_choice, check_int, check_positive
 from rplik.ctrl.feedforward import feedforward_torque
 from rplik.ctrl.integrate import ReducedLoop, SampledPid, integrate_continuous, integrate_sampled
 from rplik.ctrl.loop import DRIVES, closed_loop, initial_state
@@ -143,7 +143,7 @@ def simulate(
     qddr = as_finite_array(qdd_ref, "qdd_ref", (n, 3), owner)
     check_choice(controller, "controller", CONTROLLERS, owner)
     check_choice(drive, "drive", DRIVES, owner)
-    counts_per_rev = check_integer(counts_per_rev, "counts_per_rev", owner, minimum=1)
+    counts_per_rev = check_int(counts_per_rev, "counts_per_rev", owner, minimum=1)
     if controller_rate_hz is not None:
         controller_rate_hz = check_positive(controller_rate_hz, "controller_rate_hz", owner)
         if drive != "reduced":

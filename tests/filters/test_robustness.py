@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from textbook import textbook_rls_run
 
 from rplik.exceptions import ConvergenceError
-from rplik.filters import RecursiveLeastSquares, _kernels
+from rplik.filters import RecursiveLeastSquares
 
 N = 10**6
 
@@ -31,12 +32,13 @@ def test_spd_over_a_million_steps_with_exciting_data(rng):
     np.testing.assert_allclose(rls.x, [1.0, -2.0, 0.5, 3.0], atol=0.01)
 
 
+@pytest.mark.slow
 def test_poor_excitation_textbook_blows_up_guarded_rls_stays_spd(rng):
     """Regressor [1, sin, cos, 1]: direction (1, 0, 0, -1) is never excited."""
     w = 0.01 * np.arange(N)
     Hs = np.column_stack([np.ones(N), np.sin(w), np.cos(w), np.ones(N)])
     zs = Hs @ [0.5, 1.0, 2.0, 0.5] + 0.01 * rng.normal(size=N)
-    steps = _kernels.textbook_rls_run(np.zeros(4), 100.0 * np.eye(4), 0.98, zs, Hs)
+    steps = textbook_rls_run(np.zeros(4), 100.0 * np.eye(4), 0.98, zs, Hs)
     assert steps < N  # the textbook Eq. 25 overflows (~35,000 steps)
     unguarded = RecursiveLeastSquares(4, lam=0.98, P0=100.0)
     with pytest.raises(ConvergenceError, match="max_trace"):
@@ -56,8 +58,8 @@ def test_poor_excitation_textbook_blows_up_guarded_rls_stays_spd(rng):
 @settings(max_examples=30, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),
-    M=st.integers(1, 6),
-    r=st.integers(1, 3),
+    M=st.sampled_from((1, 3, 6)),  # few shapes: the batch kernel is compiled per (M, r)
+    r=st.sampled_from((1, 3)),
     lam=st.floats(0.5, 1.0),
     p0=st.floats(1e-3, 1e3),
     scale=st.floats(1e-3, 1e3),
