@@ -76,13 +76,12 @@ def _check(args: argparse.Namespace) -> None:
         raise ParameterError("rplik identify: give --workers or --scheduler, not both.")
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"rplik identify: --workers must be >= 1. Got {args.workers}.")
-    if args.out is not None and not getattr(args, "force", False):
-        existing = [n for n in OUTPUTS if (args.out / n).exists()]
-        if existing:
-            raise ParameterError(
-                f"rplik identify: {args.out} already holds {', '.join(existing)}; "
-                "choose another --out folder (nothing was overwritten)."
-            )
+    if args.out is not None:  # before any work: existing outputs are refused without --force
+        from rplik._atomic import check_output_dir
+
+        check_output_dir(
+            args.out, OUTPUTS, overwrite=bool(getattr(args, "force", False)), flag="--force"
+        )
 
 
 def _client(args: argparse.Namespace, stack: ExitStack) -> Any:
@@ -138,15 +137,16 @@ def figure(table: Any, outliers: Any, path: Path) -> Path:
     return path
 
 
-def run(args: argparse.Namespace) -> int:
-    """Identify every log, print the summary and outliers, write the files."""
+def run(args: argparse.Namespace, column_maps: dict[str, str]) -> int:
+    """Identify every log, print the summary and outliers, write the files.
+
+    ``column_maps``: ``--column-map`` choice -> name in :mod:`rplik.datasets.maps`.
+    """
     from rplik.datasets import maps as known
     from rplik.fleet import fleet_outliers, fleet_summary, identify_many
 
     _check(args)
-    from rplik.cli.identify import COLUMN_MAPS
-
-    cmap = getattr(known, COLUMN_MAPS[args.column_map]) if args.column_map else None
+    cmap = getattr(known, column_maps[args.column_map]) if args.column_map else None
     with ExitStack() as stack:
         client = _client(args, stack)
         table = identify_many(

@@ -7,11 +7,16 @@ import json
 from pathlib import Path
 from typing import Any
 
+from rplik._atomic import atomic_open, atomic_write, check_output_dir
 from rplik.cli._types import nonneg_float, positive_float
 
 __all__ = ["register"]
 
 MODELS = ("rpp", "prismatic-axis", "revolute-axis")
+OUT_FILES = {
+    "dynamics": ("parameters.csv", "identification.json", "torques.png"),
+    "kinematics": ("kinematics.json", "theta.csv"),
+}
 COLUMN_MAPS = {
     "kuka-kr300": "KUKA_KR300_WEIGAND2021",
     "tiago": "TIAGO_FIGAROH",
@@ -40,7 +45,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="LOG.csv",
         help="encoder log (several files are joined column-wise)",
     )
-    parser.add_argument("--model", choices=MODELS, default="rpp")
+    parser.add_argument(
+        "--model",
+        type=_model,
+        default="rpp",
+        help=f"{', '.join(MODELS)}, urdf:FILE[?lock=J1,J2] or dh:FILE.yaml (any serial robot)",
+    )
     parser.add_argument("--method", choices=("ls", "rls", "rlspso"), default="ls")
     parser.add_argument(
         "--target",
@@ -53,6 +63,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--validate", type=Path, nargs="+", metavar="LOG2.csv", help="validation log"
     )
     parser.add_argument("--out", type=Path, metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--force", action="store_true", help="overwrite existing files in --out (default: refuse)"
+    )
     parser.add_argument(
         "--column-map", choices=sorted(COLUMN_MAPS), help="read a known foreign log format"
     )
@@ -92,10 +105,69 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="kinematics target: regressor rows",
     )
     est.add_argument("--seed", type=int, default=0, help="seed of the swarm")
+    est.add_argument(
+        "--decimate",
+        type=int,
+        metavar="N",
+        help="urdf:/dh: models: parallel filter and keep 1 sample in N (default 10)",
+    )
     from rplik.cli import fleet
 
     fleet.add_arguments(parser)
     parser.set_defaults(func=run)
+
+
+def _model(text: str) -> str:
+    from rplik.robots.spec import is_robot_spec
+
+    if text in MODELS or is_robot_spec(text):
+        return text
+    raise argparse.ArgumentTypeError(
+        f"invalid choice: {text!r} (choose from {', '.join(MODELS)}, urdf:FILE, dh:FILE.yaml)"
+    )
+
+
+def _robot(df: Any, args: argparse.Namespace) -> int:
+    """``--model urdf:/dh:``: whole-robot IDIM-LS (rplik.identification.robot)."""
+    import numpy as np
+
+    from rplik.identification.robot import identify_robot, validate_robot
+    from rplik.identification.robot_log import log_from_frame
+    from rplik.robots.spec import load_model_spec
+
+    robot = load_model_spec(args.model)
+    log = log_from_frame(df, robot.n_joints, source=", ".join(map(str, args.log)))
+    res = identify_robot(
+        robot,
+        log,
+        method=args.method,
+        cutoff_hz=args.cutoff or 10.0,
+        decimate=args.decimate or 10,
+        weighting=args.weighting,
+        velocity_threshold=args.velocity_threshold,
+        lam=args.lam,
+        P0=args.P0,
+        seed=args.seed,
+    )
+    val, tv = None, None
+    if args.validate:
+        vdf = _load(args.validate, args.column_map)
+        vlog = log_from_frame(vdf, robot.n_joints, source=", ".join(map(str, args.validate)))
+        val = validate_robot(res, vlog)
+        tv = vlog.t[0] + res.settings["dt_grid_s"] * res.settings["decimate"] * np.arange(
+            len(val.tau)
+        )
+    print(f"model {args.model}: {robot.n_joints} joints, {len(res.names)} base parameters")
+    _print_table(res, val)
+    if args.out:
+        files = res.write(args.out, val)
+        fig = args.out / "torques.png"
+        t = log.t[0] + res.settings["dt_grid_s"] * res.settings["decimate"] * np.arange(
+            len(res.identification.tau)
+        )
+        _figure(res, t, val, tv, fig)
+        print(f"\nWrote {', '.join(f.name for f in [*files, fig])} to {args.out}")
+    return 0
 
 
 def _load(paths: list[Path], column_map: str | None) -> Any:
@@ -189,7 +261,7 @@ def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path) -> None:
         axes[-1, c].set_xlabel("t [s]")
     axes[0, 0].legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=120), overwrite=True)
     plt.close(fig)
 
 
@@ -227,14 +299,9 @@ def _kinematics(df: Any, args: argparse.Namespace) -> int:
         print("validation R² " + "  ".join(f"{v:.6f}" for v in r2))
     if args.out:
         args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / "kinematics.json").write_text(json.dumps(out, indent=2) + "\n")
-        np.savetxt(
-            args.out / "theta.csv",
-            res.theta,
-            delimiter=",",
-            header="joint1,joint2,joint3",
-            comments="",
-        )
+        atomic_write(args.out / "kinematics.json", json.dumps(out, indent=2) + "\n", overwrite=True)
+        with atomic_open(args.out / "theta.csv", "w", overwrite=True) as fh:
+            np.savetxt(fh, res.theta, delimiter=",", header="joint1,joint2,joint3", comments="")
         print(f"\nWrote kinematics.json and theta.csv to {args.out}")
     return 0
 
@@ -244,10 +311,15 @@ def run(args: argparse.Namespace) -> int:
     from rplik.cli import fleet
 
     if fleet.wanted(args):  # a glob, a folder, --workers or --scheduler: one row per log
-        return fleet.run(args)
+        return fleet.run(args, COLUMN_MAPS)
+    if args.out:  # before any work: an existing output is refused without --force
+        names = OUT_FILES[args.target]
+        check_output_dir(args.out, names, overwrite=args.force, flag="--force")
     df = _load(args.log, args.column_map)
     if args.target == "kinematics":
         return _kinematics(df, args)
+    if args.model not in MODELS:
+        return _robot(df, args)
     sig = _signals(df, args)
     import dataclasses
 
@@ -263,7 +335,7 @@ def run(args: argparse.Namespace) -> int:
     print("signals: " + "; ".join(sig[5]))
     _print_table(res, val)
     if args.out:
-        files = res.write(args.out, val)
+        files = res.write(args.out, val, overwrite=True)  # --out was checked before the work
         fig = args.out / "torques.png"
         _figure(res, sig[0], val, tv, fig)
         print(f"\nWrote {', '.join(f.name for f in [*files, fig])} to {args.out}")

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import check_in_interval, check_positive
-from rplik.exceptions import ConvergenceError
+from rplik.exceptions import ConvergenceError, ParameterError
 from rplik.filters import _kernels
 from rplik.filters.base import (
     WINDUP_MESSAGE,
@@ -98,9 +98,13 @@ class RecursiveLeastSquares:
     array([ 1.5, -0.5])
     """
 
-    # The internal (M, q) view of the last x, kept out of __dict__: filterpy's Saver records
-    # every instance attribute, and this one is a cache, not state.
-    __slots__ = ("__dict__", "__weakref__", "_state_cache")
+    # The internal (M, q) view of the last x, the kernels' compile-time sizes and workspaces,
+    # kept out of __dict__: filterpy's Saver records every instance attribute, and these are
+    # not state.
+    __slots__ = (
+        "_G", "_L", "_Pa", "_W", "_Xa", "__dict__", "__weakref__", "_dims", "_out",
+        "_state_cache", "_v",
+    )  # fmt: skip
 
     def __init__(
         self,
@@ -127,6 +131,11 @@ class RecursiveLeastSquares:
     def _configure(self) -> None:
         owner = type(self).__name__
         self._layout = Layout(self.dim_x, self.dim_z, self.shared_regressor, owner)
+        if isinstance(self.lam, (str, bytes)):  # float("0.9") would accept it silently
+            raise ParameterError(
+                f"The 'lam' parameter of {owner} must be a float in (0, 1]. "
+                f"Got {self.lam!r} instead."
+            )
         self._lam = check_in_interval(self.lam, "lam", 0.0, 1.0, owner, closed="right")
         self._max_trace = (
             0.0 if self.max_trace is None else check_positive(self.max_trace, "max_trace", owner)
@@ -137,10 +146,19 @@ class RecursiveLeastSquares:
             self._x0 = np.zeros(self._layout.x_shape)
         else:
             self._x0 = self._layout.x_internal(self.x0, "x0").reshape(self._layout.x_shape).copy()
-        r = self._layout.r
-        self._L = np.empty((r, r))
-        self._W = np.empty((M, r))
+        r, q = self._layout.r, self._layout.q
+        # workspaces of the kernels, allocated once: update() and batch_filter() allocate only
+        # the arrays they hand out
         self._out = np.empty(2)
+        if r == 1:
+            self._G = np.empty((2, M))
+            self._dims = _kernels.static_dims(M, q)
+        else:
+            self._L = np.empty((r, r))
+            self._W = np.empty((M, r))
+            self._v = np.empty(r)
+        self._Xa = np.empty((M, q))
+        self._Pa = np.empty((M, M))
 
     def reset(self) -> None:
         """Return to ``x0`` and ``P0`` and forget the last step's quantities."""
@@ -179,29 +197,25 @@ class RecursiveLeastSquares:
         if x is cached[0] and P is cached[2]:  # the arrays the last update() set
             return cached[1], P
         lay = self._layout
-        if not (
-            type(x) is np.ndarray
-            and x.dtype == np.float64
-            and x.shape == lay.x_shape
-            and type(P) is np.ndarray
-            and P.dtype == np.float64
-            and P.shape == lay.P_shape
-        ):
-            x = lay.x_internal(x, "x")
-            P = covariance_from(P, lay.M, type(self).__name__, "P")
-        return x.reshape(lay.M, lay.q), P
+        # Set by the user (or reset): checked before use, so a NaN x or a P = -I is refused
+        # here instead of surfacing as "wind-up" or a wrong estimate.
+        X = lay.x_internal(x, "x")
+        P = covariance_from(P, lay.M, type(self).__name__, "P")
+        self._state_cache = (self.x, X, self.P)
+        return X, P
 
     # -- the protocol ---------------------------------------------------------------------------
     def predict(self) -> None:
         """Apply the forgetting factor: ``x_prior = x``, ``P_prior = P / λ_k``."""
         X, P = self._state()
-        lam_k = _kernels._effective_lambda(P, self._lam, self._max_trace)
+        lam_k = _kernels.effective_lambda(P, self._lam, self._max_trace)
         self.lam_k = lam_k
         self._x_before, self._P_before = X.copy(), P.copy()
         self.x_prior = X.reshape(self._layout.x_shape).copy()
         self.P_prior = P * (1.0 / lam_k)  # as the kernels compute it
         self.x = self.x_prior.copy()
         self.P = self.P_prior.copy()
+        self._state_cache = (self.x, self.x.reshape(self._layout.M, self._layout.q), self.P)
         self._predicted = True
 
     def update(self, z: ArrayLike | None, H: ArrayLike | None = None) -> None:
@@ -235,14 +249,16 @@ class RecursiveLeastSquares:
             return
         if H is None:
             if not self._has_H:
-                raise ValueError(
+                raise ParameterError(
                     f"{type(self).__name__}.update needs a regressor 'H' on the first call."
                 )
             H = self.H
-        Z = np.asarray(z, dtype=float)
+        # np.asarray(dtype=float) would read "0.9" as 0.9 and drop an imaginary part: only
+        # real numbers and real arrays take the fast path; the rest gets the clear error
+        Z = np.asarray(z, dtype=float) if _real(z) else lay.real(z, "z", ".update")
+        Hm = np.asarray(H, dtype=float) if _real(H) else lay.real(H, "H", ".update")
         if Z.shape not in lay.z_ok:
             Z = lay.z_internal(Z)  # raises the ShapeError
-        Hm = np.asarray(H, dtype=float)
         if Hm.shape not in lay.h_ok:
             Hm = lay.h_internal(Hm)
         X, P = self._state()
@@ -265,24 +281,17 @@ class RecursiveLeastSquares:
         K = empty((M, r))
         Y = empty((r, q))
         S = empty((r, r))
-        status = _kernels.rls_step(
-            X,
-            P,
-            lam,
-            max_trace,
-            Z.reshape(r, q),
-            Hm.reshape(r, M),
-            Xn,
-            Pn,
-            Xp,
-            Pp,
-            K,
-            Y,
-            S,
-            self._L,
-            self._W,
-            self._out,
-        )
+        Hk = Hm.reshape(r, M)
+        Zk = Z.reshape(r, q)
+        if r == 1:
+            status = _kernels.rls_step_r1(
+                X, P, lam, max_trace, Zk, Hk, Xn, Pn, Xp, Pp, K, Y, S, self._G, self._out
+            )
+        else:
+            status = _kernels.rls_step_rows(
+                X, P, lam, max_trace, Zk, Hk, Xn, Pn, Xp, Pp, K, Y, S,
+                self._L, self._W, self._v, self._out,
+            )  # fmt: skip
         if status:
             check_finite_or_raise(status, type(self).__name__)
         if self._predicted:
@@ -360,38 +369,17 @@ class RecursiveLeastSquares:
         last = np.empty(2)  # lam_k and log-likelihood of the last sample
         if r == 1:  # the hot path, compiled per M
             failed = _kernels.rls_run_r1(
-                X,
-                P,
-                self._lam,
-                self._max_trace,
-                Zs.reshape(n, q),
-                Hm.reshape(n, M),
-                xs,
-                Ps,
-                Ks,
-                Ys.reshape(n, q),
-                Ss,
-                Pp_last,
-                last,
-                _kernels.static_dim(M),
-            )
+                X, P, self._lam, self._max_trace, Zs.reshape(n, q), Hm.reshape(n, M),
+                xs, Ps, Ks, Ys.reshape(n, q), Ss, Pp_last, last,
+                self._Xa, self._Pa, self._G, self._dims,
+            )  # fmt: skip
         else:
-            failed = _kernels.rls_run(
-                X,
-                P,
-                self._lam,
-                self._max_trace,
-                Zs,
-                Hm,
-                xs,
-                Ps,
-                Ks,
-                Ys,
-                Ss,
-                Pp_last,
-                last,
-                _kernels.static_dims(M, r),
-            )
+            work = (self._Xa, np.empty((M, q)), np.empty((M, q)), self._Pa, np.empty((M, M)))
+            work += (Pp_last, self._L, self._W, self._v)
+            failed = _kernels.rls_run_rows(
+                X, P, self._lam, self._max_trace, Zs, Hm, xs, Ps, Ks, Ys, Ss, Pp_last, last,
+                work, _kernels.static_dims(M, r),
+            )  # fmt: skip
         if failed >= 0:
             lay.zs_internal(zs)  # raise NonFiniteError naming the first bad value, if any
             lay.hs_internal(Hs, n)
@@ -404,6 +392,7 @@ class RecursiveLeastSquares:
         self.P_prior = Pp_last
         self.x = X.reshape(lay.x_shape)
         self.P = P
+        self._state_cache = (self.x, X, P)
         self.x_post = self.x.copy()
         self.P_post = P.copy()
         self.K = Ks[-1].copy()
@@ -424,3 +413,10 @@ class RecursiveLeastSquares:
             zs=lay.z_public(Zs),
             meta={"estimator": repr(self)},
         )
+
+
+def _real(value: Any) -> bool:
+    """Whether ``value`` is a real number or a real numpy array (the fast path of update)."""
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "biuf"
+    return isinstance(value, (float, int, np.floating, np.integer))

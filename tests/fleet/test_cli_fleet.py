@@ -31,7 +31,8 @@ def test_folder_serial_writes_table_summary_outliers_figure(fleet_dir, tmp_path,
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
     # nothing is overwritten
     assert main(["identify", str(folder), "--out", str(out)]) == 2
-    assert "nothing was overwritten" in capsys.readouterr().err
+    assert "Nothing was written" in capsys.readouterr().err
+    assert main(["identify", str(folder), "--out", str(out), "--force"]) == 0
 
 
 def test_glob_with_a_bad_log_reports_it(fleet_dir, tmp_path, capsys):
