@@ -59,6 +59,10 @@ def _options(args: argparse.Namespace) -> dict[str, Any]:
         opts["cutoff_hz"] = args.cutoff
     if args.model == "rpp":
         opts.update(offsets=not args.no_offsets, weighting=args.weighting)
+    elif args.model.startswith(("urdf:", "dh:")):  # a whole robot (rplik.identification.robot)
+        opts.update(weighting=args.weighting)
+        if getattr(args, "decimate", None):
+            opts["decimate"] = args.decimate
     else:
         opts.update(joint=args.joint, gravity=args.gravity, offset=not args.no_offsets)
     return opts

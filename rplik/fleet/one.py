@@ -92,6 +92,8 @@ def _identify(
         if isinstance(res, Mapping):
             return {str(k): v for k, v in res.items()}
         return flat_result(res)
+    if spec.is_robot:
+        return _identify_robot(spec, df, path, method, validate, options, column_map, notes)
     sig = spec.signals(df, options)
     val_sig = None
     if isinstance(validate, float):
@@ -109,6 +111,36 @@ def _identify(
     out = flat_result(res)
     if val_sig is not None:
         val = res.validate(*val_sig[1:5])
+        for lab, err in zip(res.model.joint_labels, val.rel_error, strict=True):
+            out[f"val_rel_error_{lab}"] = float(err)
+    return out
+
+
+def _identify_robot(
+    spec: ModelSpec,
+    df: Any,
+    path: str,
+    method: str,
+    validate: Validate,
+    options: Mapping[str, Any],
+    column_map: Any,
+    notes: list[str],
+) -> dict[str, Any]:
+    from rplik.identification import validate_robot
+
+    vdf = None
+    if isinstance(validate, float):
+        cut = round(len(df) * (1.0 - validate))
+        df, vdf = df.iloc[:cut], df.iloc[cut:]
+    else:
+        vpath = _validation_path(validate, path)
+        if vpath is not None:
+            vdf, caught = _load(vpath, column_map)
+            notes.extend(f"{Path(vpath).name}: {m}" for m in caught)
+    res = spec.identify(spec.signals(df, options), method, options)
+    out = flat_result(res)
+    if vdf is not None:
+        val = validate_robot(res, spec.signals(vdf, options)[0])
         for lab, err in zip(res.model.joint_labels, val.rel_error, strict=True):
             out[f"val_rel_error_{lab}"] = float(err)
     return out
