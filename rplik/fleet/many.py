@@ -78,6 +78,7 @@ def identify_many(
     out: str | Path | None = None,
     overwrite: bool = False,
     column_map: Any = None,
+    batch_size: int | None = None,
     **options: Any,
 ) -> Any:
     """Identify every log of a fleet: one row per log, failures included.
@@ -105,6 +106,9 @@ def identify_many(
         Replace an existing ``out``.
     column_map : optional
         Passed to :func:`rplik.datasets.load_encoder_log`.
+    batch_size : int, optional
+        Logs per Dask task, identified one after the other (default: about 8 tasks per worker
+        thread, :func:`rplik.fleet.runner.default_batch_size`); the table does not depend on it.
     **options
         Identification options (see :func:`rplik.fleet.identify_log`).
 
@@ -137,6 +141,7 @@ def identify_many(
         client=client,
         progress=progress,
         desc="identify",
+        batch_size=batch_size,
         model=spec.fit if spec.fit is not None else spec.name,
         method=method,
         validate=validate,

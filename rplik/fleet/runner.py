@@ -1,7 +1,9 @@
 """Run one function over many inputs: serially with a progress bar, or on Dask workers.
 
 The results come back in the order of the inputs whatever order the workers finish in, so a
-run is deterministic for any number of workers. Dask is imported only when a client is given.
+run is deterministic for any number of workers and any batch size. On Dask the inputs go in
+batches (a task identifies several logs one after the other), which shares the per-task cost
+of the scheduler among them. Dask is imported only when a client is given.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from typing import Any
 
 from rplik.exceptions import ParameterError
 
-__all__ = ["FLEET_EXTRA_HINT", "import_distributed", "run_tasks"]
+__all__ = ["FLEET_EXTRA_HINT", "default_batch_size", "import_distributed", "run_tasks"]
 
 #: How to get Dask, named in every error that needs it.
 FLEET_EXTRA_HINT = "pip install 'rplik[fleet]' (dask[distributed])"
@@ -28,8 +30,34 @@ def import_distributed() -> Any:
     return distributed
 
 
-def _indexed(item: Any, index: int, *, _func: Callable[..., Any], **kwargs: Any) -> Any:
-    return _func(item, index=index, **kwargs)
+def _batch(items: list[Any], start: int, *, _func: Callable[..., Any], **kwargs: Any) -> list[Any]:
+    """One task: the items of a batch, one after the other (one log in memory at a time)."""
+    return [_func(item, index=start + k, **kwargs) for k, item in enumerate(items)]
+
+
+def default_batch_size(n_items: int, n_threads: int) -> int:
+    """Items per task: about 8 tasks per worker thread, so that the per-task cost of Dask
+    (a few ms of scheduler and worker time) is shared by several logs while the load stays
+    balanced.
+
+    Parameters
+    ----------
+    n_items : int
+        Number of items.
+    n_threads : int
+        Worker threads of the cluster.
+
+    Returns
+    -------
+    int
+        At least 1.
+
+    Examples
+    --------
+    >>> default_batch_size(200, 2), default_batch_size(5, 2)
+    (13, 1)
+    """
+    return max(1, -(-n_items // (8 * max(1, n_threads))))
 
 
 def _bar(total: int, progress: bool | None, desc: str) -> Any:
@@ -46,6 +74,7 @@ def run_tasks(
     client: Any = None,
     progress: bool | None = None,
     desc: str = "logs",
+    batch_size: int | None = None,
     **kwargs: Any,
 ) -> list[Any]:
     """``[func(item, index=i, **kwargs) for i, item in enumerate(items)]``, maybe on Dask.
@@ -62,6 +91,9 @@ def run_tasks(
         Show a progress bar; None shows it on a terminal only.
     desc : str
         Label of the progress bar.
+    batch_size : int, optional
+        Items per Dask task (default :func:`default_batch_size`); the results do not depend on
+        it.
     **kwargs
         Passed to every call.
 
@@ -83,17 +115,31 @@ def run_tasks(
             raise ParameterError(
                 f"The 'client' parameter must be a distributed.Client or None. Got {client!r}."
             )
+        items = list(items)
+        if batch_size is None:
+            batch_size = default_batch_size(len(items), sum(client.nthreads().values()))
+        if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
+            raise ParameterError(
+                f"The 'batch_size' parameter must be an int >= 1. Got {batch_size!r}."
+            )
+        starts = list(range(0, len(items), batch_size))
         futures = client.map(
-            _indexed, list(items), list(range(len(items))), pure=False, _func=func, **kwargs
+            _batch,
+            [items[s : s + batch_size] for s in starts],
+            starts,
+            pure=False,
+            _func=func,
+            **kwargs,
         )
-        where = {f.key: i for i, f in enumerate(futures)}
+        where = {f.key: s for s, f in zip(starts, futures, strict=True)}
         results: list[Any] = [None] * len(items)
         # with_results: results stream back in the background as tasks finish, not one
         # round trip per .result() call
         for fut, res in distributed.as_completed(futures, with_results=True):
-            results[where[fut.key]] = res
-            fut.release()  # the worker can drop the result: memory stays bounded
-            bar.update(1)
+            s = where[fut.key]
+            results[s : s + len(res)] = res
+            fut.release()  # the worker can drop the results: memory stays bounded
+            bar.update(len(res))
         del futures
         return results
     finally:

@@ -35,6 +35,15 @@ def test_distributed_equals_serial(fleet_dir, serial, client):
     pd.testing.assert_frame_equal(dist, serial, check_exact=True)
 
 
+def test_same_table_for_any_batch_size(fleet_dir, serial, client):
+    for size in (1, 3, 8):
+        dist = identify_many(
+            _logs(fleet_dir), client=client, progress=False, validate=0.25, batch_size=size
+        )
+        pd.testing.assert_frame_equal(dist, serial, check_exact=True)
+
+
+@pytest.mark.slow
 def test_same_table_for_one_and_two_workers(fleet_dir, client):
     distributed = pytest.importorskip("distributed")
     logs = _logs(fleet_dir)[:4]
