@@ -135,12 +135,14 @@ def run_tasks(
         results: list[Any] = [None] * len(items)
         # with_results: results stream back in the background as tasks finish, not one
         # round trip per .result() call
-        for fut, res in distributed.as_completed(futures, with_results=True):
-            s = where[fut.key]
+        done = distributed.as_completed(futures, with_results=True)
+        del futures  # from here on only `done` holds the futures, and drops each it yields
+        for fut, res in done:
+            s = where.pop(fut.key)
             results[s : s + len(res)] = res
             fut.release()  # the worker can drop the results: memory stays bounded
             bar.update(len(res))
-        del futures
+            del fut
         return results
     finally:
         bar.close()

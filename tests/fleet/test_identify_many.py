@@ -135,3 +135,17 @@ def test_callable_model(fleet_dir, client):
     assert (serial["method_seen"] == "ls").all()
     dist = identify_many(logs, model=_mass_only, client=client, progress=False)
     pd.testing.assert_frame_equal(dist, serial)
+
+
+def test_workers_keep_nothing_after_a_run(fleet_dir, client):
+    identify_many(_logs(fleet_dir)[:4], client=client, progress=False, batch_size=1)
+    # every result was released as it arrived: nothing stays in the cluster's memory
+    # (a release reaches the client's event loop asynchronously: allow it a moment)
+    import time
+
+    for _ in range(50):
+        if not client.futures and all(not k for k in client.has_what().values()):
+            break
+        time.sleep(0.1)
+    assert not client.futures
+    assert all(not keys for keys in client.has_what().values())
