@@ -157,7 +157,7 @@ class ConvergenceError(RplikError, RuntimeError):
     ...     rls.batch_filter(np.ones(40), [[1.0, 0.0]] * 40)
     ... except ConvergenceError as exc:
     ...     print(str(exc).split(" (")[0])
-    The covariance P of RecursiveLeastSquares overflowed at sample 27
+    The covariance P of RecursiveLeastSquares overflowed at sample 28
     """
 
 
