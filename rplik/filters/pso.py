@@ -104,7 +104,7 @@ class PSOResult:
     settings : PSOSettings
         The settings used.
     n_evaluations : int
-        Number of filters run.
+        Number of filters run (a position the swarm revisits is scored once).
 
     Examples
     --------
@@ -387,10 +387,24 @@ class PSOTunedRLS(RecursiveLeastSquares):
         done = 0
         best_so_far = np.inf
 
+        # Particles held on the bounds by the boundary handling come back to the same positions
+        # (the paper preset's diverging swarm: 3 of 4 evaluations); each filter runs
+        # independently, so a position's cost is computed once per tune and reused bit for bit.
+        known: dict[bytes, float] = {}
+
         def objective(pos: NDArray[np.float64]) -> NDArray[np.float64]:
             nonlocal done, best_so_far
-            lams = pos[:, M] if self.tune_lam else np.full(pos.shape[0], fixed_lam)
-            J = cost(pos[:, :M], lams)
+            keys = [row.tobytes() for row in pos]
+            first: dict[bytes, int] = {}
+            for i, k in enumerate(keys):
+                if k not in known:
+                    first.setdefault(k, i)
+            new = list(first.values())
+            if new:
+                fresh = pos[new]
+                lams = fresh[:, M] if self.tune_lam else np.full(len(new), fixed_lam)
+                known.update(zip(first, cost(fresh[:, :M], lams).tolist(), strict=True))
+            J = np.array([known[k] for k in keys])
             done += 1
             best_so_far = min(best_so_far, float(np.min(J)))
             if progress is not None:
