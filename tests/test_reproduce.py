@@ -73,7 +73,8 @@ def test_informed_regressor_reaches_r2_one_noise_free() -> None:
 @pytest.mark.parametrize(
     "argv",
     [
-        ["reproduce"],  # --out missing
+        ["reproduce", "--out"],  # --out without its folder
+        ["reproduce", "--jobs", "0"],
         ["reproduce", "--out", "x", "--radius", "-1"],
         ["reproduce", "--out", "x", "--geometry", "spherical"],
         ["reproduce", "--out", "x", "--particles", "0"],

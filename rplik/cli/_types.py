@@ -5,7 +5,26 @@ from __future__ import annotations
 import argparse
 import math
 
-__all__ = ["nonneg_float", "positive_float", "positive_int"]
+__all__ = ["HelpFormatter", "nonneg_float", "positive_float", "positive_int"]
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Shows each option's default after its help, unless the help already states it.
+
+    Like :class:`argparse.ArgumentDefaultsHelpFormatter`, but silent for flags and for
+    options without a default (their help says in words what happens when they are left out).
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if (
+            "default" in text
+            or any(action.default is v for v in (None, False, argparse.SUPPRESS))
+            or isinstance(action, (argparse._StoreTrueAction, argparse._StoreFalseAction))
+            or not action.option_strings
+        ):
+            return text
+        return text + " (default: %(default)s)"
 
 
 def nonneg_float(text: str) -> float:

@@ -7,11 +7,15 @@ import json
 from pathlib import Path
 from typing import Any
 
-from rplik.cli._types import nonneg_float, positive_float
+from rplik.cli._types import HelpFormatter, nonneg_float, positive_float
 
 __all__ = ["register"]
 
 MODELS = ("rpp", "prismatic-axis", "revolute-axis")
+
+#: A parameter whose standard deviation exceeds this share of its estimate, in %, is one the
+#: log does not identify (its estimate is noise or an arbitrary split of a combination).
+UNIDENTIFIED_REL_STD = 100.0
 COLUMN_MAPS = {
     "kuka-kr300": "KUKA_KR300_WEIGAND2021",
     "tiago": "TIAGO_FIGAROH",
@@ -30,8 +34,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "or currents with gear ratio and torque constant in the metadata), by LS, RLS or "
             "PSO-tuned RLS. Prints the parameters with standard deviations, the condition "
             "number and the relative effort errors; writes parameters.csv, identification.json "
-            "and torques.png with --out."
+            "and torques.png with --out. Parameters whose relative standard deviation exceeds "
+            f"{UNIDENTIFIED_REL_STD:g} % are reported as not identified by the log."
         ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument(
         "log",
@@ -40,8 +46,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="LOG.csv",
         help="encoder log (several files are joined column-wise)",
     )
-    parser.add_argument("--model", choices=MODELS, default="rpp")
-    parser.add_argument("--method", choices=("ls", "rls", "rlspso"), default="ls")
+    parser.add_argument(
+        "--model",
+        choices=MODELS,
+        default="rpp",
+        help="the RPP arm's 11 base parameters with friction and offsets, or one axis",
+    )
+    parser.add_argument(
+        "--method",
+        choices=("ls", "rls", "rlspso"),
+        default="ls",
+        help="weighted batch least squares, RLS, or RLS with P0 tuned by PSO",
+    )
     parser.add_argument(
         "--target",
         choices=("dynamics", "kinematics"),
@@ -50,14 +66,22 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(needs px_m, py_m, pz_m and the joint positions)",
     )
     parser.add_argument(
-        "--validate", type=Path, nargs="+", metavar="LOG2.csv", help="validation log"
+        "--validate",
+        type=Path,
+        nargs="+",
+        metavar="LOG2.csv",
+        help="validation log (default: none; the errors are then those of the fit)",
     )
-    parser.add_argument("--out", type=Path, metavar="DIR", help="output folder")
     parser.add_argument(
-        "--column-map", choices=sorted(COLUMN_MAPS), help="read a known foreign log format"
+        "--out", type=Path, metavar="DIR", help="output folder (default: print only)"
+    )
+    parser.add_argument(
+        "--column-map",
+        choices=sorted(COLUMN_MAPS),
+        help="read a known foreign log format (default: rplik's own column names)",
     )
     axis = parser.add_argument_group("single axis")
-    axis.add_argument("--joint", type=int, default=1, help="joint number in the log (default 1)")
+    axis.add_argument("--joint", type=int, default=1, help="joint number in the log")
     axis.add_argument(
         "--gravity",
         action="store_true",
@@ -69,13 +93,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--velocity-threshold",
         type=nonneg_float,
         default=0.01,
-        help="exclude samples with |qd| below this, rad/s or m/s (default 0.01)",
+        help="exclude samples with |qd| below this, rad/s or m/s",
     )
     est.add_argument(
         "--cutoff",
         type=positive_float,
         metavar="HZ",
-        help="zero-phase low-pass of the motion before differentiation (efforts stay as logged)",
+        help="zero-phase low-pass of the motion before differentiation, Hz; the efforts stay "
+        "as logged (default: no filter)",
     )
     est.add_argument(
         "--weighting",
@@ -83,13 +108,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="joint",
         help="RPP: per-joint noise weighting (Gautier) or none",
     )
-    est.add_argument("--lam", type=positive_float, default=1.0, help="RLS forgetting factor")
-    est.add_argument("--P0", type=positive_float, default=1e8, help="RLS initial covariance")
+    est.add_argument(
+        "--lam", type=positive_float, default=1.0, help="RLS forgetting factor, in (0, 1]"
+    )
+    est.add_argument(
+        "--P0", type=positive_float, default=1e8, help="RLS initial covariance P0 = p I"
+    )
     est.add_argument(
         "--regressor",
         choices=("affine", "cylindrical"),
         default="affine",
-        help="kinematics target: regressor rows",
+        help="--target kinematics: regressor rows [Px, Py, Pz, 1] or [theta1(p), Pz, r(p), 1]",
     )
     est.add_argument("--seed", type=int, default=0, help="seed of the swarm")
     parser.set_defaults(func=run)

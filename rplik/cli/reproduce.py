@@ -5,9 +5,14 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+import time
 from pathlib import Path
 
-from rplik.cli._types import positive_float, positive_int
+from rplik.cli._types import HelpFormatter, positive_float, positive_int
+
+#: When this module was imported (during ``main()``'s parser set-up): the start of the
+#: command where the process's own start time is unknown.
+_IMPORTED_AT = time.time()
 
 __all__ = ["register"]
 
@@ -19,13 +24,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="reproduce the paper's experiment (Tables 3-5, figures, report)",
         description=(
             "Identify the RPP arm's inverse kinematics on a helix with LS, RLS (exhaustive P0 "
-            "search) and RLSPSO, with and without noise; write tables, figures and a report."
+            "search) and RLSPSO, with and without noise; write tables, figures and a report. "
+            "Prints the wall time of the whole command and of each phase."
         ),
+        formatter_class=HelpFormatter,
     )
-    parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--out", type=Path, default=Path("results"), metavar="DIR", help="output folder"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise and the swarm")
     parser.add_argument(
-        "--quick", action="store_true", help="a small run (100 Hz, a small swarm) for smoke tests"
+        "--quick",
+        action="store_true",
+        help="a small run (generated 100 Hz helix, 12 particles x 4 iterations x 2 runs, "
+        "every 7th P0 of the grid) for smoke tests",
+    )
+    parser.add_argument(
+        "--jobs",
+        type=positive_int,
+        default=None,
+        metavar="N",
+        help="processes that draw the figures beside the experiment "
+        "(default: the CPUs this process may use)",
     )
     parser.add_argument(
         "--trajectory",
@@ -50,14 +70,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     helix.add_argument("--duration", type=positive_float, help="s (default 20)")
     helix.add_argument("--rate", type=positive_float, help="sample rate, Hz (default 1000)")
     method = parser.add_argument_group("identification")
-    method.add_argument("--geometry", choices=("paper", "table2"), default="paper")
-    method.add_argument("--regressor", choices=("affine", "cylindrical"), default="affine")
-    method.add_argument("--noise-on", choices=("inputs", "outputs", "both"), default="both")
+    method.add_argument(
+        "--geometry",
+        choices=("paper", "table2"),
+        default="paper",
+        help="kinematic geometry: the paper's Eq. 4-5 or its Table 2",
+    )
+    method.add_argument(
+        "--regressor",
+        choices=("affine", "cylindrical"),
+        default="affine",
+        help="regressor row: [Px, Py, Pz, 1] or the physically informed [theta1(p), Pz, r(p), 1]",
+    )
+    method.add_argument(
+        "--noise-on",
+        choices=("inputs", "outputs", "both"),
+        default="both",
+        help="what the noise corrupts: tip positions, joint values or both",
+    )
     method.add_argument(
         "--sigma",
         type=positive_float,
         default=0.05,
-        help="white-noise standard deviation of the noisy case (default 0.05)",
+        help="white-noise standard deviation of the noisy case, m and rad",
     )
     method.add_argument(
         "--smoothing",
@@ -66,10 +101,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="S",
         help="Savitzky-Golay window that differentiates identified trajectories, s (default 0.5)",
     )
-    method.add_argument("--pso-preset", choices=("paper", "stable"), default="paper")
-    method.add_argument("--particles", type=positive_int, help="override the preset")
-    method.add_argument("--iterations", type=positive_int, help="override the preset")
-    method.add_argument("--runs", type=positive_int, help="override the preset")
+    method.add_argument(
+        "--pso-preset",
+        choices=("paper", "stable"),
+        default="paper",
+        help="PSO settings: the paper's (60 particles, c1 3.1, c2 3.9, w 1, 10 iterations, "
+        "10 runs) or the stable constriction coefficients (rplik.filters.PSO_PRESETS)",
+    )
+    method.add_argument("--particles", type=positive_int, help="swarm size (default: the preset's)")
+    method.add_argument(
+        "--iterations", type=positive_int, help="iterations per run (default: the preset's)"
+    )
+    method.add_argument(
+        "--runs", type=positive_int, help="independent swarm runs (default: the preset's)"
+    )
     parser.set_defaults(func=run)
 
 
@@ -135,36 +180,63 @@ def _config(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the reproduction and print Tables 3 and 4."""
+    """Run the reproduction, print Tables 3 and 4 and the wall time by phase."""
     from tqdm import tqdm
 
     from rplik.reproduce.experiment import run_experiment
-    from rplik.reproduce.figures import write_figures
-    from rplik.reproduce.report import TABLE_COLUMNS, write_report, write_tables
+    from rplik.reproduce.figures import figure_specs
+    from rplik.reproduce.parallel import FigureWriter, available_cpus
+    from rplik.reproduce.report import TABLE_COLUMNS, format_timing, write_report, write_tables
+    from rplik.reproduce.timing import Phases, process_start
 
+    entered = time.time()
+    started = min(process_start() or _IMPORTED_AT, _IMPORTED_AT)
     config = _config(args)
+    out: Path = args.out
+    figures = out / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
     bars: dict[str, tqdm] = {}
 
     def progress(stage: str, done: int, total: int) -> None:
         bar = bars.get(stage)
-        if bar is None:
+        if bar is None:  # disable=None: a bar on a terminal, nothing in a file or a pipe
             bar = bars[stage] = tqdm(
-                total=total, desc=stage, unit="iter", file=sys.stderr, leave=False
+                total=total, desc=stage, unit="iter", file=sys.stderr, leave=False, disable=None
             )
         bar.update(done - bar.n)
         if done >= total:
             bar.close()
 
-    result = run_experiment(config, progress=progress)
-    for bar in bars.values():
-        bar.close()
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    write_tables(result, out)
-    write_figures(result, out / "figures")
-    command = "rplik reproduce " + " ".join(shlex.quote(a) for a in sys.argv[2:])
-    write_report(result, out, command.strip())
+    def draw(result, label: str) -> None:  # type: ignore[no-untyped-def]
+        writer.submit(figure_specs(result, figures, [label], helix=len(result.cases) == 1))
+
+    jobs = args.jobs or available_cpus()
+    with FigureWriter(jobs) as writer:
+        result = run_experiment(config, progress=progress, on_case=draw)
+        for bar in bars.values():
+            bar.close()
+        waited = time.perf_counter()
+        writer.close()
+    phases = Phases()
+    phases.add("start-up (interpreter, imports, options)", entered - started)
+    for name, seconds in result.phases.items():
+        phases.add(name, seconds)
+    # what run_experiment timed includes nothing of the drawing done inside on_case
+    # Figures: drawn here between cases (one process) and waited for after the experiment.
+    phases.add("figures", writer.inline_s + time.perf_counter() - waited)
+    with phases("tables and report"):
+        write_tables(result, out)
+        command = "rplik reproduce " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+        timing = {
+            "total_s": time.time() - started,
+            "phases_s": phases.seconds,
+            "figure_drawing_s": writer.draw_s,
+            "figure_workers": writer.workers,
+        }
+        write_report(result, out, command.strip(), timing)
     for label, title in (("noise-free", "Table 3 (noise-free)"), ("noisy", "Table 4 (noisy)")):
+        if label not in result.cases:
+            continue
         print(f"\n{title}")
         print("  ".join(f"{c:>10}" for c in TABLE_COLUMNS))
         for row in result.table(label):
@@ -173,5 +245,8 @@ def run(args: argparse.Namespace) -> int:
                     f"{row[c]:>10.4f}" if c != "method" else f"{row[c]:>10}" for c in TABLE_COLUMNS
                 )
             )
-    print(f"\nWrote tables, figures and report.md to {out} in {result.wall_s:.1f} s.")
+    total = time.time() - started
+    timing["total_s"] = total
+    print(f"\nWrote tables, figures and report.md to {out} in {total:.1f} s (wall, whole command):")
+    print(format_timing(timing))
     return 0

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rplik.cli._types import nonneg_float, positive_float, positive_int
+from rplik.cli._types import HelpFormatter, nonneg_float, positive_float, positive_int
 
 __all__ = ["register"]
 
@@ -25,6 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "feedback, and write the encoder log (counts, velocities, accelerations, joint "
             "torques/forces, motor currents, references) as CSV with a metadata header."
         ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument(
         "--trajectory",
@@ -40,9 +41,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--rate", type=positive_float, default=1000.0, help="helix sample rate, Hz (default 1000)"
     )
-    parser.add_argument("--controller", choices=CONTROLLERS, default="ff+pd")
     parser.add_argument(
-        "--drive", choices=("reduced", "foc"), default="reduced", help="drive model"
+        "--controller",
+        choices=CONTROLLERS,
+        default="ff+pd",
+        help="computed-torque feedforward (ff) with PD or PID feedback, or feedback alone",
+    )
+    parser.add_argument(
+        "--drive",
+        choices=("reduced", "foc"),
+        default="reduced",
+        help="drive model: reduced linear (fast) or the full dq machine with field-oriented "
+        "control (slow)",
     )
     parser.add_argument(
         "--motor", default="Imc112M04", help="motor parameter set (rplik.drives.list_motors())"
@@ -61,7 +71,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--counts-per-rev", type=positive_int, default=8192, help="encoder counts per motor rev"
     )
-    parser.add_argument("--seed", type=int, default=None, help="noise seed")
+    parser.add_argument(
+        "--seed", type=int, default=None, help="seed of the sensor noise (default: fresh entropy)"
+    )
     for name, unit in (
         ("position", "rad or m"),
         ("velocity", "rad/s or m/s"),
@@ -74,7 +86,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             type=nonneg_float,
             default=0.0,
             metavar="STD",
-            help=f"sensor noise standard deviation, {unit} (default 0)",
+            help=f"sensor noise standard deviation, {unit}",
         )
     parser.set_defaults(func=run)
 

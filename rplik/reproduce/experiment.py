@@ -32,6 +32,7 @@ from rplik.metrics import r2_score
 from rplik.noise import NOISE_TARGETS, PAPER_NOISE_CASES, NoiseSpec, case_seed, measure
 from rplik.preprocess import savgol_derivatives
 from rplik.regressors import get_regressor
+from rplik.reproduce.timing import Phases
 from rplik.trajectory import HelixSpec, Trajectory, helix
 
 __all__ = [
@@ -234,6 +235,10 @@ class ExperimentResult:
         One entry per noise case.
     wall_s : float
         Wall-clock time of the whole run, s.
+    phases : dict of str to float
+        Its wall-clock time by phase, s: ``load`` (arm, trajectory, regressors), ``compile``
+        (the kernels' first calls), ``LS``, ``RLS`` and ``RLSPSO`` (all cases), ``informed
+        regressor`` (LS and RLS with it) and ``torques`` (differentiation and dynamics).
 
     Examples
     --------
@@ -254,6 +259,7 @@ class ExperimentResult:
     tau_paper_true: NDArray[np.float64]
     cases: dict[str, CaseResult]
     wall_s: float = 0.0
+    phases: dict[str, float] = field(default_factory=dict)
 
     def table(self, label: str) -> list[dict[str, float | str]]:
         """Rows ``method, r2_joint1..3, cost_s`` of one case (Tables 3 and 4)."""
@@ -282,6 +288,8 @@ def _identify(
     methods: tuple[str, ...],
     seed: np.random.SeedSequence,
     progress: Callable[[str, int, int], None] | None,
+    phases: Phases,
+    prefix: str = "",
 ) -> dict[str, MethodResult]:
     dim_x = hs.shape[1]
     out: dict[str, MethodResult] = {}
@@ -296,6 +304,7 @@ def _identify(
         ls = BatchLeastSquares(dim_x=dim_x, dim_z=3, shared_regressor=True).fit(zs, hs)
         cost = time.perf_counter() - start
         finish("LS", ls.x.copy(), hs @ ls.x, cost)
+        phases.add(prefix or "LS", time.perf_counter() - start)
     if "RLS" in methods:
         start = time.perf_counter()
         search = search_scalar_p0(zs, hs, grid=config.p0_grid, shared_regressor=True)
@@ -310,6 +319,7 @@ def _identify(
             p0=np.full(dim_x, search.best_p0),
             p0_search=(search.grid, search.costs),
         )
+        phases.add(prefix or "RLS", time.perf_counter() - start)
     if "RLSPSO" in methods:
         start = time.perf_counter()
         tuner = PSOTunedRLS(
@@ -333,12 +343,14 @@ def _identify(
             p0=tuning.P0_diag.copy(),
             pso_history=np.asarray(tuning.cost_history),
         )
+        phases.add(prefix or "RLSPSO", time.perf_counter() - start)
     return out
 
 
 def run_experiment(
     config: ExperimentConfig | None = None,
     progress: Callable[[str, int, int], None] | None = None,
+    on_case: Callable[[ExperimentResult, str], None] | None = None,
 ) -> ExperimentResult:
     """Run the whole reproduction.
 
@@ -349,6 +361,9 @@ def run_experiment(
     progress : callable, optional
         ``progress(stage, done, total)`` is called as the swarm runs (the CLI
         draws a progress bar with it).
+    on_case : callable, optional
+        ``on_case(result, label)`` is called as soon as case ``label`` is done, with the
+        result so far (the CLI draws that case's figures while the next case runs).
 
     Returns
     -------
@@ -366,6 +381,8 @@ def run_experiment(
     >>> row = result.table("noise-free")[0]
     >>> row["method"], bool(row["r2_joint1"] == again.table("noise-free")[0]["r2_joint1"])
     ('LS', True)
+    >>> sorted(result.phases)  # wall-clock seconds by phase
+    ['LS', 'RLS', 'RLSPSO', 'compile', 'informed regressor', 'load', 'torques']
     """
     config = config if config is not None else ExperimentConfig()
     if config.noise_on not in NOISE_TARGETS:
@@ -374,13 +391,19 @@ def run_experiment(
             f"Got {config.noise_on!r} instead."
         )
     started = time.perf_counter()
-    arm = CylindricalManipulator(geometry=config.geometry)
-    traj = _trajectory(config, arm)
-    regressor = get_regressor(config.regressor, arm)
-    informed = get_regressor(config.informed_regressor, arm)
-    dt = float(traj.t[1] - traj.t[0])
-    _warm_up()
-    cases: dict[str, CaseResult] = {}
+    phases = Phases()
+    with phases("load"):
+        arm = CylindricalManipulator(geometry=config.geometry)
+        traj = _trajectory(config, arm)
+        regressor = get_regressor(config.regressor, arm)
+        informed = get_regressor(config.informed_regressor, arm)
+        dt = float(traj.t[1] - traj.t[0])
+    with phases("compile"):
+        _warm_up()
+    with phases("torques"):
+        tau_true = arm.inverse_dynamics(traj.q, traj.qd, traj.qdd)
+        tau_paper_true = arm.paper_torques(traj.q, traj.qd, traj.qdd)
+    result = ExperimentResult(config, arm, traj, tau_true, tau_paper_true, {}, 0.0, phases.seconds)
     for label, noise in config.cases:
         noise_seed, pso_seed = case_seed(config.seed, label).spawn(2)
         rng = np.random.default_rng(noise_seed)
@@ -388,25 +411,32 @@ def run_experiment(
         stage = progress and (
             lambda done, total, _best, _l=label: progress(f"RLSPSO {_l}", done, total)
         )
-        methods = _identify(z_meas, regressor(p_meas), traj.q, config, METHODS, pso_seed, stage)
-        for res in methods.values():
-            res.qd_hat, res.qdd_hat = _differentiate(res.q_hat, dt, config.savgol_window)
-            res.tau = arm.inverse_dynamics(res.q_hat, res.qd_hat, res.qdd_hat)
-            res.tau_paper = arm.paper_torques(res.q_hat, res.qd_hat, res.qdd_hat)
-        informed_methods = _identify(
-            z_meas, informed(p_meas), traj.q, config, ("LS", "RLS"), pso_seed, None
+        methods = _identify(
+            z_meas, regressor(p_meas), traj.q, config, METHODS, pso_seed, stage, phases
         )
-        cases[label] = CaseResult(label, noise, z_meas, p_meas, methods, informed_methods)
+        with phases("torques"):
+            for res in methods.values():
+                res.qd_hat, res.qdd_hat = _differentiate(res.q_hat, dt, config.savgol_window)
+                res.tau = arm.inverse_dynamics(res.q_hat, res.qd_hat, res.qdd_hat)
+                res.tau_paper = arm.paper_torques(res.q_hat, res.qd_hat, res.qdd_hat)
+        informed_methods = _identify(
+            z_meas,
+            informed(p_meas),
+            traj.q,
+            config,
+            ("LS", "RLS"),
+            pso_seed,
+            None,
+            phases,
+            "informed regressor",
+        )
+        result.cases[label] = CaseResult(label, noise, z_meas, p_meas, methods, informed_methods)
+        result.wall_s = time.perf_counter() - started
         log.info("case %s done", label)
-    return ExperimentResult(
-        config,
-        arm,
-        traj,
-        arm.inverse_dynamics(traj.q, traj.qd, traj.qdd),
-        arm.paper_torques(traj.q, traj.qd, traj.qdd),
-        cases,
-        time.perf_counter() - started,
-    )
+        if on_case is not None:
+            on_case(result, label)
+    result.wall_s = time.perf_counter() - started
+    return result
 
 
 def _trajectory(config: ExperimentConfig, arm: CylindricalManipulator) -> Trajectory:

@@ -12,7 +12,19 @@ from rplik.metrics import OperationCount, operation_counts
 from rplik.reproduce import paper_values
 from rplik.reproduce.experiment import ExperimentResult
 
-__all__ = ["TABLE_COLUMNS", "table5_rows", "write_report", "write_tables"]
+__all__ = [
+    "PAPER_TOTAL_COST_S",
+    "TABLE_COLUMNS",
+    "format_timing",
+    "table5_rows",
+    "write_report",
+    "write_tables",
+]
+
+#: The paper's costs of Tables 3 and 4 added up (its six method runs), s.
+PAPER_TOTAL_COST_S = sum(
+    row[3] for table in (paper_values.TABLE3, paper_values.TABLE4) for row in table.values()
+)
 
 TABLE_COLUMNS = ("method", "r2_joint1", "r2_joint2", "r2_joint3", "cost_s")
 
@@ -119,8 +131,66 @@ def _snr_db(result: ExperimentResult, sigma: float) -> str:
     return ", ".join(f"{k} {10 * np.log10(v.var() / sigma**2):.1f} dB" for k, v in signals.items())
 
 
-def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
-    """Write ``report.md``: the tables beside the paper's, the settings, the P0s, the deviations."""
+def format_timing(timing: dict) -> str:
+    """The whole command's wall time and each phase's share, one line each.
+
+    ``timing`` holds ``total_s``, ``phases_s`` (name to seconds) and optionally
+    ``figure_drawing_s`` and ``figure_workers``.
+
+    Examples
+    --------
+    >>> print(format_timing({"total_s": 10.0, "phases_s": {"load": 1.0, "RLSPSO": 6.0}}))
+      load                                           1.0 s   10 %
+      RLSPSO                                         6.0 s   60 %
+      total (wall, whole command)                   10.0 s
+    """
+    total = timing["total_s"]
+    lines = [
+        f"  {name:<44} {seconds:>5.1f} s {100 * seconds / total:>4.0f} %"
+        for name, seconds in timing["phases_s"].items()
+    ]
+    if timing.get("figure_workers", 1) > 1:
+        lines.append(
+            f"  (figures drawn in {timing['figure_workers']} processes beside the experiment: "
+            f"{timing['figure_drawing_s']:.1f} s of drawing in all)"
+        )
+    lines.append(f"  {'total (wall, whole command)':<44} {total:>5.1f} s")
+    return "\n".join(lines)
+
+
+def _timing_section(result: ExperimentResult, timing: dict | None) -> list[str]:
+    if timing is None:
+        return [
+            f"The experiment took {result.wall_s:.1f} s of wall time (figures not included).",
+            "",
+        ]
+    paper_cases = [
+        result.cases[label] for label in ("noise-free", "noisy") if label in result.cases
+    ]
+    ours = sum(res.cost_s for case in paper_cases for res in case.methods.values())
+    return [
+        "## Wall time",
+        "",
+        f"The whole command took {timing['total_s']:.1f} s of wall time, from the process's "
+        "start to the writing of this report; by phase:",
+        "",
+        "```",
+        format_timing(timing),
+        "```",
+        "",
+        f"The paper's costs of Tables 3 and 4 add up to {PAPER_TOTAL_COST_S:.0f} s; the same "
+        f"{sum(len(c.methods) for c in paper_cases)} method runs took {ours:.1f} s here.",
+        "",
+    ]
+
+
+def write_report(
+    result: ExperimentResult, folder: Path, command: str, timing: dict | None = None
+) -> Path:
+    """Write ``report.md``: the tables beside the paper's, the settings, the P0s, the deviations.
+
+    ``timing`` (as :func:`format_timing` takes it) adds the command's wall time by phase.
+    """
     cfg = result.config
     spec = cfg.helix
     traj = result.trajectory
@@ -130,9 +200,12 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
     lines: list[str] = [
         "# Reproduction of the RLSPSO paper's Section 5",
         "",
-        f"Made by `{command}` with rplik {__version__}, seed {cfg.seed}, in {result.wall_s:.1f} s.",
-        "Every number here except the costs is a function of the settings and the seed alone.",
+        f"Made by `{command}` with rplik {__version__}, seed {cfg.seed}"
+        + (f", in {timing['total_s']:.1f} s of wall time (the whole command)." if timing else "."),
+        "Every number here except the costs and times is a function of the settings and the "
+        "seed alone.",
         "",
+        *_timing_section(result, timing),
         "## Settings",
         "",
         f"- Arm: `CylindricalManipulator(geometry={cfg.geometry!r})`, Table 1 masses; "
@@ -283,9 +356,9 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
         "The paper's P0 values are the result of that; rplik's differ. The paper's 'converges "
         "in 45 iterations' with '200 particles' (Fig. 32) contradicts its own 10 iterations and "
         "60 particles; rplik uses the stated settings.",
-        "7. **Costs.** The paper's RLS takes 65 s and RLSPSO 37.6 s; rplik's compiled kernels "
-        "take a fraction of a second per filter and a few seconds per swarm. RLSPSO cannot be "
-        "cheaper than RLS here: it runs the same filter after tuning.",
+        "7. **Costs.** The paper's RLS takes 65 s and RLSPSO 37.6 s; here (tables above) "
+        + _cost_summary(result)
+        + ". RLSPSO cannot be cheaper than RLS here: it runs the same filter after tuning.",
         "",
         "## Figures",
         "",
@@ -298,6 +371,20 @@ def write_report(result: ExperimentResult, folder: Path, command: str) -> Path:
     path = folder / "report.md"
     path.write_text("\n".join(lines), encoding="utf-8")
     return path
+
+
+def _cost_summary(result: ExperimentResult) -> str:
+    """The measured cost ranges of the RLS search and of the swarm, in words."""
+
+    def span(name: str) -> str:
+        costs = [c.methods[name].cost_s for c in result.cases.values() if name in c.methods]
+        return f"{min(costs):.2g}-{max(costs):.2g} s" if costs else "not run"
+
+    grid = len(result.config.p0_grid)
+    return (
+        f"rplik's RLS with its search over {grid} values of P0 took {span('RLS')} per case and "
+        f"RLSPSO with its swarm {span('RLSPSO')} per case, on this machine in this run"
+    )
 
 
 def _search_note(result: ExperimentResult) -> str:

@@ -1,0 +1,110 @@
+"""Draw figures in worker processes while the experiment goes on.
+
+matplotlib draws in Python under the GIL, so threads would not draw two figures at once;
+processes do. Where ``fork`` exists the workers are forked when the writer is made, before
+the estimators' kernels start any thread, and inherit the imported matplotlib (no import
+cost); elsewhere they are spawned.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+from collections.abc import Iterable
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from rplik.reproduce.figures import FigureSpec, render
+
+__all__ = ["FigureWriter", "available_cpus"]
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity where the OS tells it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def _timed_render(spec: FigureSpec) -> tuple[Path, float]:
+    start = time.perf_counter()
+    path = render(spec)
+    return path, time.perf_counter() - start
+
+
+class FigureWriter:
+    """Queue figure specs as they become ready; :meth:`close` waits and returns the paths.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes; 1 draws each figure in this process, in :meth:`submit`.
+
+    Attributes
+    ----------
+    draw_s : float
+        Seconds spent drawing, summed over the workers (known after :meth:`close`).
+    inline_s : float
+        Wall seconds this process spent in :meth:`submit` (drawing, with one worker).
+
+    Examples
+    --------
+    >>> writer = FigureWriter(workers=1)
+    >>> writer.close()
+    []
+    """
+
+    def __init__(self, workers: int = 1) -> None:
+        self.workers = max(1, int(workers))
+        self.draw_s = 0.0
+        self.inline_s = 0.0
+        self._done: list[tuple[Path, float]] = []
+        self._pending: list[Any] = []
+        self._pool: Any = None
+        if self.workers > 1:
+            # Import what the workers use before they fork (fork: inherited, not re-imported).
+            import matplotlib.backends.backend_agg
+            import matplotlib.figure  # noqa: F401
+
+            methods = multiprocessing.get_all_start_methods()
+            context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+            self._pool = context.Pool(self.workers)  # every worker starts now
+
+    def submit(self, specs: Iterable[FigureSpec]) -> None:
+        """Draw ``specs`` (in the workers, or here with one worker)."""
+        start = time.perf_counter()
+        specs = list(specs)
+        if self._pool is None:
+            self._done.extend(_timed_render(spec) for spec in specs)
+        elif specs:
+            self._pending.append(self._pool.map_async(_timed_render, specs, chunksize=1))
+        self.inline_s += time.perf_counter() - start
+
+    def close(self) -> list[Path]:
+        """Wait for every figure; return their paths in submission order."""
+        for job in self._pending:
+            self._done.extend(job.get())
+        self._pending.clear()
+        if self._pool is not None:
+            self._pool.close()
+            self._pool.join()
+            self._pool = None
+        self.draw_s = sum(seconds for _, seconds in self._done)
+        return [path for path, _ in self._done]
+
+    def __enter__(self) -> FigureWriter:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        if self._pool is not None:  # an error (or close() not called): stop the workers
+            self._pool.terminate()
+            self._pool.join()
+            self._pool = None
