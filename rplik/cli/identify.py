@@ -171,52 +171,90 @@ def _identify(sig: tuple[Any, ...], args: argparse.Namespace) -> Any:
 
 
 def _print_table(res: Any, val: Any) -> None:
+    import math
+
     print(f"{'parameter':<10} {'unit':<10} {'estimate':>14} {'std':>12} {'rel std %':>10}")
+    unidentified = []
     for n, u, e, s, p in zip(
         res.names, res.units, res.estimate, res.std, res.rel_std_percent, strict=True
     ):
-        print(f"{n:<10} {u:<10} {e:>14.6g} {s:>12.4g} {p:>10.3g}")
+        if not math.isfinite(p) or p > UNIDENTIFIED_REL_STD:
+            unidentified.append(n)
+            print(f"{n:<10} {u:<10} {'not identified':>14} {s:>12.4g} {p:>10.3g}")
+        else:
+            print(f"{n:<10} {u:<10} {e:>14.6g} {s:>12.4g} {p:>10.3g}")
+    if unidentified:
+        print(
+            f"\nNot identified by this log (relative std above {UNIDENTIFIED_REL_STD:g} %): "
+            f"{', '.join(unidentified)}. Their standard deviation exceeds their magnitude: the "
+            "log does not tell them from zero (parameters.csv keeps the numbers; +-3 std bounds "
+            "them)."
+        )
     print(
         f"\ncondition number {res.condition_number:.4g} "
-        f"(column-normalised {res.condition_number_scaled:.4g}), {res.n_rows} rows used"
+        f"(column-normalised {res.condition_number_scaled:.4g})"
     )
-    labels = res.model.joint_labels
+    labels = [_effort_label(lab).split(" [")[0].split()[-1] for lab in res.model.joint_labels]
     head = "  ".join(f"{lab:>10}" for lab in labels)
-    print(f"\n{'rel. error':<16}{head}")
+    print(f"\n{'samples':<24}{head}")
+    print(f"{'rows used (all joints)':<24}{res.n_rows:>10d}")
     print(
-        f"{'identification':<16}" + "  ".join(f"{e:>10.4f}" for e in res.identification.rel_error)
-    )
-    if val is not None:
-        print(f"{'validation':<16}" + "  ".join(f"{e:>10.4f}" for e in val.rel_error))
-    print(
-        f"{f'excluded (|qd|<{res.velocity_threshold[0]:g})':<16}"
+        f"{f'excluded, |qd| < {res.velocity_threshold[0]:g}':<24}"
         + "  ".join(f"{n:>10d}" for n in res.identification.n_excluded)
     )
+    print(f"\n{'relative effort error':<24}{head}")
+    print(
+        f"{'identification':<24}" + "  ".join(f"{e:>10.4f}" for e in res.identification.rel_error)
+    )
+    if val is not None:
+        print(f"{'validation':<24}" + "  ".join(f"{e:>10.4f}" for e in val.rel_error))
+
+
+def _effort_label(column: str) -> str:
+    """``tau1_Nm`` -> ``joint 1 torque τ1 [N·m]``, ``f2_N`` -> ``joint 2 force f2 [N]``."""
+    import re
+
+    match = re.fullmatch(r"(tau|f)(\d*)_(Nm|N)", column)
+    if match is None:
+        return column
+    kind, joint, _ = match.groups()
+    where = f"joint {joint} " if joint else ""
+    if kind == "tau":
+        return f"{where}torque τ{joint} [N·m]"
+    return f"{where}force f{joint} [N]"
 
 
 def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path) -> None:
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from rplik.reproduce.display import envelope
 
     sets = [("identification", t, res.identification)]
     if val is not None:
         sets.append(("validation", tv, val))
     r = len(res.model.joint_labels)
-    fig, axes = plt.subplots(r, len(sets), figsize=(6 * len(sets), 2.4 * r), squeeze=False)
+    fig = Figure(figsize=(6 * len(sets), 2.4 * r + 0.4), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(r, len(sets), squeeze=False, sharex="col")
+    bins = 6 * 120  # the panel's width in pixels, at most
     for c, (title, tt, v) in enumerate(sets):
         for j in range(r):
             ax = axes[j, c]
-            ax.plot(tt, v.tau[:, j], lw=0.8, label="measured")
-            ax.plot(tt, v.tau_pred[:, j], lw=0.8, label="predicted")
-            ax.set_ylabel(res.model.joint_labels[j])
-            ax.set_title(f"{title}: rel. error {v.rel_error[j]:.3g}", fontsize=9)
+            ax.plot(*envelope(tt, v.tau[:, j], bins), lw=0.8, color="0.3", label="measured")
+            ax.plot(
+                *envelope(tt, v.tau_pred[:, j], bins), "--", lw=0.9, color="C1", label="predicted"
+            )
+            ax.set_ylabel(_effort_label(res.model.joint_labels[j]), fontsize=9)
+            ax.set_title(f"{title}: relative error {v.rel_error[j]:.3g}", fontsize=9)
+            formatter = ScalarFormatter(useOffset=False)
+            formatter.set_scientific(False)
+            ax.yaxis.set_major_formatter(formatter)
+            ax.yaxis.set_major_locator(MaxNLocator(nbins=5))
         axes[-1, c].set_xlabel("t [s]")
-    axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside upper center", ncol=2)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
 
 
 def _kinematics(df: Any, args: argparse.Namespace) -> int:

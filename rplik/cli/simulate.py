@@ -30,16 +30,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--trajectory",
         default="helix",
-        metavar="helix|FILE.csv",
-        help="'helix' (rplik.trajectory.helix) or a CSV with t_s, q1_rad, q2_m, q3_m, "
-        "qd1_rad_s, ..., qdd3_m_s2 columns (default helix)",
+        metavar="helix|excitation|FILE.csv",
+        help="'helix' (rplik.trajectory.helix), 'excitation' (the Fourier trajectory of "
+        "rplik.identification.design_excitation(seed=0), period 10 s: a log that identifies "
+        "the dynamics) or a CSV with t_s, q1_rad, q2_m, q3_m, qd1_rad_s, ..., qdd3_m_s2 "
+        "columns (default helix)",
     )
     parser.add_argument("--out", type=Path, required=True, metavar="LOG.csv", help="output CSV")
     parser.add_argument(
-        "--duration", type=positive_float, default=20.0, help="helix duration, s (default 20)"
+        "--duration",
+        type=positive_float,
+        default=20.0,
+        help="helix or excitation duration, s (default 20)",
     )
     parser.add_argument(
-        "--rate", type=positive_float, default=1000.0, help="helix sample rate, Hz (default 1000)"
+        "--rate",
+        type=positive_float,
+        default=1000.0,
+        help="helix or excitation sample rate, Hz (default 1000)",
     )
     parser.add_argument(
         "--controller",
@@ -101,6 +109,13 @@ def _reference(args: argparse.Namespace) -> tuple[Any, ...]:
 
         traj = helix(duration=args.duration, rate_hz=args.rate)
         return traj.t, traj.q, traj.qd, traj.qdd, "rplik.trajectory.helix"
+    if args.trajectory == "excitation":
+        from rplik.identification import design_excitation
+
+        fourier = design_excitation(seed=0).trajectory
+        t = np.linspace(0.0, args.duration, round(args.duration * args.rate) + 1)
+        q, qd, qdd = fourier.evaluate(t)
+        return t, q, qd, qdd, "rplik.identification.design_excitation(seed=0)"
     path = Path(args.trajectory)
     if not path.is_file():
         raise DataFormatError(
@@ -156,9 +171,11 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from rplik.cli._progress import working
     from rplik.simulate import SensorNoise, default_drives, simulate
 
-    t, q, qd, qdd, source = _reference(args)
+    with working(f"reference ({args.trajectory})"):
+        t, q, qd, qdd, source = _reference(args)
     noise = SensorNoise(
         position=args.noise_position,
         velocity=args.noise_velocity,
@@ -166,21 +183,22 @@ def run(args: argparse.Namespace) -> int:
         torque=args.noise_torque,
         current=args.noise_current,
     )
-    res = simulate(
-        t,
-        q,
-        qd,
-        qdd,
-        drives=default_drives(args.motor),
-        controller=args.controller,
-        bandwidth=2.0 * math.pi * args.bandwidth_hz,
-        drive=args.drive,
-        controller_rate_hz=args.controller_rate,
-        counts_per_rev=args.counts_per_rev,
-        noise=noise,
-        seed=args.seed,
-        extra_metadata={"trajectory": source},
-    )
+    with working(f"simulating {t[-1] - t[0]:g} s of motion ({args.drive} drive)"):
+        res = simulate(
+            t,
+            q,
+            qd,
+            qdd,
+            drives=default_drives(args.motor),
+            controller=args.controller,
+            bandwidth=2.0 * math.pi * args.bandwidth_hz,
+            drive=args.drive,
+            controller_rate_hz=args.controller_rate,
+            counts_per_rev=args.counts_per_rev,
+            noise=noise,
+            seed=args.seed,
+            extra_metadata={"trajectory": source},
+        )
     path = res.write_csv(args.out)
     rms = res.rms_error()
     print(

@@ -81,7 +81,7 @@ def test_identify_one_axis_of_the_log(main, logs, capsys):  # type: ignore[no-un
     rc = main(["identify", str(logs[0]), "--model", "prismatic-axis", "--joint", "3"])
     assert rc == 0
     out = capsys.readouterr().out
-    assert "f_N" in out and "\nM " in out
+    assert "relative effort error" in out and "\nM " in out
 
 
 def test_identify_kinematics_target(main, tmp_path, capsys):  # type: ignore[no-untyped-def]
@@ -131,3 +131,39 @@ def test_missing_effort_exits_2(main, tmp_path, capsys):  # type: ignore[no-unty
     path = save_encoder_log(df, tmp_path / "noeffort.csv")
     assert main(["identify", str(path), "--model", "revolute-axis"]) == 2
     assert "no effort for joint 1" in capsys.readouterr().err
+
+
+def test_parameters_the_log_does_not_identify_are_named_not_printed(main, capsys):  # type: ignore[no-untyped-def]
+    from pathlib import Path
+
+    from rplik.cli.identify import UNIDENTIFIED_REL_STD
+
+    # The shipped closed-loop excitation: the simulated arm has no friction, so the friction
+    # terms are estimated as noise around zero.
+    log = Path(__file__).resolve().parents[2] / "datasets/excitation_closed_loop"
+    assert main(["identify", str(log / "excitation_closed_loop.csv")]) == 0
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("parameter"))
+    rows = {line.split()[0]: line for line in lines[header + 1 : header + 15]}
+    assert len(rows) == 14 and "ZZR" in rows and "OFF3" in rows
+    (note,) = [line for line in out.splitlines() if line.startswith("Not identified")]
+    assert f"above {UNIDENTIFIED_REL_STD:g} %" in note
+    for name, line in rows.items():
+        rel = float(line.split()[-1])
+        assert ("not identified" in line) == (rel > UNIDENTIFIED_REL_STD), line
+        assert (name in note) == (rel > UNIDENTIFIED_REL_STD)
+    assert "M3" not in note and "FC2" in note
+
+
+def test_sample_counts_are_not_rows_of_the_error_table(main, logs, capsys):  # type: ignore[no-untyped-def]
+    assert main(["identify", str(logs[0]), "--validate", str(logs[1])]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    errors = lines.index(next(line for line in lines if line.startswith("relative effort error")))
+    samples = lines.index(next(line for line in lines if line.startswith("samples")))
+    assert samples < errors
+    assert lines[errors + 1].startswith("identification") and lines[errors + 2].startswith(
+        "validation"
+    )
+    assert all("excluded" not in line for line in lines[errors:])
+    assert any("excluded" in line for line in lines[samples:errors])
