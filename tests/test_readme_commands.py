@@ -1,0 +1,138 @@
+"""Every command of README.md and of the how-to guides runs, as written, on the shipped data.
+
+The commands are parsed out of the Markdown (lines of ```bash blocks), so that the documents
+cannot drift from the code: each ``rplik ...`` / ``python -m rplik ...`` runs in a temporary
+folder shared by one document's commands (a later command reads what an earlier one wrote).
+Installation and test lines are not run here (CI runs them); they are checked against what
+``.ci/run`` and ``pyproject.toml`` provide.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCUMENTS = [
+    ROOT / "README.md",
+    ROOT / "docs/getting-started.md",
+    *sorted((ROOT / "docs/howto").glob("*.md")),
+]
+FENCE = re.compile(r"^```bash\n(.*?)^```", re.S | re.M)
+
+
+def bash_lines(path: Path) -> list[list[str]]:
+    """Each command of the document's ```bash blocks, split on ``&&``, comments removed."""
+    commands = []
+    for block in FENCE.findall(path.read_text(encoding="utf-8")):
+        for line in block.splitlines():
+            words = shlex.split(line, comments=True)
+            command: list[str] = []
+            for word in [*words, "&&"]:
+                if word == "&&":
+                    if command:
+                        commands.append(command)
+                    command = []
+                else:
+                    command.append(word)
+    return commands
+
+
+def is_rplik(command: list[str]) -> bool:
+    return command[0] == "rplik" or command[:3] == ["python", "-m", "rplik"]
+
+
+def rplik_commands(path: Path) -> list[list[str]]:
+    return [c for c in bash_lines(path) if is_rplik(c)]
+
+
+def _without_out(command: list[str]) -> tuple[str, ...]:
+    words = list(command[1:] if command[0] == "rplik" else command[3:])
+    if "--out" in words:
+        i = words.index("--out")
+        del words[i : i + 2]
+    return tuple(words)
+
+
+def test_the_documents_have_commands() -> None:
+    assert len(rplik_commands(ROOT / "README.md")) >= 5
+    assert rplik_commands(ROOT / "docs/howto/identify-a-log.md")
+
+
+def test_install_and_test_lines_are_what_ci_and_pyproject_support() -> None:
+    tomllib = pytest.importorskip("tomllib")  # Python >= 3.11
+    extras = set(
+        tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    )
+    ci = (ROOT / ".ci/run").read_text()
+    for path in DOCUMENTS:
+        for command in bash_lines(path):
+            if is_rplik(command):
+                continue
+            text = " ".join(command)
+            if "pip" in command and "install" in command:
+                target = command[-1]
+                match = re.fullmatch(r"\.(?:\[([\w,]+)\])?", target)
+                assert match, f"{path.name}: installs {target!r}, not this checkout"
+                for extra in (match.group(1) or "").split(","):
+                    assert not extra or extra in extras, f"{path.name}: no extra {extra!r}"
+            elif command[:3] == ["python", "-m", "pytest"]:
+                for arg in command[3:]:
+                    assert arg.startswith("-") or arg.isdigit() or (ROOT / arg).exists(), text
+            elif command[:3] == ["python", "-m", "sphinx"] or command[0].startswith("RPLIK_DOCS"):
+                assert (ROOT / "docs/conf.py").exists() and "-m sphinx -W" in ci
+            elif command[0] in ("python3", ".", "python") and (
+                "venv" in command or command[0] == "." or command[1].endswith(".py")
+            ):
+                if command[0] == "python" and command[1].endswith(".py"):
+                    assert (ROOT / command[1]).is_file(), text
+            else:
+                pytest.fail(f"{path.name}: a command neither run nor checked: {text}")
+    # the README's test command is the one CI runs
+    readme = [" ".join(c) for c in bash_lines(ROOT / "README.md")]
+    assert "python -m pytest -n 2" in readme and "python -m pytest -n 2" in ci
+
+
+def _run(command: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
+    args = command[1:] if command[0] == "rplik" else command[3:]
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+    }
+    return subprocess.run(
+        [sys.executable, "-m", "rplik", *args],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", DOCUMENTS, ids=lambda p: str(p.relative_to(ROOT)))
+def test_every_rplik_command_runs(path: Path, tmp_path: Path) -> None:
+    commands = rplik_commands(path)
+    if not commands:
+        pytest.skip(f"{path.name} has no rplik command")
+    seen: dict[tuple[str, ...], list[str]] = {}
+    for command in commands:
+        proc = _run(command, tmp_path)
+        assert proc.returncode == 0, f"{' '.join(command)}\n{proc.stdout}\n{proc.stderr}"
+        seen[_without_out(command)] = command
+        if "--out" in command:
+            out = tmp_path / command[command.index("--out") + 1]
+            assert out.exists(), f"{' '.join(command)} wrote nothing to {out}"
+        if command[1:2] == ["reproduce"] or command[3:4] == ["reproduce"]:
+            assert "wall, whole command" in proc.stdout
+            assert (out / "report.md").is_file() and len(
+                list((out / "figures").glob("*.png"))
+            ) >= 33
+        if "identify" in command:
+            assert "relative effort error" in proc.stdout
