@@ -53,6 +53,7 @@ def rplik_commands(path: Path) -> list[list[str]]:
 
 
 def _without_out(command: list[str]) -> tuple[str, ...]:
+    """The command's words after ``rplik``, without its ``--out`` folder."""
     words = list(command[1:] if command[0] == "rplik" else command[3:])
     if "--out" in words:
         i = words.index("--out")
@@ -99,6 +100,11 @@ def test_install_and_test_lines_are_what_ci_and_pyproject_support() -> None:
     assert "python -m pytest -n 2" in readme and "python -m pytest -n 2" in ci
 
 
+#: ``rplik reproduce`` commands already run (by their words without ``--out``): the README and
+#: two guides show the same full run; it runs once per session.
+_REPRODUCED: dict[tuple[str, ...], str] = {}
+
+
 def _run(command: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
     args = command[1:] if command[0] == "rplik" else command[3:]
     env = {
@@ -121,18 +127,20 @@ def test_every_rplik_command_runs(path: Path, tmp_path: Path) -> None:
     commands = rplik_commands(path)
     if not commands:
         pytest.skip(f"{path.name} has no rplik command")
-    seen: dict[tuple[str, ...], list[str]] = {}
     for command in commands:
+        key = _without_out(command)
+        reproduce = key[:1] == ("reproduce",)
+        if reproduce and key in _REPRODUCED:
+            continue  # the same run, already checked for another document
         proc = _run(command, tmp_path)
         assert proc.returncode == 0, f"{' '.join(command)}\n{proc.stdout}\n{proc.stderr}"
-        seen[_without_out(command)] = command
-        if "--out" in command:
-            out = tmp_path / command[command.index("--out") + 1]
+        out = tmp_path / (command[command.index("--out") + 1] if "--out" in command else "results")
+        if "--out" in command or reproduce:
             assert out.exists(), f"{' '.join(command)} wrote nothing to {out}"
-        if command[1:2] == ["reproduce"] or command[3:4] == ["reproduce"]:
+        if reproduce:
             assert "wall, whole command" in proc.stdout
-            assert (out / "report.md").is_file() and len(
-                list((out / "figures").glob("*.png"))
-            ) >= 33
-        if "identify" in command:
+            assert (out / "report.md").is_file()
+            assert len(list((out / "figures").glob("*.png"))) >= 33
+            _REPRODUCED[key] = proc.stdout
+        if key[:1] == ("identify",):
             assert "relative effort error" in proc.stdout
