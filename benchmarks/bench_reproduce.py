@@ -1,7 +1,11 @@
-"""Time ``rplik reproduce`` with its default settings (target: under a minute on 2 cores).
+"""Time ``rplik reproduce`` as a user runs it: the whole command's wall time and its phases.
 
-Run: ``python benchmarks/bench_reproduce.py [--out DIR]``. Prints the stages' times and
-writes them as JSON to ``benchmarks/results/reproduce.json``.
+Run: ``python benchmarks/bench_reproduce.py [--quick-only] [--repeat N]``. Each run is a fresh
+``python -m rplik reproduce`` process (interpreter start-up, imports, numba's cached kernels,
+figures and report included), timed from outside; the phases are those the command itself
+reports (``timing.json``). Prints a table beside the paper's 252 s (its costs of Tables 3 and
+4 added up) and writes JSON to ``benchmarks/results/reproduce.json``. State the machine's
+load with the figures: on a loaded machine the wall times mean little.
 """
 
 from __future__ import annotations
@@ -10,52 +14,79 @@ import argparse
 import json
 import os
 import platform
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a checkout
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # run from a checkout
 
-from rplik.reproduce.experiment import ExperimentConfig, run_experiment
-from rplik.reproduce.figures import write_figures
-from rplik.reproduce.report import write_report, write_tables
+from rplik.reproduce.report import PAPER_TOTAL_COST_S  # noqa: E402
+
+
+def run_once(extra: list[str]) -> dict:
+    """One ``rplik reproduce`` process: outside wall time, CPU time and the reported phases."""
+    with tempfile.TemporaryDirectory(prefix="rplik-bench-") as tmp:
+        env = {
+            **os.environ,
+            "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+        }
+        before = os.times()
+        start = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-m", "rplik", "reproduce", "--out", tmp, *extra],
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        wall = time.perf_counter() - start
+        after = os.times()
+        timing = json.loads((Path(tmp) / "timing.json").read_text())
+    cpu = (after.children_user - before.children_user) + (
+        after.children_system - before.children_system
+    )
+    return {"wall_s": wall, "cpu_s": cpu, "reported": timing, "stdout_tail": proc.stdout[-2000:]}
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--out", type=Path, default=None)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick-only", action="store_true", help="time only --quick")
+    parser.add_argument("--repeat", type=int, default=1, help="runs per command (best kept)")
     args = parser.parse_args()
-    out = args.out or Path(tempfile.mkdtemp(prefix="rplik-bench-"))
-    timings: dict[str, float] = {}
-    start = time.perf_counter()
-    result = run_experiment(ExperimentConfig())
-    timings["experiment_s"] = time.perf_counter() - start
-    mark = time.perf_counter()
-    write_tables(result, out)
-    write_report(result, out, "benchmarks/bench_reproduce.py")
-    timings["tables_report_s"] = time.perf_counter() - mark
-    mark = time.perf_counter()
-    write_figures(result, out / "figures")
-    timings["figures_s"] = time.perf_counter() - mark
-    timings["total_s"] = time.perf_counter() - start
-    for label, case in result.cases.items():
-        for name, res in case.methods.items():
-            timings[f"cost_{label}_{name}_s"] = res.cost_s
-    record = {
+    commands = {"rplik reproduce --quick": ["--quick"]}
+    if not args.quick_only:
+        commands["rplik reproduce"] = []
+    record: dict = {
         "machine": {
             "cpus": os.cpu_count(),
             "python": platform.python_version(),
             "processor": platform.processor() or platform.machine(),
+            "load_average_before": os.getloadavg() if hasattr(os, "getloadavg") else None,
         },
-        "samples": len(result.trajectory),
-        "timings": timings,
+        "paper_total_cost_s": PAPER_TOTAL_COST_S,
+        "commands": {},
     }
-    for key, value in timings.items():
-        print(f"{key:40s} {value:8.3f}")
+    for name, extra in commands.items():
+        runs = [run_once(extra) for _ in range(args.repeat)]
+        best = min(runs, key=lambda r: r["wall_s"])
+        record["commands"][name] = {"runs": [r["wall_s"] for r in runs], **best}
+        print(f"\n{name}: {best['wall_s']:.1f} s wall (outside), {best['cpu_s']:.1f} s CPU")
+        print(f"  reported by the command: {best['reported']['total_s']:.1f} s")
+        for phase, seconds in best["reported"]["phases_s"].items():
+            print(f"    {phase:<44} {seconds:6.2f} s")
+    if "rplik reproduce" in record["commands"]:
+        full = record["commands"]["rplik reproduce"]["wall_s"]
+        print(
+            f"\nThe paper's costs of Tables 3-4: {PAPER_TOTAL_COST_S:.0f} s; the whole default "
+            f"command here: {full:.1f} s ({PAPER_TOTAL_COST_S / full:.1f}x less)."
+        )
+    record["machine"]["load_average_after"] = os.getloadavg() if hasattr(os, "getloadavg") else None
     results = Path(__file__).resolve().parent / "results"
     results.mkdir(exist_ok=True)
-    (results / "reproduce.json").write_text(json.dumps(record, indent=2))
+    (results / "reproduce.json").write_text(json.dumps(record, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import shlex
 import sys
 import time
@@ -247,6 +248,7 @@ def run(args: argparse.Namespace) -> int:
             )
     total = time.time() - started
     timing["total_s"] = total
+    (out / "timing.json").write_text(json.dumps(timing, indent=2) + "\n", encoding="utf-8")
     print(f"\nWrote tables, figures and report.md to {out} in {total:.1f} s (wall, whole command):")
     print(format_timing(timing))
     return 0

@@ -64,6 +64,7 @@ class Panel:
     ylabel: str
     ylim: tuple[float, float] | None = None
     note: str | None = None
+    note_top: bool = False  # the note in the upper right corner (data along the bottom)
 
 
 @dataclass
@@ -260,7 +261,18 @@ def _template(spec: FigureSpec) -> tuple[Any, Any, list[list[Any]], list[Any], A
             handles.setdefault(line.label, artist)
             row.append(artist)
         artists.append(row)
-        notes.append(ax.text(0.01, 0.03, "", transform=ax.transAxes, fontsize=7, color="0.35"))
+        notes.append(
+            ax.text(
+                0.01,
+                0.03,
+                "",
+                transform=ax.transAxes,
+                fontsize=7,
+                color="0.3",
+                zorder=5,
+                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "none", "pad": 1.0},
+            )
+        )
         _plain_axis(ax.yaxis)
         _plain_axis(ax.xaxis, nbins=5, integer=spec.integer_x)
         ax.tick_params(labelsize=8)
@@ -296,6 +308,10 @@ def render(spec: FigureSpec) -> Path:
         if panel.ylim is not None:
             ax.set_ylim(*panel.ylim)
         note.set_text(panel.note or "")
+        if panel.note_top:
+            note.set(x=0.99, y=0.96, ha="right", va="top")
+        else:
+            note.set(x=0.01, y=0.03, ha="left", va="baseline")
         ax.set_ylabel(panel.ylabel, fontsize=9)
     title.set_text(spec.title)
     fig.savefig(spec.path, dpi=DPI, pil_kwargs={"compress_level": PNG_COMPRESSION})
@@ -378,6 +394,7 @@ def _convergence(result: ExperimentResult, label: str, path: Path) -> FigureSpec
     )
     panel = Panel([Line(it, history, "best cost", marker="o")], "best cost J = 1 − mean(R²)")
     panel.note = note
+    panel.note_top = True
     return FigureSpec(
         path,
         f"PSO convergence, {label} (Figs. 16, 32)",
