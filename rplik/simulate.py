@@ -594,7 +594,8 @@ def simulate(
         "controller": controller,
         "drive_model": drive,
         "controller_rate_Hz": None if controller_rate_hz is None else float(controller_rate_hz),
-        "sample_rate_Hz": float(1.0 / np.median(np.diff(tt))),
+        # 1/dt of a linspace grid is 1000.0000000001 for 1 kHz: keep the digits that mean a rate
+        "sample_rate_Hz": float(f"{1.0 / np.median(np.diff(tt)):.9g}"),
         "seed": seed,
         "current_bandwidth_rad_s": float(tuning.current_bandwidth),
         "current_signal": "q-axis (torque-producing) stator current, dq amplitude, A",

@@ -44,6 +44,7 @@ def test_helix_log_is_written(tmp_path, capsys):
     df = load_encoder_log(out)
     assert len(df) == 401
     assert df.attrs["trajectory"] == "rplik.trajectory.helix"
+    assert df.attrs["sample_rate_Hz"] == 100.0  # not 1/dt's 100.00000000000001
     assert "RMS tracking error" in capsys.readouterr().out
 
 

@@ -3,7 +3,7 @@ generator: rplik.datasets.helix_logs.closed_loop_log('helix')
 controller: ff+pd
 drive_model: reduced
 controller_rate_Hz: null
-sample_rate_Hz: 1000.0000000001102
+sample_rate_Hz: 1000.0
 seed: 0
 current_bandwidth_rad_s: 1884.9555921538758
 current_signal: q-axis (torque-producing) stator current, dq amplitude, A
