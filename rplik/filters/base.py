@@ -345,8 +345,19 @@ class FilterResult:
         -------
         pandas.DataFrame
             One row per sample (index ``k``); columns ``<param>`` (one output) or
-            ``<param>__<output>`` (several outputs sharing a regressor), ``z_pred__<output>``,
-            ``y__<output>`` and ``log_likelihood``.
+            ``<param>[<output>]`` (several outputs sharing a regressor), ``<output> predicted``
+            (the a-priori prediction), ``<output> innovation`` and ``log_likelihood``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from rplik.filters import RecursiveLeastSquares
+        >>> Hs = np.random.default_rng(0).normal(size=(5, 2))
+        >>> rls = RecursiveLeastSquares(2, 2, shared_regressor=True)
+        >>> frame = rls.batch_filter(Hs @ np.eye(2), Hs).to_frame(output_names=["q1", "q2"])
+        >>> list(frame.columns)  # doctest: +NORMALIZE_WHITESPACE
+        ['x0[q1]', 'x1[q1]', 'x0[q2]', 'x1[q2]', 'q1 predicted', 'q2 predicted',
+         'q1 innovation', 'q2 innovation', 'log_likelihood']
         """
         import pandas as pd
 
@@ -365,11 +376,11 @@ class FilterResult:
         else:
             for j, o in enumerate(on):
                 for i, p in enumerate(pn):
-                    cols[f"{p}__{o}"] = self.x[:, i, j]
+                    cols[f"{p}[{o}]"] = self.x[:, i, j]
         for j, o in enumerate(on):
-            cols[f"z_pred__{o}"] = self.z_pred[:, j]
+            cols[f"{o} predicted"] = self.z_pred[:, j]
         for j, o in enumerate(on):
-            cols[f"y__{o}"] = self.y[:, j]
+            cols[f"{o} innovation"] = self.y[:, j]
         cols["log_likelihood"] = self.log_likelihood
         frame = pd.DataFrame(cols)
         frame.index.name = "k"
