@@ -7,21 +7,57 @@ induction-motor joint drives, encoder-log datasets and the paper's experiment.
 
 from __future__ import annotations
 
-from rplik import exceptions, metrics
-from rplik.filters import (
-    PSO_PRESETS,
-    BatchLeastSquares,
-    FilterResult,
-    PSOResult,
-    PSOSettings,
-    PSOTunedRLS,
-    RecursiveLeastSquares,
-    ScalarP0Search,
-    search_scalar_p0,
-)
-from rplik.manipulator import CylindricalManipulator, Link, default_links
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+#: Public names and the module each comes from. They are imported on first use (PEP 562), so
+#: that ``import rplik`` and ``rplik --help`` do not load numba and the estimators' kernels.
+_LAZY = {
+    "PSO_PRESETS": "rplik.filters",
+    "BatchLeastSquares": "rplik.filters",
+    "FilterResult": "rplik.filters",
+    "PSOResult": "rplik.filters",
+    "PSOSettings": "rplik.filters",
+    "PSOTunedRLS": "rplik.filters",
+    "RecursiveLeastSquares": "rplik.filters",
+    "ScalarP0Search": "rplik.filters",
+    "search_scalar_p0": "rplik.filters",
+    "CylindricalManipulator": "rplik.manipulator",
+    "Link": "rplik.manipulator",
+    "default_links": "rplik.manipulator",
+}
+
+if TYPE_CHECKING:
+    from rplik import exceptions, metrics
+    from rplik.filters import (
+        PSO_PRESETS,
+        BatchLeastSquares,
+        FilterResult,
+        PSOResult,
+        PSOSettings,
+        PSOTunedRLS,
+        RecursiveLeastSquares,
+        ScalarP0Search,
+        search_scalar_p0,
+    )
+    from rplik.manipulator import CylindricalManipulator, Link, default_links
+
+
+def __getattr__(name: str) -> Any:
+    if name in ("exceptions", "metrics"):
+        return importlib.import_module(f"rplik.{name}")
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'rplik' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
 
 __all__ = [
     "PSO_PRESETS",
