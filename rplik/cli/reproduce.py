@@ -184,6 +184,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the reproduction, print Tables 3 and 4 and the wall time by phase."""
     from tqdm import tqdm
 
+    from rplik.cli._progress import working
     from rplik.reproduce.experiment import run_experiment
     from rplik.reproduce.figures import figure_specs
     from rplik.reproduce.parallel import FigureWriter, available_cpus
@@ -217,7 +218,8 @@ def run(args: argparse.Namespace) -> int:
         for bar in bars.values():
             bar.close()
         waited = time.perf_counter()
-        writer.close()
+        with working("drawing the last figures"):
+            writer.close()
     phases = Phases()
     phases.add("start-up (interpreter, imports, options)", entered - started)
     for name, seconds in result.phases.items():
