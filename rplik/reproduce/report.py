@@ -365,7 +365,10 @@ def write_report(
         "`figures/helix.png` (Fig. 5); `figures/<case>_<method>.png` (Figs. 6-15, 17-31, 33-37: "
         "joints real vs identified, errors, speeds, accelerations, torques); "
         "`figures/<case>_pso_convergence.png` (Figs. 16, 32); "
-        "`figures/<case>_compare_<quantity>.png` (Figs. 38-45).",
+        "`figures/<case>_compare_<quantity>.png` (Figs. 38-45). Lines are drawn at screen "
+        "resolution: each keeps, per pixel column, its lowest and highest sample "
+        "(`rplik.reproduce.display.envelope`), so every peak of the full log is shown. RLSPSO is "
+        "dashed over a wider, paler RLS, and a panel says where the two coincide.",
         "",
     ]
     path = folder / "report.md"
