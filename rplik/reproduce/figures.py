@@ -10,13 +10,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from rplik.reproduce.display import envelope
-from rplik.reproduce.experiment import ExperimentResult
+
+if TYPE_CHECKING:
+    from rplik.reproduce.experiment import ExperimentResult
 
 __all__ = ["FigureSpec", "Line", "Panel", "figure_specs", "render", "write_figures"]
 

@@ -1,15 +1,16 @@
 """Draw figures in worker processes while the experiment goes on.
 
 matplotlib draws in Python under the GIL, so threads would not draw two figures at once;
-processes do. Where ``fork`` exists the workers are forked when the writer is made, before
-the estimators' kernels start any thread, and inherit the imported matplotlib (no import
-cost); elsewhere they are spawned.
+processes do. Where ``fork`` exists and no estimator kernel has started its threads yet (the command line
+makes the writer first), the workers are forked and inherit the imported matplotlib (no import
+cost); otherwise they are spawned.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import sys
 import time
 from collections.abc import Iterable
 from pathlib import Path
@@ -27,6 +28,18 @@ def available_cpus() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+def _start_method() -> str:
+    """``fork`` while no estimator kernel has started its threads, else ``spawn``.
+
+    Forking a process whose numba thread pool runs is unsafe; the command line makes its
+    writer before the first kernel runs, a long-lived caller (a test session) may not.
+    """
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return "spawn"
+    parallel = sys.modules.get("numba.np.ufunc.parallel")
+    return "spawn" if getattr(parallel, "_is_initialized", False) else "fork"
 
 
 def _timed_render(spec: FigureSpec) -> tuple[Path, float]:
@@ -69,8 +82,7 @@ class FigureWriter:
             import matplotlib.backends.backend_agg
             import matplotlib.figure  # noqa: F401
 
-            methods = multiprocessing.get_all_start_methods()
-            context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+            context = multiprocessing.get_context(_start_method())
             self._pool = context.Pool(self.workers)  # every worker starts now
 
     def submit(self, specs: Iterable[FigureSpec]) -> None:
