@@ -33,6 +33,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--out", type=Path, default=Path("results"), metavar="DIR", help="output folder"
     )
+    parser.add_argument(
+        "--force", action="store_true", help="overwrite existing files in --out (default: refuse)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the noise and the swarm")
     parser.add_argument(
         "--quick",
@@ -184,6 +187,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the reproduction, print Tables 3 and 4 and the wall time by phase."""
     from tqdm import tqdm
 
+    from rplik._atomic import atomic_write, check_output_dir
     from rplik.cli._progress import working
     from rplik.reproduce.experiment import run_experiment
     from rplik.reproduce.figures import figure_specs
@@ -195,6 +199,8 @@ def run(args: argparse.Namespace) -> int:
     started = min(process_start() or _IMPORTED_AT, _IMPORTED_AT)
     config = _config(args)
     out: Path = args.out
+    outputs = ("report.md", "table3.csv", "table4.csv", "table5.csv", "timing.json", "figures")
+    check_output_dir(out, outputs, overwrite=args.force, flag="--force")  # before the run
     figures = out / "figures"
     figures.mkdir(parents=True, exist_ok=True)
     bars: dict[str, tqdm] = {}
@@ -228,7 +234,7 @@ def run(args: argparse.Namespace) -> int:
     # Figures: drawn here between cases (one process) and waited for after the experiment.
     phases.add("figures", writer.inline_s + time.perf_counter() - waited)
     with phases("tables and report"):
-        write_tables(result, out)
+        write_tables(result, out, overwrite=args.force)
         command = "rplik reproduce " + " ".join(shlex.quote(a) for a in sys.argv[2:])
         timing = {
             "total_s": time.time() - started,
@@ -236,7 +242,7 @@ def run(args: argparse.Namespace) -> int:
             "figure_drawing_s": writer.draw_s,
             "figure_workers": writer.workers,
         }
-        write_report(result, out, command.strip(), timing)
+        write_report(result, out, command.strip(), timing, overwrite=args.force)
     for label, title in (("noise-free", "Table 3 (noise-free)"), ("noisy", "Table 4 (noisy)")):
         if label not in result.cases:
             continue
@@ -250,7 +256,7 @@ def run(args: argparse.Namespace) -> int:
             )
     total = time.time() - started
     timing["total_s"] = total
-    (out / "timing.json").write_text(json.dumps(timing, indent=2) + "\n", encoding="utf-8")
+    atomic_write(out / "timing.json", json.dumps(timing, indent=2) + "\n", overwrite=args.force)
     print(f"\nWrote tables, figures and report.md to {out} in {total:.1f} s (wall, whole command):")
     print(format_timing(timing))
     return 0

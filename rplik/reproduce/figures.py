@@ -15,12 +15,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from rplik._atomic import atomic_write, check_output_dir
 from rplik.reproduce.display import envelope
 
 if TYPE_CHECKING:
     from rplik.reproduce.experiment import ExperimentResult
 
-__all__ = ["FigureSpec", "Line", "Panel", "figure_specs", "render", "write_figures"]
+__all__ = [
+    "FigureSpec",
+    "Line",
+    "Panel",
+    "figure_names",
+    "figure_specs",
+    "render",
+    "write_figures",
+]
 
 # Plain Unicode, not mathtext: parsing TeX-like labels was a fifth of the drawing time.
 JOINT_LABELS = ("θ₁ [rad]", "d₂ [m]", "d₃ [m]")
@@ -175,7 +184,22 @@ def figure_specs(
     return specs
 
 
-def write_figures(result: ExperimentResult, folder: Path, workers: int = 1) -> list[Path]:
+def figure_names(result: ExperimentResult) -> tuple[str, ...]:
+    """The file names :func:`write_figures` writes for ``result``."""
+    names = ["helix.png"]
+    for label, case in result.cases.items():
+        names += [f"{label}_{name}.png" for name in case.methods]
+        names += [f"{label}_pso_convergence.png"]
+        names += [
+            f"{label}_compare_{q}.png"
+            for q in ("trajectories", "speeds", "accelerations", "torques")
+        ]
+    return tuple(names)
+
+
+def write_figures(
+    result: ExperimentResult, folder: Path, workers: int = 1, *, overwrite: bool = False
+) -> list[Path]:
     """Write every figure into ``folder`` (created if needed); returns the paths.
 
     * ``helix.png`` — the Cartesian trajectory (the paper's Fig. 5);
@@ -193,6 +217,8 @@ def write_figures(result: ExperimentResult, folder: Path, workers: int = 1) -> l
         Output folder.
     workers : int, default 1
         Draw in this many worker processes (1: in this process).
+    overwrite : bool, default False
+        Each file is written atomically; if any exists, nothing is drawn unless ``overwrite``.
 
     Returns
     -------
@@ -201,6 +227,8 @@ def write_figures(result: ExperimentResult, folder: Path, workers: int = 1) -> l
     """
     from rplik.reproduce.parallel import FigureWriter
 
+    if not overwrite:
+        check_output_dir(folder, figure_names(result))
     folder.mkdir(parents=True, exist_ok=True)
     with FigureWriter(workers) as writer:
         writer.submit(figure_specs(result, folder))
@@ -316,8 +344,14 @@ def render(spec: FigureSpec) -> Path:
             note.set(x=0.01, y=0.03, ha="left", va="baseline")
         ax.set_ylabel(panel.ylabel, fontsize=9)
     title.set_text(spec.title)
-    fig.savefig(spec.path, dpi=DPI, pil_kwargs={"compress_level": PNG_COMPRESSION})
+    _save(fig, spec.path)
     return spec.path
+
+
+def _save(fig: Any, path: Path) -> None:
+    """Write the PNG atomically (the caller checked beforehand that it may replace a file)."""
+    png = {"format": "png", "dpi": DPI, "pil_kwargs": {"compress_level": PNG_COMPRESSION}}
+    atomic_write(path, lambda fh: fig.savefig(fh, **png), overwrite=True)
 
 
 def _draw_helix(spec: FigureSpec) -> Path:
@@ -337,7 +371,7 @@ def _draw_helix(spec: FigureSpec) -> Path:
     ax.tick_params(labelsize=7)
     ax.legend(loc="upper left", fontsize=8, frameon=False)
     fig.suptitle(spec.title, fontsize=11)
-    fig.savefig(spec.path, dpi=DPI, pil_kwargs={"compress_level": PNG_COMPRESSION})
+    _save(fig, spec.path)
     return spec.path
 
 
