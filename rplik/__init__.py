@@ -27,6 +27,8 @@ _LAZY = {
     "CylindricalManipulator": "rplik.manipulator",
     "Link": "rplik.manipulator",
     "default_links": "rplik.manipulator",
+    # needs Pinocchio (the 'robots' extra), so it is not in __all__
+    "SerialManipulator": "rplik.robots",
 }
 
 if TYPE_CHECKING:
