@@ -71,7 +71,7 @@ def test_specs_are_decimated_to_the_axes_width(small_result, tmp_path: Path) -> 
 
 
 def test_identical_rls_and_rlspso_are_told_apart(small_result, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    from rplik.reproduce.figures import STYLES
+    from rplik.reproduce.render import STYLES
 
     # drawn differently: RLSPSO dashed over a wider, paler RLS
     assert STYLES["RLSPSO"]["ls"] != STYLES["RLS"].get("ls", "-")
@@ -88,14 +88,14 @@ def test_identical_rls_and_rlspso_are_told_apart(small_result, tmp_path: Path) -
 
 
 def test_axes_use_plain_numbers_without_offset(small_result, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
-    from rplik.reproduce import figures
+    from rplik.reproduce import render as render_module
 
     spec = next(
         s for s in figure_specs(small_result, tmp_path) if s.path.name.endswith("convergence.png")
     )
     spec.panels[0].lines[0].y = 0.2682 + 1e-7 * np.arange(len(spec.panels[0].lines[0].y))
     render(spec)
-    fig, axes, *_ = figures._TEMPLATES[figures._layout_key(spec)]
+    fig, axes, *_ = render_module._TEMPLATES[render_module._layout_key(spec)]
     fig.canvas.draw()
     axis = axes[0, 0].yaxis
     assert axis.get_offset_text().get_text() == ""

@@ -17,7 +17,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from rplik.reproduce.figures import FigureSpec, render
+from rplik.reproduce.render import FigureSpec, render
 
 __all__ = ["FigureWriter", "available_cpus"]
 
