@@ -142,6 +142,7 @@ def _frame(version: int, n: int = 20_000) -> pd.DataFrame:
     return df
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
 def test_a_writer_killed_at_random_points_leaves_the_old_or_the_new_log(tmp_path):
     """20 seeded kills of a process rewriting the log: never a partial file that loads."""

@@ -17,6 +17,9 @@ from pathlib import Path
 
 import pytest
 
+#: ~130 forked children (12 s of CPU): in the full suite, not the fast loop.
+pytestmark = pytest.mark.slow
+
 HERE = Path(__file__).parent / "corpus"
 
 

@@ -99,6 +99,7 @@ def _speed_step(tuning, w_ref=150.0, duration=0.8):  # type: ignore[no-untyped-d
     return y, np.hypot(y["i_sd"], y["i_sq"]), np.hypot(y["v_sd"], y["v_sq"])
 
 
+@pytest.mark.slow
 def test_current_limit_holds_and_back_calculation_prevents_windup():
     """0 -> 150 rad/s with |i_s| <= 8 A (the magnetising current is 6.3 A): the speed PI
     saturates for most of the run-up. Measured: overshoot 0.97 rad/s with anti-windup,
@@ -118,6 +119,7 @@ def test_current_limit_holds_and_back_calculation_prevents_windup():
     )
 
 
+@pytest.mark.slow
 def test_voltage_limit_holds():
     _, _, v_free = _speed_step(FocTuning())
     limited, _, v_lim = _speed_step(FocTuning(v_max=400.0))

@@ -55,6 +55,7 @@ def test_poor_excitation_textbook_blows_up_guarded_rls_stays_spd(rng):
     np.testing.assert_allclose(pred, zs[-1000:], atol=0.05)
 
 
+@pytest.mark.slow
 @settings(max_examples=30, deadline=None)
 @given(
     seed=st.integers(0, 2**32 - 1),

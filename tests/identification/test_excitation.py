@@ -28,6 +28,7 @@ def test_derivatives_match_finite_differences(f, coef, t):  # type: ignore[no-un
     np.testing.assert_allclose(traj.evaluate([t + traj.period])[0], q[1:2], atol=1e-9)
 
 
+@pytest.mark.slow
 def test_design_respects_limits_is_deterministic_and_improves_conditioning():  # type: ignore[no-untyped-def]
     arm = CylindricalManipulator()
     kw = {

@@ -83,6 +83,7 @@ def test_noisy_log_estimates_lie_within_the_reported_standard_deviations(
     assert res.condition_number > 1.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("weighting", "noise", "bounds"),
     [

@@ -39,6 +39,7 @@ def panda_yaml(tmp_path_factory):  # type: ignore[no-untyped-def]
     return path
 
 
+@pytest.mark.slow
 def test_dh_model_identifies_and_writes_outputs(panda_yaml, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     robot = SerialManipulator.from_urdf(
         "panda",

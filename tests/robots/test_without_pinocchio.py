@@ -5,6 +5,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 from tests.conftest import REPO_ROOT
 
 SCRIPT = """
@@ -20,6 +22,7 @@ except ImportError as exc:
 """
 
 
+@pytest.mark.slow
 def test_rplik_without_pinocchio() -> None:
     out = subprocess.run(
         [sys.executable, "-c", SCRIPT],
