@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from rplik._atomic import atomic_open, atomic_write, check_output_dir
-from rplik.cli._types import nonneg_float, positive_float
+from rplik.cli._types import HelpFormatter, nonneg_float, positive_float
 
 __all__ = ["register"]
 
@@ -17,6 +17,10 @@ OUT_FILES = {
     "dynamics": ("parameters.csv", "identification.json", "torques.png"),
     "kinematics": ("kinematics.json", "theta.csv"),
 }
+
+#: A parameter whose standard deviation exceeds this share of its estimate, in %, is one the
+#: log does not identify (its estimate is noise or an arbitrary split of a combination).
+UNIDENTIFIED_REL_STD = 100.0
 COLUMN_MAPS = {
     "kuka-kr300": "KUKA_KR300_WEIGAND2021",
     "tiago": "TIAGO_FIGAROH",
@@ -35,8 +39,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "or currents with gear ratio and torque constant in the metadata), by LS, RLS or "
             "PSO-tuned RLS. Prints the parameters with standard deviations, the condition "
             "number and the relative effort errors; writes parameters.csv, identification.json "
-            "and torques.png with --out."
+            "and torques.png with --out. Parameters whose relative standard deviation exceeds "
+            f"{UNIDENTIFIED_REL_STD:g} % are reported as not identified by the log."
         ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument(
         "log",
@@ -49,9 +55,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--model",
         type=_model,
         default="rpp",
-        help=f"{', '.join(MODELS)}, urdf:FILE[?lock=J1,J2] or dh:FILE.yaml (any serial robot)",
+        help=f"{', '.join(MODELS)} (the RPP arm's 11 base parameters with friction and offsets, "
+        "or one axis), urdf:FILE[?lock=J1,J2] or dh:FILE.yaml (any serial robot)",
     )
-    parser.add_argument("--method", choices=("ls", "rls", "rlspso"), default="ls")
+    parser.add_argument(
+        "--method",
+        choices=("ls", "rls", "rlspso"),
+        default="ls",
+        help="weighted batch least squares, RLS, or RLS with P0 tuned by PSO",
+    )
     parser.add_argument(
         "--target",
         choices=("dynamics", "kinematics"),
@@ -60,17 +72,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "(needs px_m, py_m, pz_m and the joint positions)",
     )
     parser.add_argument(
-        "--validate", type=Path, nargs="+", metavar="LOG2.csv", help="validation log"
+        "--validate",
+        type=Path,
+        nargs="+",
+        metavar="LOG2.csv",
+        help="validation log (default: none; the errors are then those of the fit)",
     )
-    parser.add_argument("--out", type=Path, metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--out", type=Path, metavar="DIR", help="output folder (default: print only)"
+    )
     parser.add_argument(
         "--force", action="store_true", help="overwrite existing files in --out (default: refuse)"
     )
     parser.add_argument(
-        "--column-map", choices=sorted(COLUMN_MAPS), help="read a known foreign log format"
+        "--column-map",
+        choices=sorted(COLUMN_MAPS),
+        help="read a known foreign log format (default: rplik's own column names)",
     )
     axis = parser.add_argument_group("single axis")
-    axis.add_argument("--joint", type=int, default=1, help="joint number in the log (default 1)")
+    axis.add_argument("--joint", type=int, default=1, help="joint number in the log")
     axis.add_argument(
         "--gravity",
         action="store_true",
@@ -82,13 +102,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--velocity-threshold",
         type=nonneg_float,
         default=0.01,
-        help="exclude samples with |qd| below this, rad/s or m/s (default 0.01)",
+        help="exclude samples with |qd| below this, rad/s or m/s",
     )
     est.add_argument(
         "--cutoff",
         type=positive_float,
         metavar="HZ",
-        help="zero-phase low-pass of the motion before differentiation (efforts stay as logged)",
+        help="zero-phase low-pass of the motion before differentiation, Hz; the efforts stay "
+        "as logged (default: no filter)",
     )
     est.add_argument(
         "--weighting",
@@ -96,13 +117,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default="joint",
         help="RPP: per-joint noise weighting (Gautier) or none",
     )
-    est.add_argument("--lam", type=positive_float, default=1.0, help="RLS forgetting factor")
-    est.add_argument("--P0", type=positive_float, default=1e8, help="RLS initial covariance")
+    est.add_argument(
+        "--lam", type=positive_float, default=1.0, help="RLS forgetting factor, in (0, 1]"
+    )
+    est.add_argument(
+        "--P0", type=positive_float, default=1e8, help="RLS initial covariance P0 = p I"
+    )
     est.add_argument(
         "--regressor",
         choices=("affine", "cylindrical"),
         default="affine",
-        help="kinematics target: regressor rows",
+        help="--target kinematics: regressor rows [Px, Py, Pz, 1] or [theta1(p), Pz, r(p), 1]",
     )
     est.add_argument("--seed", type=int, default=0, help="seed of the swarm")
     est.add_argument(
@@ -217,52 +242,90 @@ def _identify(sig: tuple[Any, ...], args: argparse.Namespace) -> Any:
 
 
 def _print_table(res: Any, val: Any) -> None:
+    import math
+
     print(f"{'parameter':<10} {'unit':<10} {'estimate':>14} {'std':>12} {'rel std %':>10}")
+    unidentified = []
     for n, u, e, s, p in zip(
         res.names, res.units, res.estimate, res.std, res.rel_std_percent, strict=True
     ):
-        print(f"{n:<10} {u:<10} {e:>14.6g} {s:>12.4g} {p:>10.3g}")
+        if not math.isfinite(p) or p > UNIDENTIFIED_REL_STD:
+            unidentified.append(n)
+            print(f"{n:<10} {u:<10} {'not identified':>14} {s:>12.4g} {p:>10.3g}")
+        else:
+            print(f"{n:<10} {u:<10} {e:>14.6g} {s:>12.4g} {p:>10.3g}")
+    if unidentified:
+        print(
+            f"\nNot identified by this log (relative std above {UNIDENTIFIED_REL_STD:g} %): "
+            f"{', '.join(unidentified)}. Their standard deviation exceeds their magnitude: the "
+            "log does not tell them from zero (parameters.csv keeps the numbers; +-3 std bounds "
+            "them)."
+        )
     print(
         f"\ncondition number {res.condition_number:.4g} "
-        f"(column-normalised {res.condition_number_scaled:.4g}), {res.n_rows} rows used"
+        f"(column-normalised {res.condition_number_scaled:.4g})"
     )
-    labels = res.model.joint_labels
+    labels = [_effort_label(lab).split(" [")[0].split()[-1] for lab in res.model.joint_labels]
     head = "  ".join(f"{lab:>10}" for lab in labels)
-    print(f"\n{'rel. error':<16}{head}")
+    print(f"\n{'samples':<24}{head}")
+    print(f"{'rows used (all joints)':<24}{res.n_rows:>10d}")
     print(
-        f"{'identification':<16}" + "  ".join(f"{e:>10.4f}" for e in res.identification.rel_error)
-    )
-    if val is not None:
-        print(f"{'validation':<16}" + "  ".join(f"{e:>10.4f}" for e in val.rel_error))
-    print(
-        f"{f'excluded (|qd|<{res.velocity_threshold[0]:g})':<16}"
+        f"{f'excluded, |qd| < {res.velocity_threshold[0]:g}':<24}"
         + "  ".join(f"{n:>10d}" for n in res.identification.n_excluded)
     )
+    print(f"\n{'relative effort error':<24}{head}")
+    print(
+        f"{'identification':<24}" + "  ".join(f"{e:>10.4f}" for e in res.identification.rel_error)
+    )
+    if val is not None:
+        print(f"{'validation':<24}" + "  ".join(f"{e:>10.4f}" for e in val.rel_error))
+
+
+def _effort_label(column: str) -> str:
+    """``tau1_Nm`` -> ``joint 1 torque τ1 [N·m]``, ``f2_N`` -> ``joint 2 force f2 [N]``."""
+    import re
+
+    match = re.fullmatch(r"(tau|f)(\d*)_(Nm|N)", column)
+    if match is None:
+        return column
+    kind, joint, _ = match.groups()
+    where = f"joint {joint} " if joint else ""
+    if kind == "tau":
+        return f"{where}torque τ{joint} [N·m]"
+    return f"{where}force f{joint} [N]"
 
 
 def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path) -> None:
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from rplik.reproduce.display import envelope
 
     sets = [("identification", t, res.identification)]
     if val is not None:
         sets.append(("validation", tv, val))
     r = len(res.model.joint_labels)
-    fig, axes = plt.subplots(r, len(sets), figsize=(6 * len(sets), 2.4 * r), squeeze=False)
+    fig = Figure(figsize=(6 * len(sets), 2.4 * r + 0.4), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(r, len(sets), squeeze=False, sharex="col")
+    bins = 6 * 120  # the panel's width in pixels, at most
     for c, (title, tt, v) in enumerate(sets):
         for j in range(r):
             ax = axes[j, c]
-            ax.plot(tt, v.tau[:, j], lw=0.8, label="measured")
-            ax.plot(tt, v.tau_pred[:, j], lw=0.8, label="predicted")
-            ax.set_ylabel(res.model.joint_labels[j])
-            ax.set_title(f"{title}: rel. error {v.rel_error[j]:.3g}", fontsize=9)
+            ax.plot(*envelope(tt, v.tau[:, j], bins), lw=0.8, color="0.3", label="measured")
+            ax.plot(
+                *envelope(tt, v.tau_pred[:, j], bins), "--", lw=0.9, color="C1", label="predicted"
+            )
+            ax.set_ylabel(_effort_label(res.model.joint_labels[j]), fontsize=9)
+            ax.set_title(f"{title}: relative error {v.rel_error[j]:.3g}", fontsize=9)
+            formatter = ScalarFormatter(useOffset=False)
+            formatter.set_scientific(False)
+            ax.yaxis.set_major_formatter(formatter)
+            ax.yaxis.set_major_locator(MaxNLocator(nbins=5))
         axes[-1, c].set_xlabel("t [s]")
-    axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside upper center", ncol=2)
     atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=120), overwrite=True)
-    plt.close(fig)
 
 
 def _kinematics(df: Any, args: argparse.Namespace) -> int:

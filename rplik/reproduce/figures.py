@@ -1,61 +1,119 @@
-"""The analogues of the paper's figures, written as PNG files."""
+"""The analogues of the paper's figures, written as PNG files.
+
+Each figure is first described by a :class:`~rplik.reproduce.render.FigureSpec` (its lines already decimated to the
+width of their axes in pixels by :func:`rplik.reproduce.display.envelope`, its axis limits
+already chosen), then drawn by :func:`~rplik.reproduce.render.render` on a fixed layout (its own module, so that drawing workers import it alone). Specs are small and picklable,
+so :func:`write_figures` can draw them in worker processes.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
-from rplik._atomic import atomic_write, check_output_dir
-from rplik.reproduce.experiment import ExperimentResult
+from rplik._atomic import check_output_dir
+from rplik.reproduce.display import envelope
+from rplik.reproduce.render import FigureSpec, Line, Panel, render
 
-__all__ = ["write_figures"]
+if TYPE_CHECKING:
+    from rplik.reproduce.experiment import ExperimentResult
 
-JOINT_LABELS = (r"$\theta_1$ [rad]", r"$d_2$ [m]", r"$d_3$ [m]")
-SPEED_LABELS = (r"$\dot\theta_1$ [rad/s]", r"$\dot d_2$ [m/s]", r"$\dot d_3$ [m/s]")
-ACCEL_LABELS = (r"$\ddot\theta_1$ [rad/s²]", r"$\ddot d_2$ [m/s²]", r"$\ddot d_3$ [m/s²]")
-TORQUE_LABELS = (r"$\tau_1$ [N·m]", r"$f_2$ [N]", r"$f_3$ [N]")
-MAX_POINTS = 2000
+__all__ = [
+    "FigureSpec",
+    "Line",
+    "Panel",
+    "figure_names",
+    "figure_specs",
+    "render",
+    "write_figures",
+]
 
-
-def _plt():  # type: ignore[no-untyped-def]
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _stride(n: int) -> slice:
-    return slice(None, None, max(1, n // MAX_POINTS))
-
+# Plain Unicode, not mathtext: parsing TeX-like labels was a fifth of the drawing time.
+JOINT_LABELS = ("θ₁ [rad]", "d₂ [m]", "d₃ [m]")
+SPEED_LABELS = ("dθ₁/dt [rad/s]", "dd₂/dt [m/s]", "dd₃/dt [m/s]")
+ACCEL_LABELS = ("d²θ₁/dt² [rad/s²]", "d²d₂/dt² [m/s²]", "d²d₃/dt² [m/s²]")
+TORQUE_LABELS = ("τ₁ [N·m]", "f₂ [N]", "f₃ [N]")
 
 #: The one-step-ahead predictions of RLS start from x0 = 0; their first second is a start-up
 #: transient whose derivatives dwarf the rest. Axes are scaled to the signals after it.
 SETTLE_S = 1.0
 
 
-def _scale_to_settled(ax, t: np.ndarray, *signals: np.ndarray) -> None:  # type: ignore[no-untyped-def]
-    """Clip the y axis to the signals after :data:`SETTLE_S` when the transient dwarfs them."""
+def _settled_ylim(
+    t: NDArray, signals: list[NDArray]
+) -> tuple[tuple[float, float] | None, str | None]:
+    """Y limits of the signals after :data:`SETTLE_S` when the start-up transient dwarfs them."""
     late = t > min(SETTLE_S, 0.1 * t[-1])
     full = np.concatenate([np.ravel(x) for x in signals])
     settled = np.concatenate([np.ravel(x[late]) for x in signals])
-    low, high = float(settled.min()), float(settled.max())
+    low, high = float(np.nanmin(settled)), float(np.nanmax(settled))
     span = max(high - low, 1e-12)
-    if full.max() - full.min() > 3 * span:
-        ax.set_ylim(low - 0.15 * span, high + 0.15 * span)
-        ax.text(
-            0.01,
-            0.02,
-            f"start-up transient (t < {SETTLE_S:g} s) clipped",
-            transform=ax.transAxes,
-            fontsize=6,
-            color="0.4",
-        )
+    if np.nanmax(full) - np.nanmin(full) > 3 * span:
+        note = f"start-up transient (t < {SETTLE_S:g} s) clipped"
+        return (low - 0.15 * span, high + 0.15 * span), note
+    return None, None
 
 
-def write_figures(result: ExperimentResult, folder: Path, *, overwrite: bool = False) -> list[Path]:
+def _coincide(a: NDArray, b: NDArray, span: float) -> bool:
+    """The two lines are closer than a thousandth of the panel's span everywhere."""
+    return bool(np.nanmax(np.abs(a - b)) <= 1e-3 * max(span, 1e-300))
+
+
+def _panel(
+    t: NDArray, named: list[tuple[str, NDArray]], ylabel: str, bins: int, settle: bool = True
+) -> Panel:
+    ylim, note = _settled_ylim(t, [y for _, y in named]) if settle else (None, None)
+    lines = [Line(*envelope(t, y, bins), label=name) for name, y in named]
+    by_name = dict(named)
+    if "RLS" in by_name and "RLSPSO" in by_name:
+        span = float(np.nanmax(by_name["RLS"]) - np.nanmin(by_name["RLS"]))
+        if _coincide(by_name["RLS"], by_name["RLSPSO"], span):
+            note = ((note + "; ") if note else "") + "RLS and RLSPSO coincide"
+    return Panel(lines, ylabel, ylim, note)
+
+
+def figure_specs(
+    result: ExperimentResult,
+    folder: Path,
+    cases: list[str] | None = None,
+    helix: bool = True,
+) -> list[FigureSpec]:
+    """Describe the figures of :func:`write_figures`, decimated, in the order written.
+
+    ``cases`` limits them to some noise cases (default all); ``helix=False`` leaves out
+    ``helix.png``.
+    """
+    specs = [_helix(result, folder / "helix.png")] if helix else []
+    for label in result.cases if cases is None else cases:
+        case = result.cases[label]
+        for name in case.methods:
+            specs.append(_method(result, label, name, folder / f"{label}_{name}.png"))
+        specs.append(_convergence(result, label, folder / f"{label}_pso_convergence.png"))
+        for quantity in ("trajectories", "speeds", "accelerations", "torques"):
+            path = folder / f"{label}_compare_{quantity}.png"
+            specs.append(_compare(result, label, quantity, path))
+    return specs
+
+
+def figure_names(result: ExperimentResult) -> tuple[str, ...]:
+    """The file names :func:`write_figures` writes for ``result``."""
+    names = ["helix.png"]
+    for label, case in result.cases.items():
+        names += [f"{label}_{name}.png" for name in case.methods]
+        names += [f"{label}_pso_convergence.png"]
+        names += [
+            f"{label}_compare_{q}.png"
+            for q in ("trajectories", "speeds", "accelerations", "torques")
+        ]
+    return tuple(names)
+
+
+def write_figures(
+    result: ExperimentResult, folder: Path, workers: int = 1, *, overwrite: bool = False
+) -> list[Path]:
     """Write every figure into ``folder`` (created if needed); returns the paths.
 
     * ``helix.png`` — the Cartesian trajectory (the paper's Fig. 5);
@@ -65,116 +123,122 @@ def write_figures(result: ExperimentResult, folder: Path, *, overwrite: bool = F
     * ``<case>_pso_convergence.png`` — best cost per PSO iteration (Figs. 16, 32);
     * ``<case>_compare_<quantity>.png`` — the methods side by side (Figs. 38-45).
 
-    Each file is written atomically; if any exists, nothing is drawn unless ``overwrite``.
+    Parameters
+    ----------
+    result : ExperimentResult
+        What :func:`~rplik.reproduce.run_experiment` returned.
+    folder : pathlib.Path
+        Output folder.
+    workers : int, default 1
+        Draw in this many worker processes (1: in this process).
+    overwrite : bool, default False
+        Each file is written atomically; if any exists, nothing is drawn unless ``overwrite``.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The PNG files written.
     """
-    plt = _plt()
+    from rplik.reproduce.parallel import FigureWriter
+
     if not overwrite:
-        names = ["helix.png"]
-        for label, case in result.cases.items():
-            names += [f"{label}_{name}.png" for name in case.methods]
-            names += [f"{label}_pso_convergence.png"]
-            names += [
-                f"{label}_compare_{q}.png"
-                for q in ("trajectories", "speeds", "accelerations", "torques")
-            ]
-        check_output_dir(folder, tuple(names))
+        check_output_dir(folder, figure_names(result))
     folder.mkdir(parents=True, exist_ok=True)
-    written = [_helix(plt, result, folder / "helix.png")]
-    for label, case in result.cases.items():
-        for name in case.methods:
-            written.append(_method(plt, result, label, name, folder / f"{label}_{name}.png"))
-        written.append(_convergence(plt, result, label, folder / f"{label}_pso_convergence.png"))
-        for quantity in ("trajectories", "speeds", "accelerations", "torques"):
-            path = folder / f"{label}_compare_{quantity}.png"
-            written.append(_compare(plt, result, label, quantity, path))
-    return written
+    with FigureWriter(workers) as writer:
+        writer.submit(figure_specs(result, folder))
+        return writer.close()
 
 
-def _save(plt, fig, path: Path) -> Path:  # type: ignore[no-untyped-def]
-    fig.tight_layout()
-    atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=90), overwrite=True)
-    plt.close(fig)
-    return path
+def _helix(result: ExperimentResult, path: Path) -> FigureSpec:
+    p = result.trajectory.p
+    step = max(1, len(p) // 1000)  # a smooth curve: 1000 points draw it exactly
+    keep = np.unique(np.r_[np.arange(0, len(p), step), len(p) - 1])
+    return FigureSpec(
+        path,
+        "Helical trajectory (Fig. 5)",
+        [],
+        1,
+        1,
+        (5.0, 5.0),
+        kind="helix",
+        extra={"p": p[keep]},
+    )
 
 
-def _helix(plt, result: ExperimentResult, path: Path) -> Path:  # type: ignore[no-untyped-def]
-    p = result.trajectory.p[_stride(len(result.trajectory))]
-    fig = plt.figure(figsize=(5, 5))
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(p[:, 0], p[:, 1], p[:, 2], lw=1.2)
-    ax.scatter([0], [0], [0], color="k", marker="^", label="base")
-    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", title="Helical trajectory (Fig. 5)")
-    ax.legend()
-    return _save(plt, fig, path)
-
-
-def _method(plt, result: ExperimentResult, label: str, name: str, path: Path) -> Path:  # type: ignore[no-untyped-def]
+def _method(result: ExperimentResult, label: str, name: str, path: Path) -> FigureSpec:
     traj = result.trajectory
     res = result.cases[label].methods[name]
-    s = _stride(len(traj))
-    t = traj.t[s]
+    t = traj.t
+    spec = FigureSpec(path, "", [], 5, 3, (12.0, 11.0))
+    bins = spec.axes_width_px()
     rows = [
         ("position", traj.q, res.q_hat, JOINT_LABELS),
-        ("error", None, (traj.q - res.q_hat), JOINT_LABELS),
+        ("error", None, traj.q - res.q_hat, JOINT_LABELS),
         ("speed", traj.qd, res.qd_hat, SPEED_LABELS),
         ("acceleration", traj.qdd, res.qdd_hat, ACCEL_LABELS),
         ("torque", result.tau_true, res.tau, TORQUE_LABELS),
     ]
-    fig, axes = plt.subplots(len(rows), 3, figsize=(12, 11), sharex=True)
-    for i, (kind, real, ident, labels) in enumerate(rows):
+    for kind, real, ident, labels in rows:
         for j in range(3):
-            ax = axes[i, j]
+            named: list[tuple[str, NDArray]] = []
             if real is not None:
-                ax.plot(t, real[s, j], "k", lw=1.0, label="real")
-            ax.plot(t, ident[s, j], lw=0.8, label="error" if real is None else "identified")
-            shown = [ident[s, j]] if real is None else [real[s, j], ident[s, j]]
+                named.append(("real", real[:, j]))
+            named.append(("identified", ident[:, j]))  # the error row: real - identified
             if kind == "torque":
-                ax.plot(t, res.tau_paper[s, j], ":", lw=0.8, label="paper Eq. 17-19")
-                shown.append(res.tau_paper[s, j])
-            _scale_to_settled(ax, t, *shown)
-            ax.set_ylabel(f"{kind} {labels[j]}")
-            if i == 0 or kind == "torque":
-                ax.legend(fontsize=7, loc="upper right")
-    for ax in axes[-1]:
-        ax.set_xlabel("t [s]")
+                named.append(("paper Eq. 17-19", res.tau_paper[:, j]))
+            ylabel = f"{kind} {labels[j]}" if real is not None else f"real − ident. {labels[j]}"
+            spec.panels.append(_panel(t, named, ylabel, bins))
     described = result.cases[label].noise.describe()
-    fig.suptitle(f"{name}, {label}" + ("" if described == label else f": {described}"))
-    return _save(plt, fig, path)
+    spec.title = f"{name}, {label}" + ("" if described == label else f": {described}")
+    return spec
 
 
-def _convergence(plt, result: ExperimentResult, label: str, path: Path) -> Path:  # type: ignore[no-untyped-def]
-    history = result.cases[label].methods["RLSPSO"].pso_history
-    fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(np.arange(1, len(history) + 1), history, "o-")
-    ax.set(
-        xlabel="iteration",
-        ylabel="best cost J = 1 - mean(R²)",
-        title=f"PSO convergence, {label} (Figs. 16, 32)",
+def _convergence(result: ExperimentResult, label: str, path: Path) -> FigureSpec:
+    history = np.asarray(result.cases[label].methods["RLSPSO"].pso_history, dtype=float)
+    it = np.arange(1, len(history) + 1, dtype=float)
+    gain = history[0] - history[-1]
+    note = (
+        f"J falls by {gain:.3g} from iteration 1 to {len(history)}"
+        if gain > 0
+        else "no improvement after iteration 1"
     )
-    ax.grid(True, alpha=0.3)
-    return _save(plt, fig, path)
+    panel = Panel([Line(it, history, "best cost", marker="o")], "best cost J = 1 − mean(R²)")
+    panel.note = note
+    panel.note_top = True
+    return FigureSpec(
+        path,
+        f"PSO convergence, {label} (Figs. 16, 32)",
+        [panel],
+        1,
+        1,
+        (6.0, 4.0),
+        xlabel="iteration",
+        integer_x=True,
+        margins=(1.05, 0.2, 0.5, 0.55),
+    )
 
 
-def _compare(plt, result: ExperimentResult, label: str, quantity: str, path: Path) -> Path:  # type: ignore[no-untyped-def]
+def _compare(result: ExperimentResult, label: str, quantity: str, path: Path) -> FigureSpec:
     traj = result.trajectory
     case = result.cases[label]
-    s = _stride(len(traj))
     real, attr, labels = {
         "trajectories": (traj.q, "q_hat", JOINT_LABELS),
         "speeds": (traj.qd, "qd_hat", SPEED_LABELS),
         "accelerations": (traj.qdd, "qdd_hat", ACCEL_LABELS),
         "torques": (result.tau_true, "tau", TORQUE_LABELS),
     }[quantity]
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    for j, ax in enumerate(axes):
-        ax.plot(traj.t[s], real[s, j], "k", lw=1.2, label="real")
-        shown = [real[s, j]]
-        for name, res in case.methods.items():
-            ax.plot(traj.t[s], getattr(res, attr)[s, j], lw=0.8, label=name)
-            shown.append(getattr(res, attr)[s, j])
-        _scale_to_settled(ax, traj.t[s], *shown)
-        ax.set_ylabel(labels[j])
-        ax.legend(fontsize=7, loc="upper right")
-    axes[-1].set_xlabel("t [s]")
-    fig.suptitle(f"{quantity.capitalize()}, {label} (Figs. 38-45)")
-    return _save(plt, fig, path)
+    spec = FigureSpec(
+        path,
+        f"{quantity.capitalize()}, {label} (Figs. 38-45)",
+        [],
+        3,
+        1,
+        (8.0, 8.0),
+        margins=(0.95, 0.2, 0.75, 0.55),
+    )
+    bins = spec.axes_width_px()
+    for j in range(3):
+        named = [("real", real[:, j])]
+        named += [(name, getattr(res, attr)[:, j]) for name, res in case.methods.items()]
+        spec.panels.append(_panel(traj.t, named, labels[j], bins))
+    return spec
