@@ -30,12 +30,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--workers",
         type=int,
         metavar="N",
-        help="identify the logs on a local Dask cluster of N worker processes (needs rplik[fleet])",
+        help="identify the logs on a local Dask cluster of N worker processes "
+        "(needs rplik[fleet]; default: serially, in this process)",
     )
     group.add_argument(
         "--scheduler",
         metavar="ADDRESS",
-        help="identify the logs on a running Dask scheduler, e.g. tcp://10.0.0.5:8786",
+        help="identify the logs on a running Dask scheduler, e.g. tcp://10.0.0.5:8786 "
+        "(default: none)",
     )
 
 
