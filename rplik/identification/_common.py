@@ -10,7 +10,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array, check_choice
 from rplik.exceptions import ParameterError, ShapeError
-from rplik.identification._linear import _rank_check, fit_linear, friction_mask, precheck
+from rplik.identification._chunked import fit_ls_chunked
+from rplik.identification._linear import (
+    METHODS,
+    LinearFit,
+    _rank_check,
+    fit_linear,
+    friction_mask,
+    precheck,
+)
 from rplik.identification.results import IdentificationResult, evaluate
 
 __all__ = ["WEIGHTINGS", "check_signals", "check_threshold", "joint_weights", "run_identification"]
@@ -82,6 +90,35 @@ def check_threshold(value: ArrayLike, width: int, owner: str) -> NDArray[np.floa
     return arr
 
 
+def _fit_whole(
+    regressor: Callable[..., NDArray[np.float64]],
+    q: NDArray[np.float64],
+    qd: NDArray[np.float64],
+    qdd: NDArray[np.float64],
+    tau: NDArray[np.float64],
+    mask: NDArray[np.bool_],
+    names: tuple[str, ...],
+    method: str,
+    lam: float,
+    P0: float,
+    pso: dict[str, Any] | None,
+    seed: int | None,
+    weighting: str,
+) -> tuple[LinearFit, dict[str, Any]]:
+    """The recursive methods: the whole stacked regressor ``W`` at once."""
+    W = regressor(q, qd, qdd)
+    precheck(W, mask, names, method)
+    extra: dict[str, Any] = {"weighting": weighting}
+    common = {"method": method, "lam": lam, "P0": P0, "pso": pso, "seed": seed}
+    if weighting == "joint" and tau.shape[1] > 1:
+        noise_std, w = joint_weights(W, tau, mask, names)
+        extra["noise_std"] = noise_std.tolist()
+        extra["row_weights"] = w.tolist()
+        W *= w[None, :, None]
+        return fit_linear(W, tau * w, mask, names, **common), extra
+    return fit_linear(W, tau, mask, names, **common), extra
+
+
 def run_identification(
     regressor: Callable[..., NDArray[np.float64]],
     make_model: Callable[[NDArray[np.float64]], Any],
@@ -101,29 +138,22 @@ def run_identification(
     settings: dict[str, Any],
     weighting: str = "none",
 ) -> IdentificationResult:
-    """Build ``W``, fit, wrap the identified model and its statistics."""
-    W = regressor(q, qd, qdd)
-    mask = friction_mask(qd, threshold)
+    """Fit, wrap the identified model and its statistics.
+
+    ``method="ls"`` never holds the stacked regressor: it is built and folded into a QR factor
+    chunk by chunk (:mod:`rplik.identification._chunked`, ``O(p²)`` memory beyond the log). The
+    recursive methods run over the whole log and hold ``W`` ``(n, r, p)`` (and the estimate
+    history ``(n, p)``).
+    """
     check_choice(weighting, "weighting", WEIGHTINGS)
-    precheck(W, mask, names, method)
-    extra: dict[str, Any] = {"weighting": weighting}
-    if weighting == "joint" and tau.shape[1] > 1:
-        noise_std, w = joint_weights(W, tau, mask, names)
-        extra["noise_std"] = noise_std.tolist()
-        extra["row_weights"] = w.tolist()
-        fit = fit_linear(
-            W * w[None, :, None],
-            tau * w,
-            mask,
-            names,
-            method=method,
-            lam=lam,
-            P0=P0,
-            pso=pso,
-            seed=seed,
-        )
+    check_choice(method, "method", METHODS)
+    mask = friction_mask(qd, threshold)
+    if method == "ls":
+        fit, extra = fit_ls_chunked(regressor, q, qd, qdd, tau, mask, names, weighting=weighting)
     else:
-        fit = fit_linear(W, tau, mask, names, method=method, lam=lam, P0=P0, pso=pso, seed=seed)
+        fit, extra = _fit_whole(
+            regressor, q, qd, qdd, tau, mask, names, method, lam, P0, pso, seed, weighting
+        )
     model = make_model(fit.estimate)
     ident = evaluate(model, q, qd, qdd, tau, threshold)
     return IdentificationResult(

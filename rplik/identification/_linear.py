@@ -99,19 +99,52 @@ def friction_mask(qd: NDArray[np.float64], threshold: NDArray[np.float64]) -> ND
 
 
 def _rank_check(A: NDArray[np.float64], names: tuple[str, ...]) -> tuple[float, float]:
-    norms = np.linalg.norm(A, axis=0)
-    dead = [names[i] for i in np.flatnonzero(norms == 0.0)]
-    if dead:
+    # Singular values of A are those of its triangular factor R (p x p): QR first is cheaper.
+    return factor_rank_check(
+        np.linalg.qr(A, mode="r"), np.linalg.norm(A, axis=0) == 0.0, names, A=A
+    )
+
+
+def factor_rank_check(
+    R: NDArray[np.float64],
+    dead: NDArray[np.bool_],
+    names: tuple[str, ...],
+    *,
+    A: NDArray[np.float64] | None = None,
+) -> tuple[float, float]:
+    """Refuse a rank-deficient regressor from its QR factor; return its condition numbers.
+
+    Parameters
+    ----------
+    R : numpy.ndarray, shape (p, p)
+        Triangular factor of the used rows ``A = QR`` (same singular values, same column norms).
+    dead : numpy.ndarray of bool, shape (p,)
+        Columns of ``A`` that are zero on every used row.
+    names : tuple of str
+        Parameter names (for messages).
+    A : numpy.ndarray, optional
+        The rows themselves: the column-normalised factor is then that of ``A / norms`` (the
+        whole-log path); without it ``R / norms``, equal up to rounding.
+
+    Returns
+    -------
+    float, float
+        2-norm condition numbers of ``A`` and of ``A`` with unit-norm columns.
+    """
+    bad = [names[i] for i in np.flatnonzero(dead)]
+    if bad:
         raise IdentifiabilityError(
-            f"The log does not excite the parameter(s) {', '.join(dead)}: their regressor "
+            f"The log does not excite the parameter(s) {', '.join(bad)}: their regressor "
             "columns are zero on every used sample (no motion or all samples excluded)."
         )
-    # Singular values of A are those of its triangular factor R (p x p): QR first is cheaper.
-    s_raw = np.linalg.svd(np.linalg.qr(A, mode="r"), compute_uv=False)
-    _, s, vt = np.linalg.svd(np.linalg.qr(A / norms, mode="r"))
+    norms = np.linalg.norm(A if A is not None else R, axis=0)
+    s_raw = np.linalg.svd(R, compute_uv=False)
+    scaled = np.linalg.qr(A / norms, mode="r") if A is not None else R / norms
+    _, s, vt = np.linalg.svd(scaled)
     if s[-1] < RANK_TOL * s[0]:
         v = vt[-1] / norms  # null direction in the original parameter units
         v = v / np.max(np.abs(v))
+        v = v * np.sign(v[np.flatnonzero(np.abs(v) > 1e-3)[0]])  # sign: first term positive
         terms = " ".join(f"{c:+.3g}*{n}" for c, n in zip(v, names, strict=True) if abs(c) > 1e-3)
         raise IdentifiabilityError(
             f"The log does not separate the parameters: the combination {terms} has no "

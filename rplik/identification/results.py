@@ -12,7 +12,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from rplik._atomic import atomic_write, check_output_dir
 from rplik.exceptions import OutputError
-from rplik.identification._linear import friction_mask, relative_errors
+from rplik.identification._chunked import chunks
+from rplik.identification._linear import friction_mask
 
 __all__ = ["IdentificationResult", "IdentifiedModel", "ValidationResult"]
 
@@ -89,18 +90,29 @@ def evaluate(
     tau: NDArray[np.float64],
     threshold: NDArray[np.float64],
 ) -> ValidationResult:
-    """Prediction errors of ``model`` on one log (arrays ``(n, r)``)."""
-    pred = model.predict(q, qd, qdd).reshape(tau.shape)
+    """Prediction errors of ``model`` on one log (arrays ``(n, r)``).
+
+    The predictions are computed chunk by chunk into one ``(n, r)`` array (the regressor of a
+    chunk is the only temporary), the error sums accumulated per chunk.
+    """
+    n, r = tau.shape
+    pred = np.empty((n, r))
     used = friction_mask(qd, threshold)
-    d = np.where(used, tau - pred, 0.0)
+    num, den = np.zeros(r), np.zeros(r)
+    for lo, hi in chunks(n):
+        pred[lo:hi] = model.predict(q[lo:hi], qd[lo:hi], qdd[lo:hi]).reshape(hi - lo, r)
+        u, t = used[lo:hi], tau[lo:hi]
+        num += np.sum(np.where(u, t - pred[lo:hi], 0.0) ** 2, axis=0)
+        den += np.sum(np.where(u, t, 0.0) ** 2, axis=0)
     n_used = used.sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
-        rmse = np.sqrt(np.sum(d**2, axis=0) / n_used)
+        rmse = np.sqrt(num / n_used)
+        rel = np.where(den > 0, np.sqrt(num) / np.sqrt(den), np.nan)
     return ValidationResult(
-        rel_error=relative_errors(tau, pred, used),
+        rel_error=rel,
         rmse=rmse,
         n_used=n_used.astype(np.int64),
-        n_excluded=(used.shape[0] - n_used).astype(np.int64),
+        n_excluded=(n - n_used).astype(np.int64),
         tau=tau,
         tau_pred=pred,
         used=used,

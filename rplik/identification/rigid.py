@@ -58,33 +58,40 @@ _OFFSET_UNITS = ("N m", "N", "N")
 MAX_MAGNITUDE = 1e100
 
 
-def check_magnitude(owner: str, values: NDArray[np.float64], name: str) -> None:
-    """Refuse values so large that the least-squares arithmetic would overflow."""
+def check_magnitude(owner: str, values: NDArray[np.float64], name: str, start: int = 0) -> None:
+    """Refuse values so large that the least-squares arithmetic would overflow.
+
+    ``values`` are samples ``start, start + 1, ...`` of the log (for the message).
+    """
     big = np.abs(values) > MAX_MAGNITUDE
     if big.any():
         i = int(np.flatnonzero(big.reshape(len(values), -1).any(axis=1))[0])
+        i_log = start + i
         raise NonFiniteError(
             f"The '{name}' argument of {owner} holds values beyond {MAX_MAGNITUDE:g} in "
-            f"magnitude (first at sample {i}: {float(np.max(np.abs(values[i]))):g}); they "
+            f"magnitude (first at sample {i_log}: {float(np.max(np.abs(values[i]))):g}); they "
             "would overflow the least squares. Check the log's units or scale it."
         )
 
 
 def finite_regressor(owner: str):  # type: ignore[no-untyped-def]
-    """Wrap a regressor so that non-finite or huge entries are refused with the sample."""
+    """Wrap a regressor so that non-finite or huge entries are refused with the sample.
+
+    The wrapped regressor takes ``start``, the log index of its first sample (chunked calls).
+    """
 
     def wrap(regressor):  # type: ignore[no-untyped-def]
-        def wrapped(q, qd, qdd):  # type: ignore[no-untyped-def]
+        def wrapped(q, qd, qdd, start=0):  # type: ignore[no-untyped-def]
             with np.errstate(over="ignore", invalid="ignore"):
                 W = regressor(q, qd, qdd)
             bad = ~np.isfinite(W)
             if bad.any():
-                i = int(np.flatnonzero(bad.reshape(len(W), -1).any(axis=1))[0])
+                i = start + int(np.flatnonzero(bad.reshape(len(W), -1).any(axis=1))[0])
                 raise NonFiniteError(
                     f"The regressor of {owner} is not finite at sample {i}: the positions, "
                     "velocities or accelerations are too large (check the log's units)."
                 )
-            check_magnitude(owner, W, "regressor")
+            check_magnitude(owner, W, "regressor", start)
             return W
 
         return wrapped
