@@ -145,8 +145,11 @@ def _decode(raw: bytes, path: Path, problems: Problems, line: int) -> str | None
         return None
 
 
-def _read_regular(path: Path, problems: Problems) -> bytes | None:
-    """The bytes of ``path`` if it is a regular file (a FIFO, device or folder is refused)."""
+def _read_regular(path: Path, problems: Problems) -> tuple[bytes, os.stat_result] | None:
+    """The bytes of ``path`` and its ``fstat`` if it is a regular file (else ``None``).
+
+    A FIFO, device or folder is refused.
+    """
     try:
         info = os.stat(path)  # follows symlinks: a link to /dev/zero is a device
         if not stat.S_ISREG(info.st_mode):
@@ -163,10 +166,11 @@ def _read_regular(path: Path, problems: Problems) -> bytes | None:
             return None
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
         with os.fdopen(fd, "rb") as fh:
-            if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):  # swapped since the stat
+            info = os.fstat(fh.fileno())
+            if not stat.S_ISREG(info.st_mode):  # swapped since the stat
                 problems.add("cannot read: not a regular file")
                 return None
-            return fh.read()
+            return fh.read(), info
     except OSError as exc:
         problems.add(f"cannot read file: {exc.strerror or exc}")
     except MemoryError:
@@ -217,14 +221,17 @@ def read_raw(
     """
     path = Path(path)
     problems = Problems(path)
-    data = _read_regular(path, problems)
-    if data is None:
+    read = _read_regular(path, problems)
+    if read is None:
         return RawTable(path, {}, [], 0, problems=problems)
+    data, identity = read
+    del read  # only `data` may hold the bytes: they are released before the body is parsed
+    offset = 0  # of data[0] in the file
     if _NON_SPACE.search(data) is None:
         problems.add("the file is empty")
         return RawTable(path, {}, [], 0, problems=problems)
     if data.startswith(b"\xef\xbb\xbf"):
-        data = data[3:]
+        data, offset = data[3:], 3
     if b"\r" in data[: limits.max_line_bytes + 1] and b"\n" not in data:
         problems.add(
             "lines end in CR only (classic Mac OS); save the file with LF or CRLF line endings",
@@ -306,14 +313,21 @@ def read_raw(
     for j, name in enumerate(names, start=1):
         if not name:
             problems.add("empty column name", header_line, (j, name))
-    body = memoryview(data)[end + 1 :]
     table = RawTable(path, metadata, names, header_line, problems=problems, directive=directive)
-    if _NON_SPACE.search(body) is None:
+    if _NON_SPACE.search(data, end + 1) is None:
         problems.add("no data rows after the column header", header_line)
         return table
+    body = _Body(
+        path,
+        offset + end + 1,
+        identity,
+        data.endswith(b"\n"),
+        _trailing_blank_lines(memoryview(data)[max(end + 1, len(data) - 4096) :]),
+    )
+    del data  # pyarrow reads the body from the file: the bytes and the table never coexist
     try:
         _read_body(body, table, problems, skip)
-    except (pa.ArrowException, ValueError, OverflowError, MemoryError) as exc:
+    except (pa.ArrowException, ValueError, OverflowError, MemoryError, OSError) as exc:
         problems.add(f"cannot be parsed as CSV: {str(exc).splitlines()[0][:200]}")
         return table
     if directive is not None and not problems and table.n_rows != directive.rows:
@@ -334,11 +348,34 @@ def _trailing_blank_lines(body: memoryview) -> int:
     return max(newlines - 1, 0) if stripped else newlines
 
 
-def _read_body(body: memoryview, table: RawTable, problems: Problems, skip: frozenset[str]) -> None:
+@dataclass(frozen=True)
+class _Body:
+    """Where the data rows start in a file already read once, and what was seen of them."""
+
+    path: Path
+    offset: int
+    identity: os.stat_result
+    ends_with_newline: bool
+    trailing_blank_lines: int
+
+    def open(self) -> Any:
+        """The file positioned at the data rows; refused if it changed since the first read."""
+        fd = os.open(self.path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        fh = os.fdopen(fd, "rb")
+        now, was = os.fstat(fd), self.identity
+        key = ("st_dev", "st_ino", "st_size", "st_mtime_ns")
+        if [getattr(now, k) for k in key] != [getattr(was, k) for k in key]:
+            fh.close()
+            raise ValueError("the file changed while it was being read")
+        fh.seek(self.offset)
+        return fh
+
+
+def _read_body(body: _Body, table: RawTable, problems: Problems, skip: frozenset[str]) -> None:
     n_cols = len(table.names)
     first_line = table.header_line + 1
     keys = [f"c{j}" for j in range(n_cols)]
-    ends_with_newline = bytes(body[-1:]) == b"\n"
+    ends_with_newline = body.ends_with_newline
 
     def parse(threads: bool, types: pa.DataType):
         invalid: list[tuple[int | None, int, str]] = []
@@ -349,20 +386,23 @@ def _read_body(body: memoryview, table: RawTable, problems: Problems, skip: froz
 
         # Blank lines are kept as all-null rows (ignore_empty_lines=False), so every physical
         # line is either a row or an invalid row and line numbers follow from row positions.
-        tab = pacsv.read_csv(
-            pa.BufferReader(pa.py_buffer(body)),
-            read_options=pacsv.ReadOptions(use_threads=threads, column_names=keys),
-            parse_options=pacsv.ParseOptions(invalid_row_handler=handler, ignore_empty_lines=False),
-            convert_options=pacsv.ConvertOptions(
-                column_types={
-                    k: pa.string() if n in skip else types
-                    for k, n in zip(keys, table.names, strict=True)
-                },
-                null_values=[""],
-                strings_can_be_null=True,
-                quoted_strings_can_be_null=True,
-            ),
-        )
+        with body.open() as fh:
+            tab = pacsv.read_csv(
+                fh,
+                read_options=pacsv.ReadOptions(use_threads=threads, column_names=keys),
+                parse_options=pacsv.ParseOptions(
+                    invalid_row_handler=handler, ignore_empty_lines=False
+                ),
+                convert_options=pacsv.ConvertOptions(
+                    column_types={
+                        k: pa.string() if n in skip else types
+                        for k, n in zip(keys, table.names, strict=True)
+                    },
+                    null_values=[""],
+                    strings_can_be_null=True,
+                    quoted_strings_can_be_null=True,
+                ),
+            )
         return tab, invalid
 
     try:
@@ -399,7 +439,7 @@ def _read_body(body: memoryview, table: RawTable, problems: Problems, skip: froz
         )
     else:
         lines = np.arange(first_line, first_line + n_lines, dtype=np.int64)
-    trailing = _trailing_blank_lines(body)
+    trailing = body.trailing_blank_lines
     if trailing:
         tab = tab.slice(0, tab.num_rows - trailing)
         lines = lines[: tab.num_rows]
@@ -417,8 +457,11 @@ def _read_body(body: memoryview, table: RawTable, problems: Problems, skip: froz
 
     values: list[NDArray[np.float64]] = []
     empties: list[NDArray[np.bool_]] = []
-    for j, key in enumerate(keys):
-        col = tab.column(key)
+    columns: list[Any] = [tab.column(k) for k in keys]
+    col = None
+    del tab  # each column is released once converted: the table and the arrays never coexist
+    for j in range(len(keys)):
+        col, columns[j] = columns[j], None
         if table.names[j] in skip:
             values.append(np.zeros(0))
             empties.append(np.zeros(0, dtype=bool))
@@ -439,6 +482,8 @@ def _read_body(body: memoryview, table: RawTable, problems: Problems, skip: froz
         empties.append(np.asarray(empty if typed else reported, dtype=bool))
     table.values = values
     table.empty = empties
+    del col
+    pa.default_memory_pool().release_unused()  # hand the parsed table's pages back to the OS
 
 
 def _strings_to_float(
