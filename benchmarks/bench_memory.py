@@ -3,14 +3,21 @@
 Usage::
 
     python benchmarks/bench_memory.py [--rows 100000 1000000 10000000] [--cap-gb 6]
-        [--identify-cap-gb 4] [--skip-identify-above N] [--out benchmarks/results/memory.json]
+        [--identify-target-gb 4] [--identify-as-cap-gb 12] [--skip-identify-above N]
+        [--cases identify_cli ...] [--log-dir DIR] [--out benchmarks/results/memory.json]
 
 Each measurement runs in its own subprocess and reports that process's peak resident memory
 (``resource.getrusage(RUSAGE_SELF).ru_maxrss``) and its wall time; the baseline of a process that
 only imports the same modules and builds the inputs is measured the same way, so "beyond the
-inputs" is the difference. Every subprocess runs under ``RLIMIT_AS = --cap-gb`` so that a case
-that would need more fails (reported as "over the cap") instead of exhausting a shared machine;
-``rplik identify`` runs under ``--identify-cap-gb`` (default 4, the issue's target).
+inputs" is the difference. The estimator cases run under ``RLIMIT_AS = --cap-gb`` so that a case
+that would need more fails (reported as "over the cap") instead of exhausting a shared machine.
+
+``rplik identify`` is judged by its peak *resident* memory against ``--identify-target-gb``
+(default 4, the issue's target), not by an address-space limit: pyarrow's allocator and numba
+reserve virtual address space they never touch, so ``RLIMIT_AS`` would fail runs that stay far
+below the target. It runs under a generous ``RLIMIT_AS = --identify-as-cap-gb`` (default 12) only
+as a safety limit for the shared machine. ``--log-dir`` keeps the generated logs (a 10⁷-row log
+is 2.4 GB and takes a minute to write) and reuses them on the next run.
 
 Cases, at each row count ``n`` (``M = 14`` parameters, three effort rows per sample as in the RPP
 identification):
@@ -73,6 +80,7 @@ sys.stderr.write("\nRESULT " + json.dumps({{"wall_s": wall, "peak_mb": peak}}) +
 
 
 def run_case(case: str, n: int, cap_gb: float, log: str = "") -> dict:
+    """Run one case in a subprocess under ``RLIMIT_AS = cap_gb``; its peak RSS and wall time."""
     code = CHILD.format(root=str(ROOT), case=case, n=n, log=log)
     cap = int(cap_gb * 2**30)
 
@@ -96,8 +104,14 @@ def run_case(case: str, n: int, cap_gb: float, log: str = "") -> dict:
     return {"ok": False, "why": f"over the {cap_gb:g} GB cap or failed: {tail[0][:200]}"}
 
 
-def write_log(n: int, folder: Path) -> Path:
-    """An RPP log with positions, velocities, accelerations and efforts (14 columns)."""
+def write_log(n: int, folder: Path, reuse: bool = False) -> Path:
+    """An RPP log with positions, velocities, accelerations and efforts (14 columns).
+
+    With ``reuse`` an existing ``log_{n}.csv`` in ``folder`` is returned as it is.
+    """
+    path = folder / f"log_{n}.csv"
+    if reuse and path.is_file():
+        return path
     import numpy as np
     import pandas as pd
 
@@ -116,7 +130,6 @@ def write_log(n: int, folder: Path) -> Path:
         cols[f"qdd{j + 1}_{unit}_s2"] = -amp[j] * w[j] ** 2 * np.sin(w[j] * t)
         cols[kind] = rng.standard_normal(n) + 5.0 * cols[f"qdd{j + 1}_{unit}_s2"]
     df = pd.DataFrame(cols, index=pd.Index(t, name="t_s"))
-    path = folder / f"log_{n}.csv"
     save_encoder_log(df, path, overwrite=True)
     return path
 
@@ -126,9 +139,19 @@ def main() -> int:
     parser.add_argument("--rows", type=int, nargs="+", default=[100_000, 1_000_000, 10_000_000])
     parser.add_argument("--cap-gb", type=float, default=6.0)
     parser.add_argument(
-        "--identify-cap-gb", type=float, default=4.0, help="the issue's target for identify"
+        "--identify-target-gb", type=float, default=4.0, help="the issue's peak-RSS target"
+    )
+    parser.add_argument(
+        "--identify-as-cap-gb", type=float, default=12.0, help="address-space safety limit"
     )
     parser.add_argument("--skip-identify-above", type=int, default=10_000_000)
+    parser.add_argument(
+        "--cases",
+        nargs="+",
+        default=["lstsq", "bls_fit", "bls_batch_filter", "identify_cli"],
+        help="cases to run besides the inputs baseline",
+    )
+    parser.add_argument("--log-dir", type=Path, help="keep and reuse the generated logs here")
     parser.add_argument("--out", type=Path, default=ROOT / "benchmarks/results/memory.json")
     args = parser.parse_args()
     results = {
@@ -139,19 +162,24 @@ def main() -> int:
     }
     print(f"{'case':<18} {'rows':>10} {'peak MB':>10} {'beyond inputs MB':>17} {'wall s':>8}")
     with tempfile.TemporaryDirectory() as tmp:
+        folder = args.log_dir if args.log_dir is not None else Path(tmp)
+        folder.mkdir(parents=True, exist_ok=True)
         for n in args.rows:
             base = run_case("inputs", n, args.cap_gb)
-            names = ["lstsq", "bls_fit", "bls_batch_filter"]
-            if n <= args.skip_identify_above:
+            names = [c for c in args.cases if c != "identify_cli"]
+            if "identify_cli" in args.cases and n <= args.skip_identify_above:
                 names.append("identify_cli")
             for case in ["inputs", *names]:
                 if case == "inputs":
                     r = base
                 elif case == "identify_cli":
-                    log = write_log(n, Path(tmp))
-                    r = run_case(case, n, args.identify_cap_gb, str(log))
+                    log = write_log(n, folder, reuse=args.log_dir is not None)
+                    r = run_case(case, n, args.identify_as_cap_gb, str(log))
                     r["log_mb"] = log.stat().st_size / 2**20
-                    log.unlink()
+                    if r["ok"]:
+                        r["under_target"] = r["peak_mb"] < args.identify_target_gb * 1024
+                    if args.log_dir is None:
+                        log.unlink()
                 else:
                     r = run_case(case, n, args.cap_gb)
                 r.update(case=case, rows=n)
@@ -162,9 +190,12 @@ def main() -> int:
                         if base.get("ok") and case != "identify_cli"
                         else float("nan")
                     )
+                    flag = ""
+                    if "under_target" in r:
+                        flag = f"  {'under' if r['under_target'] else 'OVER'} the target"
                     print(
                         f"{case:<18} {n:>10} {r['peak_mb']:>10.0f} {beyond:>17.0f} "
-                        f"{r['wall_s']:>8.2f}"
+                        f"{r['wall_s']:>8.2f}{flag}"
                     )
                 else:
                     print(f"{case:<18} {n:>10} {r['why']}")

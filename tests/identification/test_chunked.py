@@ -37,9 +37,7 @@ def _reference(arm, q, qd, qdd, tau, threshold, weighting, offsets=True):  # typ
     names = tuple(arm.base_parameter_names) + (("OFF1", "OFF2", "OFF3") if offsets else ())
     reg = finite_regressor("ref")(lambda a, b, c: rpp_regressor(arm, a, b, c, offsets=offsets))
     mask = friction_mask(qd, np.broadcast_to(threshold, (3,)))
-    fit, extra = _fit_whole(
-        reg, q, qd, qdd, tau, mask, names, "ls", 1.0, 1e8, None, 0, weighting
-    )
+    fit, extra = _fit_whole(reg, q, qd, qdd, tau, mask, names, "ls", 1.0, 1e8, None, 0, weighting)
     beta = fit.estimate if offsets else np.concatenate([fit.estimate, np.zeros(3)])
     pred = rpp_regressor(arm, q, qd, qdd, offsets=True) @ beta
     return fit, extra, pred, relative_errors(tau, pred, mask)
@@ -87,9 +85,7 @@ def test_shipped_logs_equal_the_whole_log_path(name, weighting, small_chunks):  
 
 def _random_log(seed, n):  # type: ignore[no-untyped-def]
     rng = np.random.default_rng(seed)
-    q = np.column_stack(
-        [rng.uniform(-3, 3, n), rng.uniform(0.1, 0.5, n), rng.uniform(0.1, 0.5, n)]
-    )
+    q = np.column_stack([rng.uniform(-3, 3, n), rng.uniform(0.1, 0.5, n), rng.uniform(0.1, 0.5, n)])
     qd = rng.standard_normal((n, 3)) * [1.0, 0.1, 0.1]
     qdd = rng.standard_normal((n, 3)) * [2.0, 0.3, 0.3]
     beta = rng.uniform(0.5, 2.0, 14)
@@ -118,7 +114,7 @@ def test_without_offsets_and_a_log_shorter_than_one_chunk():  # type: ignore[no-
 
 
 def test_chunk_size_does_not_change_the_result(monkeypatch):  # type: ignore[no-untyped-def]
-    arm, q, qd, qdd, tau = _random_log(4, 3000)
+    _, q, qd, qdd, tau = _random_log(4, 3000)
     one = identify_rpp(q, qd, qdd, tau)
     monkeypatch.setattr(chunked, "CHUNK_SAMPLES", 64)
     many = identify_rpp(q, qd, qdd, tau)
@@ -146,7 +142,7 @@ def test_a_bad_sample_in_a_later_chunk_is_named_by_its_log_index(small_chunks): 
 
 
 def test_recursive_methods_still_run_on_the_whole_log():  # type: ignore[no-untyped-def]
-    arm, q, qd, qdd, tau = _random_log(7, 600)
+    _, q, qd, qdd, tau = _random_log(7, 600)
     res = identify_rpp(q, qd, qdd, tau, method="rls", weighting="none")
     assert res.history is not None and res.history.shape == (600, 14)
     ls = identify_rpp(q, qd, qdd, tau, weighting="none")
