@@ -143,7 +143,8 @@ def run_identification(
     ``method="ls"`` never holds the stacked regressor: it is built and folded into a QR factor
     chunk by chunk (:mod:`rplik.identification._chunked`, ``O(p²)`` memory beyond the log). The
     recursive methods run over the whole log and hold ``W`` ``(n, r, p)`` (and the estimate
-    history ``(n, p)``).
+    history ``(n, p)``). ``regressor(q, qd, qdd, start=0)`` takes the log index of its first
+    sample (for error messages; :func:`rplik.identification.rigid.finite_regressor` wraps one).
     """
     check_choice(weighting, "weighting", WEIGHTINGS)
     check_choice(method, "method", METHODS)
