@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rplik.cli._types import nonneg_float, positive_float, positive_int
+from rplik.cli._types import HelpFormatter, nonneg_float, positive_float, positive_int
 
 __all__ = ["register"]
 
@@ -25,27 +25,45 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "feedback, and write the encoder log (counts, velocities, accelerations, joint "
             "torques/forces, motor currents, references) as CSV with a metadata header."
         ),
+        formatter_class=HelpFormatter,
     )
     parser.add_argument(
         "--trajectory",
         default="helix",
-        metavar="helix|FILE.csv",
-        help="'helix' (rplik.trajectory.helix) or a CSV with t_s, q1_rad, q2_m, q3_m, "
-        "qd1_rad_s, ..., qdd3_m_s2 columns (default helix)",
+        metavar="helix|excitation|FILE.csv",
+        help="'helix' (rplik.trajectory.helix), 'excitation' (the Fourier trajectory of "
+        "rplik.identification.design_excitation(seed=0), period 10 s: a log that identifies "
+        "the dynamics) or a CSV with t_s, q1_rad, q2_m, q3_m, qd1_rad_s, ..., qdd3_m_s2 "
+        "columns (default helix)",
     )
     parser.add_argument("--out", type=Path, required=True, metavar="LOG.csv", help="output CSV")
     parser.add_argument(
         "--force", action="store_true", help="overwrite an existing --out (default: refuse)"
     )
     parser.add_argument(
-        "--duration", type=positive_float, default=20.0, help="helix duration, s (default 20)"
+        "--duration",
+        type=positive_float,
+        default=20.0,
+        help="helix or excitation duration, s (default 20)",
     )
     parser.add_argument(
-        "--rate", type=positive_float, default=1000.0, help="helix sample rate, Hz (default 1000)"
+        "--rate",
+        type=positive_float,
+        default=1000.0,
+        help="helix or excitation sample rate, Hz (default 1000)",
     )
-    parser.add_argument("--controller", choices=CONTROLLERS, default="ff+pd")
     parser.add_argument(
-        "--drive", choices=("reduced", "foc"), default="reduced", help="drive model"
+        "--controller",
+        choices=CONTROLLERS,
+        default="ff+pd",
+        help="computed-torque feedforward (ff) with PD or PID feedback, or feedback alone",
+    )
+    parser.add_argument(
+        "--drive",
+        choices=("reduced", "foc"),
+        default="reduced",
+        help="drive model: reduced linear (fast) or the full dq machine with field-oriented "
+        "control (slow)",
     )
     parser.add_argument(
         "--motor", default="Imc112M04", help="motor parameter set (rplik.drives.list_motors())"
@@ -64,7 +82,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--counts-per-rev", type=positive_int, default=8192, help="encoder counts per motor rev"
     )
-    parser.add_argument("--seed", type=int, default=None, help="noise seed")
+    parser.add_argument(
+        "--seed", type=int, default=None, help="seed of the sensor noise (default: fresh entropy)"
+    )
     for name, unit in (
         ("position", "rad or m"),
         ("velocity", "rad/s or m/s"),
@@ -77,7 +97,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             type=nonneg_float,
             default=0.0,
             metavar="STD",
-            help=f"sensor noise standard deviation, {unit} (default 0)",
+            help=f"sensor noise standard deviation, {unit}",
         )
     parser.set_defaults(func=run)
 
@@ -92,6 +112,13 @@ def _reference(args: argparse.Namespace) -> tuple[Any, ...]:
 
         traj = helix(duration=args.duration, rate_hz=args.rate)
         return traj.t, traj.q, traj.qd, traj.qdd, "rplik.trajectory.helix"
+    if args.trajectory == "excitation":
+        from rplik.identification import design_excitation
+
+        fourier = design_excitation(seed=0).trajectory
+        t = np.linspace(0.0, args.duration, round(args.duration * args.rate) + 1)
+        q, qd, qdd = fourier.evaluate(t)
+        return t, q, qd, qdd, "rplik.identification.design_excitation(seed=0)"
     path = Path(args.trajectory)
     if not path.is_file():
         raise DataFormatError(
@@ -148,11 +175,13 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from rplik._atomic import check_output_file
+    from rplik.cli._progress import working
     from rplik.datasets import save_encoder_log
     from rplik.simulate import SensorNoise, default_drives, simulate
 
     check_output_file(args.out, overwrite=args.force, flag="--force")  # before any work
-    t, q, qd, qdd, source = _reference(args)
+    with working(f"reference ({args.trajectory})"):
+        t, q, qd, qdd, source = _reference(args)
     noise = SensorNoise(
         position=args.noise_position,
         velocity=args.noise_velocity,
@@ -160,21 +189,22 @@ def run(args: argparse.Namespace) -> int:
         torque=args.noise_torque,
         current=args.noise_current,
     )
-    res = simulate(
-        t,
-        q,
-        qd,
-        qdd,
-        drives=default_drives(args.motor),
-        controller=args.controller,
-        bandwidth=2.0 * math.pi * args.bandwidth_hz,
-        drive=args.drive,
-        controller_rate_hz=args.controller_rate,
-        counts_per_rev=args.counts_per_rev,
-        noise=noise,
-        seed=args.seed,
-        extra_metadata={"trajectory": source},
-    )
+    with working(f"simulating {t[-1] - t[0]:g} s of motion ({args.drive} drive)"):
+        res = simulate(
+            t,
+            q,
+            qd,
+            qdd,
+            drives=default_drives(args.motor),
+            controller=args.controller,
+            bandwidth=2.0 * math.pi * args.bandwidth_hz,
+            drive=args.drive,
+            controller_rate_hz=args.controller_rate,
+            counts_per_rev=args.counts_per_rev,
+            noise=noise,
+            seed=args.seed,
+            extra_metadata={"trajectory": source},
+        )
     path = save_encoder_log(res.to_frame(), args.out, overwrite=args.force)
     rms = res.rms_error()
     print(
