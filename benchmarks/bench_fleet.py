@@ -6,7 +6,8 @@ Usage: ``python benchmarks/bench_fleet.py [--n 200] [--duration 20] [--workers 2
 Simulates ``--n`` RPP arms (:func:`rplik.fleet.simulate_fleet`, ``duration * 100`` rows each,
 one worn axis and one wrong payload), then identifies them with :func:`identify_many` (LS)
 serially in this process and on a ``LocalCluster(n_workers=--workers, processes=True,
-threads_per_worker=1)``, after one warm-up log each (numba's compiled kernels load once per
+threads_per_worker=1)`` (:func:`rplik.fleet.local_cluster`; ``--dask-defaults`` for a plain
+one), after one warm-up log each (numba's compiled kernels load once per
 process). Reports both wall times and their ratio (cluster start-up excluded, and included),
 the CPU seconds each side used (the
 share of the cores a loaded machine left them explains a ratio far from the worker count),
@@ -46,7 +47,7 @@ import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from rplik.fleet import fleet_outliers, identify_many, simulate_fleet
+from rplik.fleet import fleet_outliers, identify_many, local_cluster, simulate_fleet
 
 
 def _peak_rss_mib() -> float:
@@ -59,6 +60,11 @@ def main() -> int:
     ap.add_argument("--duration", type=float, default=20.0, help="s per log (100 Hz)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--dask-defaults",
+        action="store_true",
+        help="a plain LocalCluster instead of rplik.fleet.local_cluster",
+    )
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results/fleet.json"))
     args = ap.parse_args()
     import distributed
@@ -77,8 +83,12 @@ def main() -> int:
         t_serial, cpu_serial = time.perf_counter() - t0, time.process_time() - c0
 
         t0 = time.perf_counter()
-        cluster = distributed.LocalCluster(
-            n_workers=args.workers, processes=True, threads_per_worker=1, dashboard_address=":0"
+        cluster = (
+            local_cluster(args.workers)
+            if not args.dask_defaults
+            else distributed.LocalCluster(
+                n_workers=args.workers, processes=True, threads_per_worker=1, dashboard_address=":0"
+            )
         )
         client = distributed.Client(cluster)
         t_start = time.perf_counter() - t0
@@ -116,6 +126,7 @@ def main() -> int:
         "rows_per_log": round(args.duration * 100),
         "mean_log_MiB": round(log_mib, 3),
         "workers": args.workers,
+        "cluster": "LocalCluster (Dask defaults)" if args.dask_defaults else "local_cluster",
         "simulate_s": round(t_sim, 2),
         "serial_s": round(t_serial, 2),
         "distributed_s": round(t_dist, 2),

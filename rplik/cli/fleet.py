@@ -98,11 +98,9 @@ def _client(args: argparse.Namespace, stack: ExitStack) -> Any:
     distributed = import_distributed()
     if args.scheduler:
         return stack.enter_context(distributed.Client(args.scheduler))
-    cluster = stack.enter_context(
-        distributed.LocalCluster(
-            n_workers=args.workers, processes=True, threads_per_worker=1, dashboard_address=":0"
-        )
-    )
+    from rplik.fleet.runner import local_cluster
+
+    cluster = stack.enter_context(local_cluster(args.workers))
     return stack.enter_context(distributed.Client(cluster))
 
 

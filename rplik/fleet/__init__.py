@@ -1,5 +1,6 @@
 """Fleets: identify many logs, sweep settings, run large swarms -- serially or on Dask.
 
+* :func:`local_cluster` -- a ``LocalCluster`` of one-thread worker processes set up for rplik.
 * :func:`identify_many` -- one table for a list, glob or folder of logs (one row per log,
   failures as rows with their error), serially with a progress bar or on a
   ``dask.distributed.Client``; :func:`identify_log` is its unit of work.
@@ -20,6 +21,7 @@ from rplik.fleet.many import identify_many, write_table
 from rplik.fleet.models import MODELS, ModelSpec, parse_model
 from rplik.fleet.one import identify_log
 from rplik.fleet.outliers import fleet_outliers, fleet_summary, robust_z
+from rplik.fleet.runner import local_cluster
 from rplik.fleet.swarm import tune_pso_dask
 from rplik.fleet.sweep import sweep
 
@@ -31,6 +33,7 @@ __all__ = [
     "fleet_summary",
     "identify_log",
     "identify_many",
+    "local_cluster",
     "parse_model",
     "resolve_logs",
     "robust_z",

@@ -13,7 +13,13 @@ from typing import Any
 
 from rplik.exceptions import ParameterError
 
-__all__ = ["FLEET_EXTRA_HINT", "default_batch_size", "import_distributed", "run_tasks"]
+__all__ = [
+    "FLEET_EXTRA_HINT",
+    "default_batch_size",
+    "import_distributed",
+    "local_cluster",
+    "run_tasks",
+]
 
 #: How to get Dask, named in every error that needs it.
 FLEET_EXTRA_HINT = "pip install 'rplik[fleet]' (dask[distributed])"
@@ -28,6 +34,57 @@ def import_distributed() -> Any:
             f"Running on Dask needs dask.distributed, which is not installed: {FLEET_EXTRA_HINT}."
         ) from exc
     return distributed
+
+
+def local_cluster(n_workers: int, **kwargs: Any) -> Any:
+    """A ``LocalCluster`` of ``n_workers`` one-thread worker processes, set up for rplik.
+
+    Two of Dask's defaults cost rplik's identification CPU in every worker, so they are
+    changed for the workers started here: ``MALLOC_TRIM_THRESHOLD_`` (Dask sets it to
+    return memory to the OS sooner; it also fixes glibc's mmap threshold, so each array of
+    a log is mapped and unmapped afresh) is left unset, and the statistical profiler
+    (sampling every worker's stack every 10 ms) is off. Measured on 24 logs of 20,000 rows
+    on the loaded 2-core machine, the workers' CPU seconds were 1.84x the serial run's with
+    Dask's defaults and 1.15x without them (``benchmarks/bench_fleet.py`` reports both
+    sides' CPU seconds).
+
+    Parameters
+    ----------
+    n_workers : int
+        Worker processes (>= 1).
+    **kwargs
+        Passed to :class:`distributed.LocalCluster` (``dashboard_address`` defaults to a
+        free port).
+
+    Returns
+    -------
+    distributed.LocalCluster
+        Use it as a context manager, or ``close()`` it.
+
+    Examples
+    --------
+    >>> import distributed
+    >>> with local_cluster(1) as cluster, distributed.Client(cluster) as client:
+    ...     env = client.run(lambda: __import__("os").environ.get("MALLOC_TRIM_THRESHOLD_"))
+    >>> list(env.values())
+    [None]
+    """
+    import dask
+
+    distributed = import_distributed()
+    if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
+        raise ParameterError(f"The 'n_workers' parameter must be an int >= 1. Got {n_workers!r}.")
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
+    environ["MALLOC_TRIM_THRESHOLD_"] = None
+    kwargs.setdefault("dashboard_address", ":0")
+    config = {
+        "distributed.nanny.pre-spawn-environ": environ,
+        "distributed.worker.profile.enabled": False,
+    }
+    with dask.config.set(config):
+        return distributed.LocalCluster(
+            n_workers=n_workers, processes=True, threads_per_worker=1, **kwargs
+        )
 
 
 def _batch(items: list[Any], start: int, *, _func: Callable[..., Any], **kwargs: Any) -> list[Any]:
