@@ -8,6 +8,7 @@ of the scheduler among them. Dask is imported only when a client is given.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -81,10 +82,17 @@ def local_cluster(n_workers: int, **kwargs: Any) -> Any:
         "distributed.nanny.pre-spawn-environ": environ,
         "distributed.worker.profile.enabled": False,
     }
-    with dask.config.set(config):
-        return distributed.LocalCluster(
-            n_workers=n_workers, processes=True, threads_per_worker=1, **kwargs
-        )
+    # a plain LocalCluster started earlier in this process leaves Dask's value in os.environ,
+    # which the new workers would inherit: hide it while they start
+    saved = os.environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    try:
+        with dask.config.set(config):
+            return distributed.LocalCluster(
+                n_workers=n_workers, processes=True, threads_per_worker=1, **kwargs
+            )
+    finally:
+        if saved is not None:
+            os.environ["MALLOC_TRIM_THRESHOLD_"] = saved
 
 
 def _batch(items: list[Any], start: int, *, _func: Callable[..., Any], **kwargs: Any) -> list[Any]:

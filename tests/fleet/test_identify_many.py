@@ -149,3 +149,23 @@ def test_workers_keep_nothing_after_a_run(fleet_dir, client):
         time.sleep(0.1)
     assert not client.futures
     assert all(not keys for keys in client.has_what().values())
+
+
+def _worker_settings():
+    import os
+
+    import dask
+
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_"), dask.config.get(
+        "distributed.worker.profile.enabled"
+    )
+
+
+def test_local_cluster_workers_have_rplik_settings(client):
+    # `client` (a plain LocalCluster) has run: Dask's malloc setting is in os.environ now
+    distributed = pytest.importorskip("distributed")
+    from rplik.fleet import local_cluster
+
+    assert set(client.run(_worker_settings).values()) == {("65536", True)}
+    with local_cluster(1) as cluster, distributed.Client(cluster) as c:
+        assert set(c.run(_worker_settings).values()) == {(None, False)}
