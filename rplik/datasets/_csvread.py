@@ -20,18 +20,11 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 from numpy.typing import NDArray
 
+from rplik.datasets.directive import DIRECTIVE_PREFIX, Directive, parse_directive
 from rplik.datasets.metadata import MetadataProblem, parse_header_block
 
 _MAX_LISTED = 8
 _NON_SPACE = re.compile(rb"\S")
-
-#: First line of a log rplik wrote: the number of data rows, and the sidecar (kind and SHA-256)
-#: the log was written with, if any. Logs without it (older or foreign) load as before.
-DIRECTIVE_PREFIX = b"#@rplik-log"
-_DIRECTIVE = re.compile(
-    r"#@rplik-log v1 rows=(?P<rows>\d{1,15})"
-    r"(?: sidecar=(?P<kind>yaml|json):(?P<sha>[0-9a-f]{64}))?"
-)
 
 
 @dataclass(frozen=True)
@@ -70,21 +63,6 @@ class ReadLimits:
 
 
 DEFAULT_LIMITS = ReadLimits()
-
-
-@dataclass(frozen=True)
-class Directive:
-    """What the first line of a log rplik wrote records."""
-
-    rows: int
-    sidecar_kind: str | None
-    sidecar_sha256: str | None
-
-
-def render_directive(rows: int, sidecar: tuple[str, str] | None = None) -> str:
-    """The first line of a log (with its newline); ``sidecar`` is ``(kind, sha256 hex)``."""
-    tail = f" sidecar={sidecar[0]}:{sidecar[1]}" if sidecar else ""
-    return f"{DIRECTIVE_PREFIX.decode()} v1 rows={rows}{tail}\n"
 
 
 class Problems:
@@ -199,14 +177,6 @@ def _long_line(data: bytes | memoryview, limit: int) -> tuple[int, int] | None:
     if buf.size - start_of_line > limit:
         return lines_before + 1, buf.size - start_of_line
     return None
-
-
-def parse_directive(text: str) -> Directive | None:
-    """The :class:`Directive` of a first line, or None when it is malformed."""
-    m = _DIRECTIVE.fullmatch(text.rstrip())
-    if m is None:
-        return None
-    return Directive(int(m["rows"]), m["kind"], m["sha"])
 
 
 def read_raw(

@@ -20,7 +20,7 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 
 from rplik._atomic import atomic_open, atomic_write, check_output_file
-from rplik.datasets._csvread import render_directive
+from rplik.datasets.directive import render_directive
 from rplik.datasets.loader import RPLIK_ATTR
 from rplik.datasets.metadata import dump_header_block, render_sidecar, sidecar_paths
 from rplik.datasets.schema import TIME_COLUMN, SchemaProblem, parse_column
