@@ -24,13 +24,20 @@ from __future__ import annotations
 
 import hashlib
 import importlib.resources
-from importlib.resources.abc import Traversable
+import sys
 from pathlib import Path
 
 import pandas as pd
 
 from rplik.datasets.loader import load_encoder_log
 from rplik.exceptions import DataFormatError, ParameterError
+
+# importlib.resources.abc is new in Python 3.11; 3.10 has the same class in importlib.abc (which
+# 3.12 deprecates and 3.14 removes), so each version takes it from where it is not deprecated.
+if sys.version_info >= (3, 11):
+    from importlib.resources.abc import Traversable
+else:  # pragma: no cover - exercised by .ci/run on Python 3.10
+    from importlib.abc import Traversable
 
 __all__ = ["CHECKSUM_FILE", "dataset_path", "datasets_root", "list_datasets", "load_dataset"]
 

@@ -12,7 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import tomllib
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # tomllib is new in 3.11; tomli is the same parser (in the test extra for 3.10)
+    import tomli as tomllib
 
 from rplik.datasets import dataset_path, list_datasets, load_dataset, registry
 from rplik.datasets.build import BUILDERS, build
