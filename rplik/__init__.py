@@ -21,6 +21,8 @@ from rplik.filters import (
 )
 from rplik.manipulator import CylindricalManipulator, Link, default_links
 
+# The one place the version is written: pyproject.toml reads it (dynamic version), CHANGELOG.md
+# says what each version added.
 __version__ = "0.1.0"
 
 __all__ = [
