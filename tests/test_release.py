@@ -32,8 +32,9 @@ REPO = Path(__file__).resolve().parents[1]
 SDIST_INPUTS = ("pyproject.toml", "README.md", "LICENSE", "CHANGELOG.md", "MANIFEST.in")
 SDIST_FOLDERS = ("rplik", "datasets")
 SUPPORTED = ("3.10", "3.11", "3.12", "3.13")
-# A warning category in a build log: BuildBackendWarning, SetuptoolsDeprecationWarning, ...
-WARNING = re.compile(r"\b[A-Z][A-Za-z]*Warning\b")
+# A warning in a build log: `python -m build` prints setuptools' warnings as "WARNING ...",
+# pip as "BuildBackendWarning: ...", distutils as "warning: ...".
+WARNING = re.compile(r"\bwarning\b", re.IGNORECASE)
 
 
 def _run(cmd: list[str], timeout: float = 900, **kwargs) -> subprocess.CompletedProcess[str]:
@@ -80,7 +81,10 @@ def dist(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
     for folder in SDIST_FOLDERS:
         shutil.copytree(REPO / folder, src / folder, ignore=ignore)
     out = tmp_path_factory.mktemp("dist")
-    proc = _run([sys.executable, "-m", "build", "--outdir", str(out), str(src)])
+    # PYTHONDONTWRITEBYTECODE makes distutils warn that byte-compiling is disabled: that says
+    # nothing about the package, so the build runs as it would on a user's machine.
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    proc = _run([sys.executable, "-m", "build", "--outdir", str(out), str(src)], env=env)
     (sdist,) = out.glob("rplik-*.tar.gz")
     (wheel,) = out.glob("rplik-*.whl")
     return {"sdist": sdist, "wheel": wheel, "log": proc.stdout + proc.stderr}
