@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -11,6 +12,7 @@ import textwrap
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 if sys.version_info >= (3, 11):
@@ -20,6 +22,7 @@ else:  # tomllib is new in 3.11; tomli is the same parser (in the test extra for
 
 from rplik.datasets import dataset_path, list_datasets, load_dataset, registry
 from rplik.datasets.build import BUILDERS, build
+from rplik.datasets.registry import CHECKSUM_FILE as CHECKSUM
 from rplik.exceptions import DataFormatError, ParameterError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -57,12 +60,42 @@ def test_sine_sweep_matches_its_formulas():
     )
 
 
+# The reference of excitation_closed_loop comes out of design_excitation's optimiser
+# (scipy.optimize), whose optimum moves in the fifth digit between SciPy releases (1.17 -> 1.18:
+# 1e-4 of each column's largest value, found by .ci/run on a fresh install), and the closed-loop
+# log follows it. That log is compared by value, 10x wider than that; its README and checksums
+# differ only in the digests. Every other log must come back byte for byte on any version.
+OPTIMISED = {"excitation_closed_loop": 1e-3}
+SHA256 = re.compile(r"\b[0-9a-f]{64}\b")
+
+
+def _same_values(name: str, made: Path, shipped: Path, rtol: float) -> None:
+    a = pd.read_csv(made / f"{name}.csv", comment="#")
+    b = pd.read_csv(shipped / f"{name}.csv", comment="#")
+    assert list(a.columns) == list(b.columns) and len(a) == len(b), f"{name}: shape differs"
+    for c in b.columns:
+        x, y = a[c].to_numpy(dtype=float), b[c].to_numpy(dtype=float)
+        tol = rtol * max(np.abs(y).max(), 1.0 if c.startswith("enc") else 0.0)
+        assert np.abs(x - y).max() <= tol, f"{name}/{c}: {np.abs(x - y).max():.3g} > {tol:.3g}"
+    for fname in ("README.md", CHECKSUM):
+        made_text = SHA256.sub("<sha256>", (made / fname).read_text(encoding="utf-8"))
+        shipped_text = SHA256.sub("<sha256>", (shipped / fname).read_text(encoding="utf-8"))
+        assert made_text == shipped_text, f"{name}/{fname} differs beyond its checksums"
+
+
 def test_regenerating_gives_the_shipped_bytes(tmp_path):
     for name in BUILDERS:
         folder = build(name, tmp_path)
         shipped = REPO / "datasets" / name
+        assert sorted(f.name for f in folder.iterdir()) == sorted(f.name for f in shipped.iterdir())
         for f in folder.iterdir():
-            assert f.read_bytes() == (shipped / f.name).read_bytes(), f"{name}/{f.name} differs"
+            if f.read_bytes() == (shipped / f.name).read_bytes():
+                continue
+            assert name in OPTIMISED, f"{name}/{f.name} differs"
+            if f.suffix not in (".md", ".csv") and f.name != CHECKSUM:
+                pytest.fail(f"{name}/{f.name} differs")
+        if name in OPTIMISED:
+            _same_values(name, folder, shipped, OPTIMISED[name])
 
 
 def _copy_dataset(tmp_path, monkeypatch, name="sine_sweep_example"):
