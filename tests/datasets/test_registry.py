@@ -21,11 +21,12 @@ else:  # tomllib is new in 3.11; tomli is the same parser (in the test extra for
     import tomli as tomllib
 
 from rplik.datasets import dataset_path, list_datasets, load_dataset, registry
-from rplik.datasets.build import BUILDERS, build
 from rplik.datasets.registry import CHECKSUM_FILE as CHECKSUM
 from rplik.exceptions import DataFormatError, ParameterError
 
 REPO = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tools"))
+from build_datasets import BUILDERS, build  # noqa: E402  (tools/ is not part of the package)
 
 
 @pytest.mark.parametrize("name", list_datasets())
@@ -34,7 +35,7 @@ def test_every_shipped_dataset_loads(name):
     assert len(df) > 0 and df.index.name == "t_s"
     folder = dataset_path(name)
     readme = folder.joinpath("README.md").read_text()
-    assert "python -m rplik.datasets.build" in readme or "python -m rplik" in readme
+    assert "python tools/build_datasets.py" in readme or "python -m rplik" in readme
     sums = registry.read_checksums(folder.joinpath("SHA256SUMS").read_text(), name)
     assert f"{name}.csv" in sums
     for fname, digest in sums.items():
@@ -83,6 +84,7 @@ def _same_values(name: str, made: Path, shipped: Path, rtol: float) -> None:
         assert made_text == shipped_text, f"{name}/{fname} differs beyond its checksums"
 
 
+@pytest.mark.slow
 def test_regenerating_gives_the_shipped_bytes(tmp_path):
     for name in BUILDERS:
         folder = build(name, tmp_path)
