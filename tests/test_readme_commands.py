@@ -86,6 +86,12 @@ def test_install_and_test_lines_are_what_ci_and_pyproject_support() -> None:
             elif command[:3] == ["python", "-m", "pytest"]:
                 for arg in command[3:]:
                     assert arg.startswith("-") or arg.isdigit() or (ROOT / arg).exists(), text
+            elif command[:3] in (["python", "-m", "build"], ["python", "-m", "twine"]):
+                assert (ROOT / "tests/test_release.py").is_file(), text  # it builds and checks
+            elif ".ci/run" in command[:2]:  # [VAR=value] .ci/run [--option]
+                env_vars = [w.split("=")[0] for w in command[: command.index(".ci/run")]]
+                options = [w for w in command if w.startswith("--")]
+                assert all(w in ci for w in env_vars + options), text
             elif command[:3] == ["python", "-m", "sphinx"] or command[0].startswith("RPLIK_DOCS"):
                 assert (ROOT / "docs/conf.py").exists() and "-m sphinx -W" in ci
             elif command[0] in ("python3", ".", "python") and (
