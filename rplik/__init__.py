@@ -10,6 +10,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+# The one place the version is written: pyproject.toml reads it (dynamic version), CHANGELOG.md
+# says what each version added.
 __version__ = "0.1.0"
 
 #: Public names and the module each comes from. They are imported on first use (PEP 562), so
