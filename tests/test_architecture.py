@@ -38,6 +38,7 @@ LAYERS: dict[str, int] = {
     # what joins them
     "rplik.simulate": 5,
     "rplik.identification": 5,
+    "rplik.fleet": 6,  # many logs, sweeps, swarms (serially or on Dask)
     "rplik": 6,  # the package's own __init__ (its version, its short names)
     "rplik.reproduce": 7,
     "rplik.cli": 8,

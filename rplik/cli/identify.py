@@ -136,6 +136,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="N",
         help="urdf:/dh: models: parallel filter and keep 1 sample in N (default 10)",
     )
+    from rplik.cli import fleet
+
+    fleet.add_arguments(parser)
     parser.set_defaults(func=run)
 
 
@@ -368,6 +371,10 @@ def _kinematics(df: Any, args: argparse.Namespace) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Identify, print the table, write the files."""
+    from rplik.cli import fleet
+
+    if fleet.wanted(args):  # a glob, a folder, --workers or --scheduler: one row per log
+        return fleet.run(args, COLUMN_MAPS)
     if args.out:  # before any work: an existing output is refused without --force
         names = OUT_FILES[args.target]
         check_output_dir(args.out, names, overwrite=args.force, flag="--force")
