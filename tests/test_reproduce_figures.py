@@ -104,6 +104,7 @@ def test_axes_use_plain_numbers_without_offset(small_result, tmp_path: Path) -> 
     assert 2 <= len(labels) <= 6
 
 
+@pytest.mark.slow
 def test_parallel_and_serial_drawing_write_the_same_files(small_result, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
     serial = write_figures(small_result, tmp_path / "a", workers=1)
     parallel = write_figures(small_result, tmp_path / "b", workers=2)

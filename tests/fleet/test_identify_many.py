@@ -30,11 +30,13 @@ def test_serial_recovers_the_true_parameters(fleet_dir, serial):
     assert (serial["val_rel_error_tau1_Nm"] < 0.05).all()
 
 
+@pytest.mark.slow
 def test_distributed_equals_serial(fleet_dir, serial, client):
     dist = identify_many(_logs(fleet_dir), client=client, progress=False, validate=0.25)
     pd.testing.assert_frame_equal(dist, serial, check_exact=True)
 
 
+@pytest.mark.slow
 def test_same_table_for_any_batch_size(fleet_dir, serial, client):
     for size in (1, 3, 8):
         dist = identify_many(
@@ -58,6 +60,7 @@ def test_same_table_for_one_and_two_workers(fleet_dir, client):
     pd.testing.assert_frame_equal(one, two, check_exact=True)
 
 
+@pytest.mark.slow
 def test_a_corrupted_log_is_a_row_and_the_others_finish(fleet_dir, tmp_path, client):
     bad = tmp_path / "corrupted.csv"
     bad.write_text("t_s,q1_rad,q2_m\n0.0,1.0,oops\n0.01,2.0\n")
@@ -128,6 +131,7 @@ def _mass_only(df, *, method):
     return {"mean_f3": float(df["f3_N"].mean()), "method_seen": method}
 
 
+@pytest.mark.slow
 def test_callable_model(fleet_dir, client):
     logs = _logs(fleet_dir)[:3]
     serial = identify_many(logs, model=_mass_only, progress=False)
@@ -137,6 +141,7 @@ def test_callable_model(fleet_dir, client):
     pd.testing.assert_frame_equal(dist, serial)
 
 
+@pytest.mark.slow
 def test_workers_keep_nothing_after_a_run(fleet_dir, client):
     identify_many(_logs(fleet_dir)[:4], client=client, progress=False, batch_size=1)
     # every result was released as it arrived: nothing stays in the cluster's memory
@@ -161,6 +166,7 @@ def _worker_settings():
     )
 
 
+@pytest.mark.slow
 def test_local_cluster_workers_have_rplik_settings(client):
     # `client` (a plain LocalCluster) has run: Dask's malloc setting is in os.environ now
     distributed = pytest.importorskip("distributed")

@@ -44,6 +44,7 @@ def test_identical_to_the_serial_tuning(client, kw):
     _same(three, serial)  # any split of the particles
 
 
+@pytest.mark.slow
 def test_other_seed_other_swarm(client):
     zs, Hs = _data()
     a = tune_pso_dask(zs, Hs, client=client, dim_x=4, dim_z=2, n_particles=6, iters=2, seed=0)
