@@ -113,7 +113,13 @@ def test_ls_and_rls_without_forgetting_agree(tmp_path, true_arm, excitation):  #
     _, q, qd, qdd, tau, _ = rpp_signals(df)
     ls = identify_rpp(q, qd, qdd, tau, method="ls")
     rls = identify_rpp(q, qd, qdd, tau, method="rls", lam=1.0, P0=1e8)
-    np.testing.assert_allclose(rls.estimate, ls.estimate, rtol=1e-6, atol=1e-6 * ls.std.max())
+    # The two agree far inside the estimates' own uncertainty: the prior P0 I shifts RLS by
+    # about (WᵀW)⁻¹ θ / P0 (1e-9 here) and the recursion's rounding by about 1e-6 of the
+    # largest std; the excitation, which SciPy's optimiser finds slightly differently from
+    # release to release, moves both, so the bound is in units of each parameter's std.
+    assert np.all(np.abs(rls.estimate - ls.estimate) <= 1e-3 * ls.std), (
+        np.abs(rls.estimate - ls.estimate) / ls.std
+    )
     np.testing.assert_allclose(rls.std, ls.std, rtol=1e-4)
     assert rls.history.shape == (q.shape[0], 14)
 
