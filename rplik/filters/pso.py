@@ -357,19 +357,13 @@ class PSOTunedRLS(RecursiveLeastSquares):
         PSOResult
             Also kept as ``self.tuning_``.
         """
-        GlobalBestPSO = _global_best_pso()
         s = self.settings
         owner = type(self).__name__
         cost = PredictionCost(
             zs, Hs, self.dim_x, self.dim_z, self.shared_regressor, self.x0, self.max_trace, owner
         )
         M = cost.layout.M
-        lb = [s.bounds[0]] * M
-        ub = [s.bounds[1]] * M
-        if self.tune_lam:
-            lb.append(float(self.lam_bounds[0]))
-            ub.append(float(self.lam_bounds[1]))
-        dims = len(lb)
+        lb, ub = self._search_bounds(M)
         fixed_lam = self._lam
         total = s.n_runs * s.iters
         done = 0
@@ -399,52 +393,97 @@ class PSOTunedRLS(RecursiveLeastSquares):
                 progress(done, total, best_so_far)
             return J
 
-        seeds = _legacy_seeds(self.seed, s.n_runs)
-        run_costs = np.empty(s.n_runs)
-        run_pos = np.empty((s.n_runs, dims))
-        hist = np.full((s.n_runs, s.iters), np.nan)
-        for i, sd in enumerate(seeds):
-            with isolated_global_rng(int(sd)), _quiet_pyswarms():
-                opt = GlobalBestPSO(
-                    n_particles=s.n_particles,
-                    dimensions=dims,
-                    options={"c1": s.c1, "c2": s.c2, "w": s.w},
-                    bounds=(np.array(lb), np.array(ub)),
-                    bh_strategy=s.bh_strategy,
-                    velocity_clamp=s.velocity_clamp,
-                )
-                c, p = opt.optimize(objective, iters=s.iters, verbose=False)
-            run_costs[i] = c
-            run_pos[i] = p
-            h = np.asarray(opt.cost_history, dtype=float)
-            hist[i, : h.size] = h
-            logger.debug("PSO run %d/%d: best cost %.6g", i + 1, s.n_runs, c)
-        best = int(np.argmin(run_costs))
-        pos = run_pos[best]
-        lam = float(pos[M]) if self.tune_lam else fixed_lam
-        r2 = cost.r2(pos[None, :M], [lam])[0]
-        result = PSOResult(
-            best_cost=float(run_costs[best]),
-            best_pos=pos.copy(),
-            P0_diag=pos[:M].copy(),
-            lam=lam,
-            r2=r2,
-            cost_history=hist[best].copy(),
-            run_costs=run_costs,
-            run_histories=hist,
-            run_positions=run_pos,
-            best_run=best,
-            run_seeds=seeds,
-            settings=s,
-            n_evaluations=cost.n_evaluations,
-        )
+        runs = run_swarms(objective, s, self.seed, lb, ub)
+        result = self._result(cost, runs, cost.n_evaluations)
         self.P0 = result.P0_diag.copy()
         if self.tune_lam:
-            self.lam = lam
+            self.lam = result.lam
         self._configure()
         self.reset()
         self.tuning_ = result
         return result
+
+    def _search_bounds(self, M: int) -> tuple[list[float], list[float]]:
+        """Lower and upper bounds of the swarm: ``M`` diagonal entries of P0, then λ if tuned."""
+        s = self.settings
+        lb, ub = [s.bounds[0]] * M, [s.bounds[1]] * M
+        if self.tune_lam:
+            lb.append(float(self.lam_bounds[0]))
+            ub.append(float(self.lam_bounds[1]))
+        return lb, ub
+
+    def _result(self, cost: PredictionCost, runs: SwarmRuns, searched: int) -> PSOResult:
+        """The :class:`PSOResult` of the best of ``runs``, its R² scored on ``cost``'s data.
+
+        ``searched`` filters were run by the swarms; scoring the R² runs one more.
+        """
+        M = cost.layout.M
+        best = int(np.argmin(runs.costs))
+        pos = runs.positions[best]
+        lam = float(pos[M]) if self.tune_lam else float(self._lam)
+        return PSOResult(
+            best_cost=float(runs.costs[best]),
+            best_pos=pos.copy(),
+            P0_diag=pos[:M].copy(),
+            lam=lam,
+            r2=cost.r2(pos[None, :M], [lam])[0],
+            cost_history=runs.histories[best].copy(),
+            run_costs=runs.costs,
+            run_histories=runs.histories,
+            run_positions=runs.positions,
+            best_run=best,
+            run_seeds=runs.seeds,
+            settings=self.settings,
+            n_evaluations=searched + 1,
+        )
+
+
+@dataclass(frozen=True)
+class SwarmRuns:
+    """What :func:`run_swarms` found: per run its seed, best cost, best position and history."""
+
+    seeds: NDArray[np.int64]
+    costs: NDArray[np.float64]
+    positions: NDArray[np.float64]
+    histories: NDArray[np.float64]
+
+
+def run_swarms(
+    objective: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+    settings: PSOSettings,
+    seed: int | np.random.Generator | None,
+    lb: list[float],
+    ub: list[float],
+) -> SwarmRuns:
+    """Run ``settings.n_runs`` pyswarms global-best swarms on ``objective``, each seeded alone.
+
+    ``objective(positions (n_particles, dims)) -> costs (n_particles,)``; how it evaluates the
+    particles (in this process or on Dask workers) does not change the result.
+    """
+    GlobalBestPSO = _global_best_pso()
+    s = settings
+    dims = len(lb)
+    seeds = _legacy_seeds(seed, s.n_runs)
+    costs = np.empty(s.n_runs)
+    positions = np.empty((s.n_runs, dims))
+    histories = np.full((s.n_runs, s.iters), np.nan)
+    for i, sd in enumerate(seeds):
+        with isolated_global_rng(int(sd)), _quiet_pyswarms():
+            opt = GlobalBestPSO(
+                n_particles=s.n_particles,
+                dimensions=dims,
+                options={"c1": s.c1, "c2": s.c2, "w": s.w},
+                bounds=(np.array(lb), np.array(ub)),
+                bh_strategy=s.bh_strategy,
+                velocity_clamp=s.velocity_clamp,
+            )
+            c, p = opt.optimize(objective, iters=s.iters, verbose=False)
+        costs[i] = c
+        positions[i] = p
+        h = np.asarray(opt.cost_history, dtype=float)
+        histories[i, : h.size] = h
+        logger.debug("PSO run %d/%d: best cost %.6g", i + 1, s.n_runs, c)
+    return SwarmRuns(seeds, costs, positions, histories)
 
 
 def _interval(value: Any, name: str, owner: str) -> tuple[float, float]:

@@ -81,13 +81,8 @@ def tune_pso_dask(
     >>> bool(np.array_equal(res.P0_diag, serial.P0_diag) and res.best_cost == serial.best_cost)
     True
     """
-    from rplik.filters import PSOResult, PSOTunedRLS
-    from rplik.filters.pso import (
-        _global_best_pso,
-        _legacy_seeds,
-        _quiet_pyswarms,
-        isolated_global_rng,
-    )
+    from rplik.filters import PSOTunedRLS
+    from rplik.filters.pso import run_swarms
     from rplik.filters.search import PredictionCost
 
     distributed = import_distributed()
@@ -109,12 +104,7 @@ def tune_pso_dask(
         )
     remote = client.scatter(cost, broadcast=True, hash=False)  # the data travels once
     M = cost.layout.M
-    lb = [s.bounds[0]] * M
-    ub = [s.bounds[1]] * M
-    if est.tune_lam:
-        lb.append(float(est.lam_bounds[0]))
-        ub.append(float(est.lam_bounds[1]))
-    dims = len(lb)
+    lb, ub = est._search_bounds(M)
     fixed_lam = est.lam
     n_eval = 0
 
@@ -132,45 +122,8 @@ def tune_pso_dask(
         n_eval += pos.shape[0]
         return np.concatenate(client.gather(futures))
 
-    seeds = _legacy_seeds(est.seed, s.n_runs)
-    run_costs = np.empty(s.n_runs)
-    run_pos = np.empty((s.n_runs, dims))
-    hist = np.full((s.n_runs, s.iters), np.nan)
-    GlobalBestPSO = _global_best_pso()
     try:
-        for i, sd in enumerate(seeds):
-            with isolated_global_rng(int(sd)), _quiet_pyswarms():
-                opt = GlobalBestPSO(
-                    n_particles=s.n_particles,
-                    dimensions=dims,
-                    options={"c1": s.c1, "c2": s.c2, "w": s.w},
-                    bounds=(np.array(lb), np.array(ub)),
-                    bh_strategy=s.bh_strategy,
-                    velocity_clamp=s.velocity_clamp,
-                )
-                c, p = opt.optimize(objective, iters=s.iters, verbose=False)
-            run_costs[i] = c
-            run_pos[i] = p
-            h = np.asarray(opt.cost_history, dtype=float)
-            hist[i, : h.size] = h
+        runs = run_swarms(objective, s, est.seed, lb, ub)
     finally:
         remote.release()
-    best = int(np.argmin(run_costs))
-    pos = run_pos[best]
-    lam = float(pos[M]) if est.tune_lam else float(fixed_lam)
-    r2 = cost.r2(pos[None, :M], [lam])[0]
-    return PSOResult(
-        best_cost=float(run_costs[best]),
-        best_pos=pos.copy(),
-        P0_diag=pos[:M].copy(),
-        lam=lam,
-        r2=r2,
-        cost_history=hist[best].copy(),
-        run_costs=run_costs,
-        run_histories=hist,
-        run_positions=run_pos,
-        best_run=best,
-        run_seeds=seeds,
-        settings=s,
-        n_evaluations=n_eval + 1,
-    )
+    return est._result(cost, runs, n_eval)
