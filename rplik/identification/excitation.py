@@ -16,6 +16,7 @@ the condition number of the stacked identification regressor over one period.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -127,6 +128,35 @@ class ExcitationDesign:
     n_iterations: int
 
 
+def _minimise_condition(
+    cond: Any,
+    x0: NDArray[np.float64],
+    G: NDArray[np.float64],
+    h: NDArray[np.float64],
+    maxiter: int,
+) -> tuple[NDArray[np.float64], float, bool, str, int]:
+    """Minimise ``log cond(x)`` subject to ``G x <= h`` by SLSQP from the feasible ``x0``.
+
+    The start is kept (``success`` False, the solver's message quoted) when the solver's end
+    point breaks a limit or conditions worse than the start. Returns ``x``, ``cond(x0)``,
+    ``success``, ``message`` and the number of iterations.
+    """
+    from scipy.optimize import minimize
+
+    c0 = cond(x0)
+    res = minimize(
+        lambda x: np.log(cond(x)),
+        x0,
+        method="SLSQP",
+        constraints=[{"type": "ineq", "fun": lambda x: h - G @ x, "jac": lambda x: -G}],
+        options={"maxiter": int(maxiter), "ftol": 1e-6},
+    )
+    x = res.x
+    if np.any(G @ x > h + 1e-9) or cond(x) > c0:
+        return x0, c0, False, f"kept the feasible start ({res.message})", int(res.nit)
+    return x, c0, bool(res.success), str(res.message), int(res.nit)
+
+
 def design_excitation(
     arm: CylindricalManipulator | None = None,
     *,
@@ -177,7 +207,6 @@ def design_excitation(
     >>> bool(design.condition_number <= design.initial_condition_number)
     True
     """
-    from scipy.optimize import minimize
 
     from rplik.identification.rigid import rpp_regressor
 
@@ -259,19 +288,7 @@ def design_excitation(
         x0[: 2 * L, j] *= scale
         x0[-1, j] = 0.5 * (lo[j] + hi[j]) - scale * np.mean(q)  # centre the swing
     x0 = x0.ravel()
-    c0 = cond(x0)
-    res = minimize(
-        lambda x: np.log(cond(x)),
-        x0,
-        method="SLSQP",
-        constraints=[{"type": "ineq", "fun": lambda x: h - G @ x, "jac": lambda x: -G}],
-        options={"maxiter": int(maxiter), "ftol": 1e-6},
-    )
-    x = res.x
-    if np.any(G @ x > h + 1e-9) or cond(x) > c0:
-        x, success, message = x0, False, f"kept the feasible start ({res.message})"
-    else:
-        success, message = bool(res.success), str(res.message)
+    x, c0, success, message, nit = _minimise_condition(cond, x0, G, h, maxiter)
     coef = unpack(x)
     traj = FourierTrajectory(f, coef[:L], coef[L : 2 * L], coef[-1])
-    return ExcitationDesign(traj, cond(x), c0, success, message, int(res.nit))
+    return ExcitationDesign(traj, cond(x), c0, success, message, nit)

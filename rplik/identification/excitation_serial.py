@@ -15,11 +15,15 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize
 
 from rplik._validation import as_finite_array, check_positive
 from rplik.exceptions import ParameterError
-from rplik.identification.excitation import ExcitationDesign, FourierTrajectory, _basis
+from rplik.identification.excitation import (
+    ExcitationDesign,
+    FourierTrajectory,
+    _basis,
+    _minimise_condition,
+)
 
 __all__ = ["design_serial_excitation"]
 
@@ -138,19 +142,7 @@ def design_serial_excitation(
         x0[: 2 * L, j] = scale * xj[: 2 * L]
         x0[-1, j] = 0.5 * (lo[j] + hi[j]) - scale * np.mean(q)
     x0 = x0.ravel()
-    c0 = cond(x0)
-    res = minimize(
-        lambda x: np.log(cond(x)),
-        x0,
-        method="SLSQP",
-        constraints=[{"type": "ineq", "fun": lambda x: h - G @ x, "jac": lambda x: -G}],
-        options={"maxiter": int(maxiter), "ftol": 1e-6},
-    )
-    x = res.x
-    if np.any(G @ x > h + 1e-9) or cond(x) > c0:
-        x, success, message = x0, False, f"kept the feasible start ({res.message})"
-    else:
-        success, message = bool(res.success), str(res.message)
+    x, c0, success, message, nit = _minimise_condition(cond, x0, G, h, maxiter)
     coef = x.reshape(nc, nj)
     traj = FourierTrajectory(f, coef[:L], coef[L : 2 * L], coef[-1])
-    return ExcitationDesign(traj, cond(x), c0, success, message, int(res.nit))
+    return ExcitationDesign(traj, cond(x), c0, success, message, nit)
