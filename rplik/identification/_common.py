@@ -156,22 +156,13 @@ def run_identification(
             regressor, q, qd, qdd, tau, mask, names, method, lam, P0, pso, seed, weighting
         )
     model = make_model(fit.estimate)
-    ident = evaluate(model, q, qd, qdd, tau, threshold)
-    return IdentificationResult(
+    return IdentificationResult.from_fit(
+        fit,
         model=model,
         method=method,
         names=names,
         units=units,
-        estimate=fit.estimate,
-        std=fit.std,
-        covariance=fit.covariance,
-        sigma2=fit.sigma2,
-        condition_number=fit.condition_number,
-        condition_number_scaled=fit.condition_number_scaled,
-        n_rows=fit.n_rows,
-        identification=ident,
+        identification=evaluate(model, q, qd, qdd, tau, threshold),
         velocity_threshold=threshold,
-        history=fit.history,
         settings={**settings, **extra, **fit.settings},
-        pso=fit.pso,
     )

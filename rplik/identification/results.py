@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -13,6 +13,9 @@ from numpy.typing import ArrayLike, NDArray
 from rplik._atomic import atomic_write, check_output_dir
 from rplik.exceptions import OutputError
 from rplik.identification._chunked import chunks
+
+if TYPE_CHECKING:
+    from rplik.identification._linear import LinearFit
 from rplik.identification._linear import friction_mask
 
 __all__ = ["IdentificationResult", "IdentifiedModel", "ValidationResult"]
@@ -191,6 +194,39 @@ class IdentificationResult:
     history: NDArray[np.float64] | None = None
     settings: dict[str, Any] = field(default_factory=dict)
     pso: Any = None
+
+    @classmethod
+    def from_fit(
+        cls,
+        fit: LinearFit,
+        *,
+        model: Any,
+        method: str,
+        names: tuple[str, ...],
+        units: tuple[str, ...],
+        identification: ValidationResult,
+        velocity_threshold: NDArray[np.float64],
+        settings: dict[str, Any],
+    ) -> IdentificationResult:
+        """The result of a linear ``fit``: its estimate and statistics, with what wraps them."""
+        return cls(
+            model=model,
+            method=method,
+            names=names,
+            units=units,
+            estimate=fit.estimate,
+            std=fit.std,
+            covariance=fit.covariance,
+            sigma2=fit.sigma2,
+            condition_number=fit.condition_number,
+            condition_number_scaled=fit.condition_number_scaled,
+            n_rows=fit.n_rows,
+            identification=identification,
+            velocity_threshold=velocity_threshold,
+            history=fit.history,
+            settings=settings,
+            pso=fit.pso,
+        )
 
     @property
     def rel_std_percent(self) -> NDArray[np.float64]:

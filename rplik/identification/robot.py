@@ -269,23 +269,15 @@ def identify_robot(
         **extra,
         **fit.settings,
     }
-    return IdentificationResult(
+    return IdentificationResult.from_fit(
+        fit,
         model=model,
         method=method,
         names=names,
         units=robot_units(robot),
-        estimate=fit.estimate,
-        std=fit.std,
-        covariance=fit.covariance,
-        sigma2=fit.sigma2,
-        condition_number=fit.condition_number,
-        condition_number_scaled=fit.condition_number_scaled,
-        n_rows=fit.n_rows,
         identification=_validation(W_raw, tau_raw, fit.estimate, mask),
         velocity_threshold=threshold,
-        history=fit.history,
         settings=settings,
-        pso=fit.pso,
     )
 
 
