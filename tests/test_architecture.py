@@ -22,6 +22,7 @@ LAYERS: dict[str, int] = {
     "rplik.exceptions": 0,
     "rplik._validation": 1,
     "rplik._atomic": 1,
+    "rplik._jit": 1,
     # foundations: each stands on the two above alone
     "rplik.filters": 2,
     "rplik.metrics": 2,
