@@ -36,6 +36,7 @@ from rplik.ctrl.pid import PidGains
 from rplik.ctrl.plant import PlantModel
 from rplik.ctrl.sensing import Sensing
 from rplik.exceptions import ParameterError
+from rplik.manipulator.dynamics import BASE_ENTRY_INDEX, friction_entries
 from rplik.manipulator.kinematics import Geometry
 
 __all__ = [
@@ -80,19 +81,37 @@ def slotine_li_regressor(
     -------
     numpy.ndarray, shape (3, 11)
     """
-    r = q[2] + geo.d3_offset
-    th_d, d3_d = qd[0], qd[2]
-    cv = d3_d * v[0] + th_d * v[2]  # (C v)_1 / (m3 r + MZ3)
+    entries = slotine_li_entries(
+        q[2] + geo.d3_offset, qd[0], qd[2], v[0], v[2], a[0], a[1], a[2], g
+    )
     y = np.zeros((3, 11))
-    y[0, 0] = a[0]
-    y[0, 1], y[2, 1] = a[2], a[0]
-    y[0, 2], y[2, 2] = 2.0 * r * a[0] + cv, -th_d * v[0]
-    y[1, 3] = a[1] + g
-    y[0, 4], y[1, 4], y[2, 4] = r * r * a[0] + r * cv, a[1] + g, a[2] - r * th_d * v[0]
+    for (i, j), value in zip(BASE_ENTRY_INDEX, entries, strict=True):
+        y[i, j] = value
     for j in range(3):
-        y[j, 5 + j] = v[j]
-        y[j, 8 + j] = math.copysign(1.0, v[j]) if v[j] != 0.0 else 0.0
+        y[j, 5 + j], y[j, 8 + j] = friction_entries(v[j])
     return y
+
+
+def slotine_li_entries(r, th_d, d3_d, v0, v2, a0, a1, a2, g):  # type: ignore[no-untyped-def]
+    """The rigid-body entries of :func:`slotine_li_regressor`, on floats (numpy semantics).
+
+    ``r = d3 + b`` (m), ``th_d, d3_d`` the measured ``q̇_1, q̇_3``, ``v0, v2`` and ``a0, a1, a2``
+    the reference velocity and acceleration, ``g`` (m/s²); the entries at
+    :data:`rplik.manipulator.dynamics.BASE_ENTRY_INDEX`, the one place the law is written
+    (:func:`slotine_li_regressor` and the compiled step of :class:`SlotineLi` call it).
+    """
+    cv = d3_d * v0 + th_d * v2  # (C v)_1 / (m3 r + MZ3)
+    return (
+        a0,
+        a2,
+        a0,
+        2.0 * r * a0 + cv,
+        -th_d * v0,
+        a1 + g,
+        r * r * a0 + r * cv,
+        a1 + g,
+        a2 - r * th_d * v0,
+    )
 
 
 @dataclass(frozen=True)

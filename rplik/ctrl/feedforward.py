@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik.ctrl.plant import JointDrives, vector_signals
+from rplik.drives.transmission import smooth_efficiency
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
 
@@ -105,13 +106,55 @@ def motor_torques(
     >>> motor_torques(d, np.array([0.0, 357.0, 0.0]), np.zeros(3), np.zeros(3)).round(4).tolist()
     [0.0, 2.8409, 0.0]
     """
-    tau = tau + drives.joint_viscous * qd
-    r, jm, bm = drives.ratio, drives.rotor_inertia, drives.rotor_friction
-    inertial = jm * r * qdd + bm * r * qd
-    t_ff = tau / r + inertial
+    return motor_torque_law(tau, qd, qdd, *drive_law_table(drives))
+
+
+def drive_law_table(drives: JointDrives) -> NDArray[np.float64]:
+    """The drive-train law's numbers, one row each, a column per joint: ``(6, 3)``.
+
+    Rows ``r``, ``log(η)``, ``J``, ``B``, ``b``, ``P0``: the arguments after ``(·, q̇, q̈)`` of
+    :func:`motor_torque_law` and :func:`rplik.drives.drivetrain.drive_effort`, in their order.
+
+    Examples
+    --------
+    >>> from rplik.ctrl import default_drives
+    >>> drive_law_table(default_drives())[0].round(2).tolist()
+    [50.0, 125.66, 125.66]
+    """
+    trs = drives.transmissions
+    return np.array(
+        [
+            drives.ratio,
+            np.log([t.efficiency for t in trs]),
+            drives.rotor_inertia,
+            drives.rotor_friction,
+            drives.joint_viscous,
+            [t.power_scale_W for t in trs],
+        ]
+    )
+
+
+def motor_torque_law(  # type: ignore[no-untyped-def]
+    tau, qd, qdd, ratio, log_efficiency, rotor_inertia, rotor_friction, joint_viscous, power_scale_W
+):
+    """The law of :func:`motor_torques` on floats or arrays: the one place it is written.
+
+    ``T = (τ + b q̇) / (η_eff r) + J r q̈ + B r q̇`` with ``η_eff`` at ``T r q̇`` after
+    ``_ETA_ITERATIONS`` fixed-point steps; unchecked, numpy semantics, so :func:`motor_torques`
+    runs it on arrays and a compiled controller step (:func:`rplik._jit.law_kernel`) on one
+    joint's floats. Arguments: the rows of :func:`drive_law_table`, ``log_efficiency = log(η)``.
+
+    Examples
+    --------
+    >>> round(float(motor_torque_law(45.0, 1.0, 0.0, 50.0, np.log(0.9), 0.0, 0.0, 0.0, 5.0)), 6)
+    1.0
+    """
+    tau = tau + joint_viscous * qd
+    inertial = rotor_inertia * ratio * qdd + rotor_friction * ratio * qd
+    t_ff = tau / ratio + inertial
     for _ in range(_ETA_ITERATIONS):  # eta at the motor power T_ff r qd, as in the plant
-        eta = drives.efficiency(t_ff * r * qd)
-        t_ff = tau / (eta * r) + inertial
+        eta = smooth_efficiency(t_ff * ratio * qd, log_efficiency, power_scale_W)
+        t_ff = tau / (eta * ratio) + inertial
     return t_ff
 
 

@@ -27,13 +27,18 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba.extending import register_jitable
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import check_positive
-from rplik.drives.transmission import Transmission, effective_efficiency
+from rplik.drives.transmission import Transmission, smooth_efficiency
 from rplik.exceptions import ParameterError
 
 __all__ = ["DriveTrain", "joint_effort", "motor_torque"]
+
+# the efficiency law, called by drive_effort, compiles inside its twin (rplik._jit.law_kernel);
+# in Python it stays the plain numpy function
+register_jitable(smooth_efficiency)
 
 _MAX_ITERATIONS = 100
 _RTOL = 1e-13
@@ -91,8 +96,29 @@ def joint_effort(
     """
     T_e, qd, qdd = (np.asarray(x, dtype=float) for x in (T_e, qd, qdd))
     r = np.asarray(ratio, dtype=float)
-    eta = effective_efficiency(T_e * r * qd, efficiency, power_scale_W)
-    return eta * r * (T_e - rotor_inertia * r * qdd - rotor_friction * r * qd) - joint_viscous * qd
+    log_eta = np.log(efficiency)
+    return drive_effort(
+        T_e, qd, qdd, r, log_eta, rotor_inertia, rotor_friction, joint_viscous, power_scale_W
+    )
+
+
+def drive_effort(  # type: ignore[no-untyped-def]
+    T_e, qd, qdd, ratio, log_efficiency, rotor_inertia, rotor_friction, joint_viscous, power_scale_W
+):
+    """The law of :func:`joint_effort` on floats or arrays, from ``log(η)``: written only here.
+
+    Unchecked and unconverted, with numpy semantics: :func:`joint_effort` calls it on arrays,
+    a compiled controller step (:func:`rplik._jit.law_kernel` of this function) on one joint's
+    floats. Arguments as in :func:`joint_effort`, with ``log_efficiency = log(η)``.
+
+    Examples
+    --------
+    >>> round(float(drive_effort(1.0, 1.0, 0.0, 50.0, np.log(0.9), 0.0, 0.0, 0.0, 5.0)), 6)
+    45.0
+    """
+    eta = smooth_efficiency(T_e * ratio * qd, log_efficiency, power_scale_W)
+    torque = T_e - rotor_inertia * ratio * qdd - rotor_friction * ratio * qd
+    return eta * ratio * torque - joint_viscous * qd
 
 
 def motor_torque(

@@ -166,8 +166,39 @@ def regressor(
 
 def _friction_columns(y: NDArray[np.float64], qd: NDArray[np.float64], first: int) -> None:
     for j in range(3):
-        y[:, j, first + j] = qd[:, j]
-        y[:, j, first + 3 + j] = np.sign(qd[:, j])
+        y[:, j, first + j], y[:, j, first + 3 + j] = friction_entries(qd[:, j])
+
+
+def friction_entries(qd):  # type: ignore[no-untyped-def]
+    """A joint's viscous and Coulomb regressor entries ``(q̇, sign(q̇))``, floats or arrays."""
+    return qd, np.sign(qd)
+
+
+def base_regressor_entries(r, th_d, d3_d, th_dd, d2_dd, d3_dd, g):  # type: ignore[no-untyped-def]
+    """The rigid-body entries of the base regressor, on floats or columns (numpy semantics).
+
+    ``r = d3 + b`` (m), ``th_d, d3_d`` (rad/s, m/s), ``th_dd, d2_dd, d3_dd`` (rad/s², m/s²),
+    ``g`` (m/s²). Returns ``Y[0,0], Y[0,1], Y[2,1], Y[0,2], Y[2,2], Y[1,3], Y[0,4], Y[1,4],
+    Y[2,4]`` (the other rigid-body entries are zero): :func:`base_regressor` passes columns, a
+    compiled step (:func:`rplik._jit.law_kernel`) one sample's floats.
+    """
+    return (
+        th_dd,  # ZZR
+        d3_dd,  # MX3R
+        th_dd,
+        2 * r * th_dd + 2 * d3_d * th_d,  # MZ3
+        -(th_d**2),
+        d2_dd + g,  # M2
+        r**2 * th_dd + 2 * r * d3_d * th_d,  # M3
+        d2_dd + g,
+        d3_dd - r * th_d**2,
+    )
+
+
+#: ``(row, column)`` of each entry of :func:`base_regressor_entries`.
+BASE_ENTRY_INDEX: tuple[tuple[int, int], ...] = (
+    (0, 0), (0, 1), (2, 1), (0, 2), (2, 2), (1, 3), (0, 4), (1, 4), (2, 4),
+)  # fmt: skip
 
 
 def base_regressor(
@@ -180,18 +211,10 @@ def base_regressor(
     """Base regressor ``(n, 3, 11)`` with ``tau = Y_b @ (base_map(geo) @ pi)``."""
     n = q.shape[0]
     r = q[:, 2] + geo.d3_offset
-    th_d, d3_d = qd[:, 0], qd[:, 2]
-    th_dd, d2_dd, d3_dd = qdd[:, 0], qdd[:, 1], qdd[:, 2]
+    entries = base_regressor_entries(r, qd[:, 0], qd[:, 2], qdd[:, 0], qdd[:, 1], qdd[:, 2], g)
     y = np.zeros((n, 3, len(BASE_PARAMETER_NAMES)))
-    y[:, 0, 0] = th_dd  # ZZR
-    y[:, 0, 1] = d3_dd  # MX3R
-    y[:, 2, 1] = th_dd
-    y[:, 0, 2] = 2 * r * th_dd + 2 * d3_d * th_d  # MZ3
-    y[:, 2, 2] = -(th_d**2)
-    y[:, 1, 3] = d2_dd + g  # M2
-    y[:, 0, 4] = r**2 * th_dd + 2 * r * d3_d * th_d  # M3
-    y[:, 1, 4] = d2_dd + g
-    y[:, 2, 4] = d3_dd - r * th_d**2
+    for (i, j), value in zip(BASE_ENTRY_INDEX, entries, strict=True):
+        y[:, i, j] = value
     _friction_columns(y, qd, 5)
     return y
 
