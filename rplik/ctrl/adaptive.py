@@ -29,13 +29,16 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rplik._jit import law_kernel
 from rplik._validation import as_finite_array, check_choice, check_positive
+from rplik.ctrl import _step
 from rplik.ctrl.estimator import XP_STATE_TYPES, ArmRegressor
-from rplik.ctrl.feedforward import motor_torques
+from rplik.ctrl.feedforward import drive_law_table
 from rplik.ctrl.pid import PidGains
 from rplik.ctrl.plant import PlantModel
 from rplik.ctrl.sensing import Sensing
 from rplik.exceptions import ParameterError
+from rplik.manipulator import dynamics as _dyn
 from rplik.manipulator.dynamics import BASE_ENTRY_INDEX, friction_entries
 from rplik.manipulator.kinematics import Geometry
 
@@ -151,7 +154,9 @@ class _SampledLaw:
     ) -> None:
         self.plant, self.drives, self.gains, self.sensing = plant, plant.drives, gains, sensing
         self.regressor = ArmRegressor(plant.arm)
-        self.q_d, self.qd_d, self.qdd_d = refs
+        self.q_d, self.qd_d, self.qdd_d = (np.ascontiguousarray(r, dtype=float) for r in refs)
+        self._table = drive_law_table(plant.drives)  # the drive-train law's numbers
+        self._geo, self._g = self.regressor._geo, float(self.regressor._g)
         n = self.q_d.shape[0]
         self.period = 1.0 / rate_hz
         self.theta = as_finite_array(theta0, "theta0", (11,), type(self).__name__).copy()
@@ -307,20 +312,17 @@ class AdaptiveComputedTorque(_SampledLaw):
         self.innovations = np.full((n, 3), np.nan)
         self.statistic = np.full(n, np.nan)
         # the feedforward's regressor along the reference, computed once
-        reg = self.regressor
-        self._y_ref = np.stack(
-            [reg.matrix(self.q_d[i], self.qd_d[i], self.qdd_d[i]) for i in range(n)]
-        )
+        self._y_ref = _dyn.base_regressor(self.q_d, self.qd_d, self.qdd_d, self._geo, self._g)
 
     def _estimate(self, k: int, t_k: float, qf: NDArray, vf: NDArray, af: NDArray, uf: NDArray):  # type: ignore[no-untyped-def]
         est = self.estimator
-        tau_hat = self.plant.joint_efforts(vf, af, uf)
-        H = self.regressor.matrix(qf, vf, af)
         if k < self._hold_until and self.on_alarm == "forget":
             est.P = np.asarray(est.P) / self._forget
-        P = np.asarray(est.P)
-        e = tau_hat - H @ np.asarray(est.x)
-        hph = H @ P @ H.T
+        x = np.ascontiguousarray(est.x, dtype=float)
+        P = np.ascontiguousarray(est.P, dtype=float)
+        H, vec = np.empty((3, 11)), np.empty((5, 3))  # new at each sample: the estimator keeps H
+        _step.observe(qf, vf, af, uf, x, P, self._table, self._geo.d3_offset, self._g, H, vec)
+        tau_hat, e, hph = vec[0], vec[1], vec[2:]
         est.update(tau_hat, H)
         self.theta = np.asarray(est.x, dtype=float).copy()
         self.innovations[k] = e
@@ -353,8 +355,8 @@ class AdaptiveComputedTorque(_SampledLaw):
         qm, qf, vf, af, uf, ed = self.sensing.read(k, q, self.u_prev, self.q_d[k])
         if self.estimator is not None and k >= self._k_adapt:
             self._estimate(k, t_k, qf, vf, af, uf)
-        tau_d = self._y_ref[k] @ self.theta
-        t_ff = motor_torques(self.drives, tau_d, self.qd_d[k], self.qdd_d[k])
+        t_ff = np.empty(3)
+        _step.feedforward(self._y_ref, k, self.theta, self.qd_d, self.qdd_d, self._table, t_ff)
         u = self.gains.command(self.q_d[k] - qm, ed, t_ff)
         return self._finish(k, qm, u)
 
@@ -417,21 +419,54 @@ class SlotineLi(_SampledLaw):
         self._k_adapt = round(
             check_positive(adapt_after, "adapt_after", "SlotineLi", False) * rate_hz
         )
-        self._geo, self._g = self.regressor._geo, self.regressor._g
+        self._Y = np.empty((3, 11))  # scratch of the compiled step
 
     def __call__(self, k: int, t_k: float, q: NDArray, qd: NDArray) -> NDArray[np.float64]:
         qm, _, _, _, _, ed_f = self.sensing.read(k, q, self.u_prev, self.q_d[k])
-        e, ed = qm - self.q_d[k], -ed_f
-        vf = self.qd_d[k] + ed
-        s = ed + self.lam * e
-        v = self.qd_d[k] - self.lam * e
-        a = self.qdd_d[k] - self.lam * ed
-        Y = slotine_li_regressor(self._geo, self._g, qm, vf, v, a)
-        tau = Y @ self.theta - self.k_d * s
-        if k >= self._k_adapt:
-            self.theta = self.theta - self.gamma * (Y.T @ s) * self.period
-        u = motor_torques(self.drives, tau, vf, a)
+        u = np.empty(3)
+        _slotine_li_step(
+            k, qm, ed_f, self.q_d, self.qd_d, self.qdd_d, self.lam, self.k_d, self.gamma,
+            self.period, k >= self._k_adapt, self.theta, self._geo.d3_offset, self._g,
+            self._table, self._Y, u,
+        )  # fmt: skip
         return self._finish(k, qm, u)
+
+
+_slotine_li_entries = law_kernel(slotine_li_entries)
+
+
+@law_kernel
+def _slotine_li_step(  # type: ignore[no-untyped-def]
+    k, qm, ed_f, q_d, qd_d, qdd_d, lam, k_d, gamma, period, adapt, theta, d3_offset, g, table, Y, u
+):
+    """:meth:`SlotineLi.__call__` after sensing: ``u`` (3,) and, if ``adapt``, ``theta`` in place.
+
+    ``e = q_m - q_d``, ``ė = -ė_f``, ``s = ė + Λ e``, ``v = q̇_d - Λ e``, ``a = q̈_d - Λ ė``;
+    ``τ = Y(q_m, q̇_d + ė, v, a) θ - K_D s``; ``θ ← θ - Γ Yᵀ s / rate``; ``u`` the motor
+    torques of ``τ`` at ``(q̇_d + ė, a)``.
+    """
+    vf, s, v, a = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for j in range(3):
+        e = qm[j] - q_d[k, j]
+        ed = -ed_f[j]
+        vf[j] = qd_d[k, j] + ed
+        s[j] = ed + lam[j] * e
+        v[j] = qd_d[k, j] - lam[j] * e
+        a[j] = qdd_d[k, j] - lam[j] * ed
+    r = qm[2] + d3_offset
+    _step.fill_entries(_slotine_li_entries(r, vf[0], vf[2], v[0], v[2], a[0], a[1], a[2], g), v, Y)
+    n = theta.shape[0]
+    for j in range(3):
+        yt = 0.0
+        for i in range(n):
+            yt += Y[j, i] * theta[i]
+        u[j] = yt - k_d[j] * s[j]  # the joint effort, turned into a motor torque below
+    if adapt:
+        for i in range(n):
+            ys = Y[0, i] * s[0] + Y[1, i] * s[1] + Y[2, i] * s[2]
+            theta[i] = theta[i] - gamma[i] * ys * period
+    for j in range(3):
+        u[j] = _step.motor_torque(u[j], vf[j], a[j], table, j)
 
 
 def _threshold_of(detector: object) -> float:

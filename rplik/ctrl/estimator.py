@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rplik._validation import check_positive
+from rplik.ctrl import _step
 from rplik.ctrl.plant import vector_signals
 from rplik.exceptions import ParameterError, SimulationError
 from rplik.filters import DirectionalForgettingRLS, RandomWalkKalman, RecursiveLeastSquares
@@ -95,12 +96,19 @@ class ArmRegressor:
             )
         self.arm = arm
         self._geo = get_geometry(arm.geometry)
-        self._g = arm.g
+        self._g = float(arm.g)
         self.inputs = [s for n in ("q", "qd", "qdd", "tau") for s in vector_signals(n)]
 
     def matrix(self, q: NDArray, qd: NDArray, qdd: NDArray) -> NDArray[np.float64]:
-        """``Y_b`` (3, 11) at one sample (unchecked)."""
-        return _dyn.base_regressor(q[None], qd[None], qdd[None], self._geo, self._g)[0]
+        """``Y_b`` (3, 11) at one sample (unchecked): a new array, from one compiled call.
+
+        The law is :func:`rplik.manipulator.dynamics.base_regressor_entries`, as in
+        :func:`rplik.manipulator.dynamics.base_regressor` (equal to it within rounding).
+        """
+        out = np.empty((3, 11))
+        q, qd, qdd = (np.asarray(v, dtype=float) for v in (q, qd, qdd))
+        _step.base_regressor_into(q, qd, qdd, self._geo.d3_offset, self._g, out)
+        return out
 
     def __call__(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
         return u[9:12], self.matrix(u[0:3], u[3:6], u[6:9])

@@ -14,9 +14,74 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
+from rplik._jit import law_kernel
 from rplik._validation import as_finite_array, check_choice, check_positive
 
 __all__ = ["DerivativeFilter", "Sensing"]
+
+
+def quantise(q, noise, resolution):  # type: ignore[no-untyped-def]
+    """An encoder's reading of ``q + noise``: the nearest count (half to even) times its size.
+
+    Floats or arrays with numpy semantics (``np.rint`` is ``np.round`` to the count, in numpy
+    and compiled alike); units of ``q`` (rad, m).
+    """
+    return np.rint((q + noise) / resolution) * resolution
+
+
+def filter_step(c, s0, s1, s2, last, u):  # type: ignore[no-untyped-def]
+    """One step of :class:`DerivativeFilter`: ``s ← A s + b0 u_last + b1 (u - u_last)``.
+
+    ``c`` (3, 5) holds ``[A | b0 | b1]``; ``s0, s1, s2`` (the value and its two derivatives),
+    ``last`` and ``u`` are one channel's floats or arrays of channels. Returns the new
+    ``(s0, s1, s2)``: the one place the filter's law is written (numpy callers pass arrays, the
+    compiled steps of :mod:`rplik.ctrl.sensing` floats).
+    """
+    du = u - last
+    n0 = c[0, 0] * s0 + c[0, 1] * s1 + c[0, 2] * s2 + c[0, 3] * last + c[0, 4] * du
+    n1 = c[1, 0] * s0 + c[1, 1] * s1 + c[1, 2] * s2 + c[1, 3] * last + c[1, 4] * du
+    n2 = c[2, 0] * s0 + c[2, 1] * s1 + c[2, 2] * s2 + c[2, 3] * last + c[2, 4] * du
+    return n0, n1, n2
+
+
+_quantise = law_kernel(quantise)
+_filter_step = law_kernel(filter_step)
+
+
+@law_kernel
+def _step_channel(c, buf, j, u):  # type: ignore[no-untyped-def]
+    """Channel ``j`` of the state ``buf`` (4, n: s0, s1, s2, last) one step on with ``u``."""
+    n0, n1, n2 = _filter_step(c, buf[0, j], buf[1, j], buf[2, j], buf[3, j], u)
+    buf[0, j] = n0
+    buf[1, j] = n1
+    buf[2, j] = n2
+    buf[3, j] = u
+
+
+@law_kernel
+def _filter_inplace(c, buf, u, out):  # type: ignore[no-untyped-def]
+    """Step every channel of ``buf`` with ``u`` (n,); the new ``s0, s1, s2`` into ``out`` (3, n)."""
+    for j in range(u.shape[0]):
+        _step_channel(c, buf, j, u[j])
+        out[0, j] = buf[0, j]
+        out[1, j] = buf[1, j]
+        out[2, j] = buf[2, j]
+
+
+@law_kernel
+def _read(k, q, u_prev, q_d, noise, res, coef, bufs, out):  # type: ignore[no-untyped-def]
+    """:meth:`Sensing.read` in one call: ``out`` (6, 3) = ``q_m, q_f, q̇_f, q̈_f, T_f, ė_f``."""
+    for j in range(3):
+        qm = _quantise(q[j], noise[k, j], res[j])
+        _step_channel(coef[0], bufs[0], j, qm)
+        _step_channel(coef[1], bufs[1], j, u_prev[j])
+        _step_channel(coef[2], bufs[2], j, q_d[j] - qm)
+        out[0, j] = qm
+        out[1, j] = bufs[0, 0, j]
+        out[2, j] = bufs[0, 1, j]
+        out[3, j] = bufs[0, 2, j]
+        out[4, j] = bufs[1, 0, j]
+        out[5, j] = bufs[2, 1, j]
 
 
 class DerivativeFilter:
@@ -62,24 +127,27 @@ class DerivativeFilter:
         big[2, 3] = w**3
         big[3, 4] = 1.0
         e = expm(big * h)
-        self._ad, self._b0 = e[:3, :3], e[:3, 3]
-        self._b1 = e[:3, 4] / h if hold == "linear" else np.zeros(3)
-        self.state = np.zeros((3, n))
-        self._last = np.zeros(n)
+        b1 = e[:3, 4] / h if hold == "linear" else np.zeros(3)
+        self._coef = np.ascontiguousarray(np.column_stack([e[:3, :3], e[:3, 3], b1]))
+        self._buf = np.zeros((4, n))  # s0, s1, s2 per channel, then the last input
+
+    @property
+    def state(self) -> NDArray[np.float64]:
+        """The filter's state (3, n): value, first and second derivative per channel."""
+        return self._buf[:3].copy()
 
     def reset(self, value: NDArray[np.float64]) -> None:
         """At rest on ``value`` (n,)."""
         value = np.asarray(value, dtype=float)
-        self.state = np.vstack([value, np.zeros_like(value), np.zeros_like(value)])
-        self._last = value.copy()
+        self._buf[0] = value
+        self._buf[1:3] = 0.0
+        self._buf[3] = value
 
     def __call__(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
         """Take sample ``u`` (n,); the filtered value, its first and second derivatives."""
-        last = self._last
-        s = self._ad @ self.state + np.outer(self._b0, last) + np.outer(self._b1, u - last)
-        self.state = s
-        self._last = np.array(u, dtype=float)
-        return s[0], s[1], s[2]
+        out = np.empty((3, self._buf.shape[1]))
+        _filter_inplace(self._coef, self._buf, np.asarray(u, dtype=float), out)
+        return out[0], out[1], out[2]
 
 
 class Sensing:
@@ -119,10 +187,17 @@ class Sensing:
         feedback_bandwidth: float = 2.0 * math.pi * 150.0,
     ) -> None:
         self.res = as_finite_array(resolution, "resolution", (3,), "Sensing")
-        self.noise = noise
+        self.noise = np.ascontiguousarray(noise, dtype=float)
         self.q_filter = DerivativeFilter(bandwidth, rate_hz)
         self.u_filter = DerivativeFilter(bandwidth, rate_hz, hold="zero")
         self.e_filter = DerivativeFilter(feedback_bandwidth, rate_hz)
+        filters = (self.q_filter, self.u_filter, self.e_filter)
+        # one array of the three filters' states, which the filters keep views of, so that
+        # read() is one compiled call and reset() on any filter still acts on it
+        self._coef = np.stack([f._coef for f in filters])
+        self._bufs = np.zeros((3, 4, 3))
+        for i, f in enumerate(filters):
+            f._buf = self._bufs[i]
         self.q_filter.reset(q0)
         self.u_filter.reset(np.zeros(3))
         self.e_filter.reset(np.zeros(3))
@@ -131,10 +206,10 @@ class Sensing:
         """``q_meas, q_f, qd_f, qdd_f, T_f, ė_f`` at sample ``k``.
 
         ``T_f`` are the filtered commands; ``ė_f`` the filtered derivative of the tracking error
-        ``q_d - q_meas`` (its own, faster filter: the feedback's velocity error).
+        ``q_d - q_meas`` (its own, faster filter: the feedback's velocity error). One compiled
+        call (:func:`quantise`, then :func:`filter_step` of each filter); the six arrays (3,)
+        are new at each call.
         """
-        qm = np.round((q + self.noise[k]) / self.res) * self.res
-        qf, vf, af = self.q_filter(qm)
-        uf = self.u_filter(u_prev)[0]
-        ed = self.e_filter(q_d - qm)[1]
-        return qm, qf, vf, af, uf, ed
+        out = np.empty((6, 3))
+        _read(k, q, u_prev, q_d, self.noise, self.res, self._coef, self._bufs, out)
+        return out[0], out[1], out[2], out[3], out[4], out[5]
