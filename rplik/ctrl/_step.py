@@ -50,12 +50,13 @@ def base_regressor_into(q, qd, qdd, d3_offset, g, out):  # type: ignore[no-untyp
 
 
 @law_kernel
-def observe(qf, vf, af, uf, x, P, table, d3_offset, g, H, vec):  # type: ignore[no-untyped-def]
+def observe(qf, vf, af, uf, x, P, sigma2, table, d3_offset, g, H, vec):  # type: ignore[no-untyped-def]
     """One sample of the indirect law's estimator input.
 
     ``H`` (3, 11) ← ``Y_b(q_f, q̇_f, q̈_f)``; ``vec`` (5, 3): row 0 the efforts
-    ``τ̂ = drive_effort(T_f, q̇_f, q̈_f)``, row 1 the innovation ``τ̂ - H x``, rows 2-4
-    ``H P Hᵀ``. ``table`` is :func:`rplik.ctrl.feedforward.drive_law_table`.
+    ``τ̂ = drive_effort(T_f, q̇_f, q̈_f)``, row 1 the innovation ``τ̂ - H x``, rows 2-4 its
+    covariance for the detector ``S = D^½ (I + H P Hᵀ) D^½``, ``D = diag(sigma2)``. ``table``
+    is :func:`rplik.ctrl.feedforward.drive_law_table`.
     """
     base_regressor_into(qf, vf, af, d3_offset, g, H)
     n = x.shape[0]
@@ -81,7 +82,8 @@ def observe(qf, vf, af, uf, x, P, table, d3_offset, g, H, vec):  # type: ignore[
             acc = 0.0
             for c in range(n):
                 acc += hp[j, c] * H[m, c]
-            vec[2 + j, m] = acc
+            eye = 1.0 if j == m else 0.0
+            vec[2 + j, m] = (eye + acc) * (np.sqrt(sigma2[j]) * np.sqrt(sigma2[m]))
 
 
 @law_kernel

@@ -321,8 +321,10 @@ class AdaptiveComputedTorque(_SampledLaw):
         x = np.ascontiguousarray(est.x, dtype=float)
         P = np.ascontiguousarray(est.P, dtype=float)
         H, vec = np.empty((3, 11)), np.empty((5, 3))  # new at each sample: the estimator keeps H
-        _step.observe(qf, vf, af, uf, x, P, self._table, self._geo.d3_offset, self._g, H, vec)
-        tau_hat, e, hph = vec[0], vec[1], vec[2:]
+        _step.observe(
+            qf, vf, af, uf, x, P, self.sigma2, self._table, self._geo.d3_offset, self._g, H, vec
+        )
+        tau_hat, e, S = vec[0], vec[1], vec[2:]
         est.update(tau_hat, H)
         self.theta = np.asarray(est.x, dtype=float).copy()
         self.innovations[k] = e
@@ -335,8 +337,6 @@ class AdaptiveComputedTorque(_SampledLaw):
         )
         alarm, quiet = False, True
         if armed:
-            sd = np.sqrt(self.sigma2)
-            S = (np.eye(3) + hph) * np.outer(sd, sd)
             alarm = bool(det.update(e, S))
             self.statistic[k] = det.statistic
             quiet = not det.statistic > _threshold_of(det)
