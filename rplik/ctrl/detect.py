@@ -14,10 +14,45 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.stats import chi2
 
+from rplik._jit import law_kernel
 from rplik._validation import check_int, check_positive
 from rplik.exceptions import ParameterError, ShapeError
 
 __all__ = ["ThresholdDetector"]
+
+
+@law_kernel
+def _normalised_square(e, s):  # type: ignore[no-untyped-def]
+    """``eᵀ S⁻¹ e`` by Gaussian elimination with partial pivoting (LAPACK's ``gesv``); -1 if
+    ``S`` is singular (an exact zero pivot, where ``numpy.linalg.solve`` raises). One compiled
+    call instead of numpy's solve (4.5 µs of Python per 3×3 sample); NaN in, NaN out."""
+    r = e.shape[0]
+    a = s.copy()
+    b = e.copy()
+    for c in range(r):
+        p = c
+        for i in range(c + 1, r):
+            if abs(a[i, c]) > abs(a[p, c]):
+                p = i
+        if a[p, c] == 0.0:
+            return -1.0
+        if p != c:
+            for j in range(r):
+                a[c, j], a[p, j] = a[p, j], a[c, j]
+            b[c], b[p] = b[p], b[c]
+        for i in range(c + 1, r):
+            f = a[i, c] / a[c, c]
+            for j in range(c + 1, r):
+                a[i, j] -= f * a[c, j]
+            b[i] -= f * b[c]
+    nu = 0.0
+    for c in range(r - 1, -1, -1):
+        x = b[c]
+        for j in range(c + 1, r):
+            x -= a[c, j] * b[j]
+        b[c] = x / a[c, c]
+        nu += e[c] * b[c]
+    return nu
 
 
 class ThresholdDetector:
@@ -138,12 +173,11 @@ class ThresholdDetector:
                     "The 'variance' argument of ThresholdDetector.update must have shape "
                     f"{(e.size, e.size)}. Got shape {s.shape} instead."
                 )
-            try:
-                nu = float(e @ np.linalg.solve(s, e))
-            except np.linalg.LinAlgError:
+            nu = _normalised_square(np.ascontiguousarray(e), np.ascontiguousarray(s))
+            if nu < 0.0:  # the flag of a singular S
                 raise ParameterError(
                     "The 'variance' argument of ThresholdDetector.update must be positive definite."
-                ) from None
+                )
         else:
             if s.ndim == 1 and s.shape != e.shape:
                 raise ShapeError(

@@ -77,3 +77,19 @@ def test_bad_settings():
         ThresholdDetector(0.0)
     with pytest.raises(ParameterError, match="'count'"):
         ThresholdDetector(1.0, count=0)
+
+
+@settings(max_examples=100, deadline=None)
+@given(r=st.integers(1, 6), seed=st.integers(0, 2**32 - 1))
+def test_the_compiled_statistic_is_e_s_inverse_e(r, seed):
+    """The elimination in update() against numpy's solve on well-conditioned covariances."""
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((r, r))
+    s = a @ a.T + r * np.eye(r)
+    e = rng.standard_normal(r) * 10.0
+    det = ThresholdDetector(1e9)
+    det.update(e, s)
+    np.testing.assert_allclose(det.statistic, e @ np.linalg.solve(s, e), rtol=1e-12)
+    # a zero first pivot needs the row exchange: S⁻¹ [1, 2] = [2, 1], so ν = 4
+    det.update([1.0, 2.0], [[0.0, 1.0], [1.0, 0.0]])
+    assert det.statistic == 4.0
