@@ -318,7 +318,7 @@ class AdaptiveComputedTorque(_SampledLaw):
         est = self.estimator
         if k < self._hold_until and self.on_alarm == "forget":
             est.P = np.asarray(est.P) / self._forget
-        x = np.ascontiguousarray(est.x, dtype=float)
+        x = np.ascontiguousarray(est.x, dtype=float).reshape(-1)
         P = np.ascontiguousarray(est.P, dtype=float)
         H, vec = np.empty((3, 11)), np.empty((5, 3))  # new at each sample: the estimator keeps H
         _step.observe(
