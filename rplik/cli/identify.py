@@ -9,6 +9,7 @@ from typing import Any
 
 from rplik._atomic import atomic_open, atomic_write, check_output_dir
 from rplik.cli._types import HelpFormatter, nonneg_float, positive_float
+from rplik.filters.factory import METHODS
 
 __all__ = ["register"]
 
@@ -60,9 +61,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--method",
-        choices=("ls", "rls", "rlspso"),
+        choices=METHODS,
         default="ls",
-        help="weighted batch least squares, RLS, or RLS with P0 tuned by PSO",
+        help="weighted batch least squares, RLS, RLS with P0 tuned by PSO, or the square-root "
+        "RLS (rls-sqrt: P kept positive definite by construction, for long or ill-conditioned "
+        "logs)",
     )
     parser.add_argument(
         "--target",

@@ -90,7 +90,7 @@ def identify_many(
     model : str or callable, default "rpp"
         ``"rpp"``, ``"revolute-axis"``, ``"prismatic-axis"`` or a callable
         (see :func:`rplik.fleet.parse_model`).
-    method : {"ls", "rls", "rlspso"}, default "ls"
+    method : {"ls", "rls", "rlspso", "rls-sqrt"}, default "ls"
         Estimator.
     client : distributed.Client, optional
         Run on its Dask workers (each reads and identifies one log at a time: only paths

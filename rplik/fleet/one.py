@@ -164,7 +164,7 @@ def identify_log(
         The encoder log (read with :func:`rplik.datasets.load_encoder_log`).
     model : str or callable, default "rpp"
         See :func:`rplik.fleet.parse_model`.
-    method : {"ls", "rls", "rlspso"}, default "ls"
+    method : {"ls", "rls", "rlspso", "rls-sqrt"}, default "ls"
         Estimator.
     validate : float, mapping or callable, optional
         A fraction in (0, 1): identify on the first part of the log, validate on the last

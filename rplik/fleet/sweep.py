@@ -50,10 +50,10 @@ def sweep_grid(
     """
     points: list[dict[str, Any]] = []
     for m in methods:
-        rec = m in ("rls", "rlspso")
+        rec = m in ("rls", "rlspso", "rls-sqrt")
         axes = (
             lam if rec else [None],
-            P0 if m == "rls" else [None],
+            P0 if m in ("rls", "rls-sqrt") else [None],
             bounds if m == "rlspso" else [None],
             window,
             seed if m == "rlspso" else [None],

@@ -197,7 +197,7 @@ def fit_linear(
         Rows to use.
     names : tuple of str
         Parameter names (for messages).
-    method : {"ls", "rls", "rlspso"}
+    method : {"ls", "rls", "rlspso", "rls-sqrt"}
         Batch LS (:class:`rplik.filters.BatchLeastSquares`), RLS with forgetting factor ``lam``
         (:class:`rplik.filters.RecursiveLeastSquares`) or PSO-tuned RLS
         (:class:`rplik.filters.PSOTunedRLS`, tuning ``diag(P0)``).

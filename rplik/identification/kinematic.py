@@ -106,7 +106,7 @@ def identify_kinematics(
         Joint values (rad, m, m).
     regressor : {"affine", "cylindrical"}
         Regressor rows (see :mod:`rplik.regressors`).
-    method : {"ls", "rls", "rlspso"}
+    method : {"ls", "rls", "rlspso", "rls-sqrt"}
         Estimator.
     arm : CylindricalManipulator, optional
         Geometry of the ``cylindrical`` regressor.

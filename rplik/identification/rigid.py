@@ -267,7 +267,7 @@ def identify_rpp(
         Measured joint torque and forces (N·m, N, N).
     arm : CylindricalManipulator, optional
         Nominal arm (geometry, g; the template of the identified model). Default: the paper's.
-    method : {"ls", "rls", "rlspso"}
+    method : {"ls", "rls", "rlspso", "rls-sqrt"}
         Batch least squares, RLS with forgetting factor ``lam``, or PSO-tuned RLS.
     offsets : bool, default True
         Identify a constant effort offset per joint (see the module notes on joint 2).

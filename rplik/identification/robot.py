@@ -161,7 +161,7 @@ def identify_robot(
     log : RobotLog
         Joint positions and link-side torques; its joint count (and names, when it has
         them) must match the model's.
-    method : {"ls", "rls", "rlspso"}
+    method : {"ls", "rls", "rlspso", "rls-sqrt"}
         Estimator (see :func:`rplik.identification._linear.fit_linear`).
     cutoff_hz : float or None, default 10
         Low-pass cut-off of the positions and of the parallel filter, Hz. ``None``: the log's

@@ -70,11 +70,28 @@ def test_identify_rpp_prints_and_writes_table_json_csv_and_figure(main, logs, tm
     )
 
 
-@pytest.mark.parametrize("method", ["rls", "rlspso"])
+@pytest.mark.parametrize("method", ["rls", "rlspso", "rls-sqrt"])
 def test_identify_recursive_methods_run(main, logs, tmp_path, method, capsys):  # type: ignore[no-untyped-def]
     rc = main(["identify", str(logs[0]), "--method", method, "--seed", "1"])
     assert rc == 0
     assert "FC3" in capsys.readouterr().out
+
+
+def test_square_root_rls_gives_the_rls_estimates(main, logs, tmp_path):  # type: ignore[no-untyped-def]
+    """Carlson's factor update is another numerics of the same recursion: the same estimates,
+    and no further from the batch solution than the explicit-P update (both start from the
+    weak prior P0 = 1e8 I, where the explicit update loses digits first)."""
+    est = {}
+    for method in ("ls", "rls", "rls-sqrt"):
+        out = tmp_path / method
+        assert main(["identify", str(logs[0]), "--method", method, "--out", str(out)]) == 0
+        table = pd.read_csv(out / "parameters.csv", index_col="name")
+        est[method] = table["estimate"].to_numpy()
+        assert json.loads((out / "identification.json").read_text())["method"] == method
+    np.testing.assert_allclose(est["rls-sqrt"], est["rls"], rtol=1e-4, atol=1e-9)
+    off_sqrt = np.abs(est["rls-sqrt"] - est["ls"])
+    off_rls = np.abs(est["rls"] - est["ls"])
+    assert np.all(off_sqrt <= off_rls + 1e-9 * np.abs(est["ls"])), (off_sqrt, off_rls)
 
 
 def test_identify_one_axis_of_the_log(main, logs, capsys):  # type: ignore[no-untyped-def]
