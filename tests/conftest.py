@@ -32,7 +32,15 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Skip the ``release`` tests unless ``--release`` is given (the reason says how)."""
+    """Skip the ``release`` tests unless ``--release`` is given (the reason says how).
+
+    Under pytest-xdist, the ``slow`` tests go first (in their own order): the scheduler deals
+    the first quarter of the tests out one by one, so the long ones are spread over the
+    workers and the run ends on short tests, instead of one worker finishing a long
+    simulation while the other waits.
+    """
+    if hasattr(config, "workerinput"):  # an xdist worker: every worker sorts alike
+        items.sort(key=lambda item: item.get_closest_marker("slow") is None)
     if config.getoption("--release"):
         return
     skip = pytest.mark.skip(reason="a release test: run with --release (.ci/run does)")
