@@ -102,11 +102,13 @@ def friction_mask(qd: NDArray[np.float64], threshold: NDArray[np.float64]) -> ND
     return np.abs(qd) >= threshold
 
 
-def _rank_check(A: NDArray[np.float64], names: tuple[str, ...]) -> tuple[float, float]:
-    # Singular values of A are those of its triangular factor R (p x p): QR first is cheaper.
-    return factor_rank_check(
-        np.linalg.qr(A, mode="r"), np.linalg.norm(A, axis=0) == 0.0, names, A=A
-    )
+def _rank_check(
+    A: NDArray[np.float64], names: tuple[str, ...]
+) -> tuple[float, float, NDArray[np.float64]]:
+    # Singular values of A are those of its triangular factor R (p x p): QR first is cheaper,
+    # and the caller reuses R (the LS covariance).
+    R = np.linalg.qr(A, mode="r")
+    return (*factor_rank_check(R, np.linalg.norm(A, axis=0) == 0.0, names, A=A), R)
 
 
 def factor_rank_check(
@@ -127,8 +129,10 @@ def factor_rank_check(
     names : tuple of str
         Parameter names (for messages).
     A : numpy.ndarray, optional
-        The rows themselves: the column-normalised factor is then that of ``A / norms`` (the
-        whole-log path); without it ``R / norms``, equal up to rounding.
+        The rows themselves, for their column norms (the whole-log path); without it the
+        norms of ``R``'s columns, equal up to rounding. The column-normalised factor is
+        ``R / norms`` either way: ``A D = Q (R D)`` with ``R D`` still triangular, so it is the
+        triangular factor of ``A / norms`` without a second QR of the tall ``A``.
 
     Returns
     -------
@@ -143,7 +147,7 @@ def factor_rank_check(
         )
     norms = np.linalg.norm(A if A is not None else R, axis=0)
     s_raw = np.linalg.svd(R, compute_uv=False)
-    scaled = np.linalg.qr(A / norms, mode="r") if A is not None else R / norms
+    scaled = R / norms
     _, s, vt = np.linalg.svd(scaled)
     if s[-1] < RANK_TOL * s[0]:
         v = vt[-1] / norms  # null direction in the original parameter units
@@ -160,8 +164,12 @@ def factor_rank_check(
 
 def precheck(
     W: NDArray[np.float64], mask: NDArray[np.bool_], names: tuple[str, ...], method: str
-) -> tuple[float, float]:
-    """Check the method, the number of used rows and the rank; return the condition numbers."""
+) -> tuple[float, float, NDArray[np.float64]]:
+    """Check the method, the number of used rows and the rank.
+
+    Returns the two condition numbers of :func:`factor_rank_check` and the triangular factor
+    ``R`` (p, p) of the used rows ``W[mask]``.
+    """
     check_choice(method, "method", METHODS)
     p = W.shape[2]
     n_rows = int(mask.sum())
@@ -229,7 +237,7 @@ def fit_linear(
     A = W[mask]  # (N_rows, p)
     b = tau[mask]
     n_rows = int(A.shape[0])
-    cond, cond_scaled = precheck(W, mask, names, method)
+    cond, cond_scaled, R = precheck(W, mask, names, method)
     history = None
     pso_result = None
     settings: dict[str, Any] = {"method": method}
@@ -240,7 +248,7 @@ def fit_linear(
         resid = b - A @ beta
         sigma2 = float(resid @ resid) / (n_rows - p)
         # Gautier: cov = sigma² (WᵀW)⁻¹, via the SVD of R (A = QR).
-        _, s, vt = np.linalg.svd(np.linalg.qr(A, mode="r"))
+        _, s, vt = np.linalg.svd(R)
         cov = sigma2 * (vt.T / s**2) @ vt
     else:
         if method == "rlspso":
