@@ -16,6 +16,7 @@ from scipy.linalg import expm
 
 from rplik._jit import law_kernel
 from rplik._validation import as_finite_array, check_choice, check_positive
+from rplik.exceptions import ShapeError
 
 __all__ = ["DerivativeFilter", "Sensing"]
 
@@ -145,8 +146,14 @@ class DerivativeFilter:
 
     def __call__(self, u: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
         """Take sample ``u`` (n,); the filtered value, its first and second derivatives."""
-        out = np.empty((3, self._buf.shape[1]))
-        _filter_inplace(self._coef, self._buf, np.asarray(u, dtype=float), out)
+        u = np.asarray(u, dtype=float)
+        n = self._buf.shape[1]
+        if u.shape != (n,):  # the kernel does not check its bounds
+            raise ShapeError(
+                f"The input of DerivativeFilter must have shape ({n},). Got shape {u.shape} instead."
+            )
+        out = np.empty((3, n))
+        _filter_inplace(self._coef, self._buf, u, out)
         return out[0], out[1], out[2]
 
 
@@ -208,8 +215,12 @@ class Sensing:
         ``T_f`` are the filtered commands; ``ė_f`` the filtered derivative of the tracking error
         ``q_d - q_meas`` (its own, faster filter: the feedback's velocity error). One compiled
         call (:func:`quantise`, then :func:`filter_step` of each filter); the six arrays (3,)
-        are new at each call.
+        are new at each call. ``q``, ``u_prev`` and ``q_d`` are float arrays (3,), unchecked.
         """
+        if not -self.noise.shape[0] <= k < self.noise.shape[0]:  # the kernel does not check
+            raise IndexError(
+                f"Sensing.read: sample {k} is beyond the {self.noise.shape[0]} of 'noise'."
+            )
         out = np.empty((6, 3))
         _read(k, q, u_prev, q_d, self.noise, self.res, self._coef, self._bufs, out)
         return out[0], out[1], out[2], out[3], out[4], out[5]

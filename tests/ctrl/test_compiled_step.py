@@ -22,6 +22,7 @@ from rplik.ctrl.feedforward import drive_law_table, motor_torque_law, motor_torq
 from rplik.ctrl.plant import PlantModel
 from rplik.ctrl.sensing import DerivativeFilter, Sensing, _quantise, filter_step, quantise
 from rplik.drives.drivetrain import drive_effort
+from rplik.exceptions import ShapeError
 from rplik.manipulator import CylindricalManipulator
 from rplik.manipulator.dynamics import base_regressor
 from rplik.manipulator.kinematics import get_geometry
@@ -182,3 +183,15 @@ def test_sensing_reads_in_one_call_what_its_three_filters_give():
         for g_, w_ in zip(got, want, strict=True):
             close(g_, w_)
         np.testing.assert_array_equal(got[0], qm)  # the counts are exact
+
+
+def test_the_compiled_steps_refuse_what_they_cannot_index():
+    """The kernels do not check bounds, so their callers do, with numpy's kinds of error."""
+    f = DerivativeFilter(100.0, 1000.0, n=2)
+    with pytest.raises(ShapeError, match=r"shape \(2,\)"):
+        f(np.zeros(3))
+    sensing = Sensing([1e-3] * 3, np.zeros((4, 3)), 100.0, 1000.0, np.zeros(3))
+    z = np.zeros(3)
+    with pytest.raises(IndexError, match="sample 4"):
+        sensing.read(4, z, z, z)
+    assert sensing.read(-1, z, z, z)[0].tolist() == [0.0, 0.0, 0.0]  # numpy's wrap-around
