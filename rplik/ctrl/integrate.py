@@ -15,7 +15,6 @@ its commands held between samples: the place for a block that estimates while it
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import numpy as np
@@ -23,9 +22,10 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
+from rplik.ctrl._sampled import hold_interval
 from rplik.ctrl.pid import PidGains
 from rplik.ctrl.plant import PlantModel
-from rplik.drives.reduced import torque_lag_held, torque_lag_rate
+from rplik.drives.reduced import torque_lag_rate
 from rplik.exceptions import SimulationError
 
 __all__ = ["ReducedLoop", "SampledPid", "integrate_continuous", "integrate_sampled"]
@@ -193,7 +193,8 @@ def integrate_sampled(
     held : numpy.ndarray, shape (n, 3)
         The command held at each log time, N·m.
     """
-    q, qd, te = x0[0:3].copy(), x0[3:6].copy(), x0[6:9].copy()
+    x = np.array(x0[0:9], dtype=np.float64)  # q, qd, T_e, advanced in place
+    t = np.ascontiguousarray(t, dtype=np.float64)
     period = 1.0 / rate_hz
     snap = 1e-9 * period
     n_ctrl = int(np.floor((t[-1] - t[0]) / period * (1.0 + 1e-12))) + 1
@@ -201,41 +202,14 @@ def integrate_sampled(
     out = np.empty((t.size, 9))
     held = np.empty((t.size, 3))
     i_log = 0
+    wc, step = float(loop.wc), float(rk_step)  # one compiled signature: floats
     for k in range(n_ctrl):
-        t_k = t_ctrl[k]
-        u = controller(k, t_k, q, qd)
+        t_k = float(t_ctrl[k])
+        u = np.array(controller(k, t_k, x[0:3].copy(), x[3:6].copy()), dtype=np.float64)
         last = k + 1 == n_ctrl
-        t_end = t[-1] if last else t_ctrl[k + 1]
-        t_now = t_k
-        # log times of this hold interval [t_k, t_end) (the last one includes its end); a log
-        # time within rounding of t_end (0.036 against 9 * 0.004) belongs to the next one
-        while i_log < t.size and (last or t[i_log] < t_end - snap):
-            q, qd, te = _advance_held(loop, q, qd, te, u, t[i_log] - t_now, rk_step)
-            t_now = max(t_now, t[i_log])  # a log time snapped to t_k leaves the state at t_k
-            out[i_log] = np.concatenate([q, qd, te])
-            held[i_log] = u
-            i_log += 1
-        q, qd, te = _advance_held(loop, q, qd, te, u, t_end - t_now, rk_step)
+        t_end = float(t[-1] if last else t_ctrl[k + 1])
+        plant = loop.plant  # read after the controller ran: it may swap loop.plant
+        i_log = hold_interval(
+            plant.packed, x, u, wc, step, t_k, t_end, last, snap, t, i_log, out, held
+        )
     return out, held
-
-
-def _advance_held(loop, q, qd, te, u, span, rk_step):  # type: ignore[no-untyped-def]
-    """Arm state and motor torques ``span`` seconds on, with the command ``u`` held."""
-    if span <= 0.0:
-        return q, qd, te
-    wc = loop.wc
-    steps = max(1, math.ceil(span / (rk_step / wc)))
-    h = span / steps
-
-    def rhs(qq, vv, t):  # type: ignore[no-untyped-def]
-        return vv, loop.accelerations(qq, vv, torque_lag_held(te, u, wc, t))
-
-    for step in range(steps):
-        a = step * h
-        k1q, k1v = rhs(q, qd, a)
-        k2q, k2v = rhs(q + 0.5 * h * k1q, qd + 0.5 * h * k1v, a + 0.5 * h)
-        k3q, k3v = rhs(q + 0.5 * h * k2q, qd + 0.5 * h * k2v, a + 0.5 * h)
-        k4q, k4v = rhs(q + h * k3q, qd + h * k3v, a + h)
-        q = q + h / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
-        qd = qd + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-    return q, qd, torque_lag_held(te, u, wc, span)

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array, as_trajectory
+from rplik.ctrl.plant_laws import COULOMB_SMOOTHING, coulomb_smoothing, drive_terms
 from rplik.drives.drivetrain import joint_effort
 from rplik.drives.params import InductionMotorParams, load_motor
 from rplik.drives.transmission import (
@@ -47,11 +48,6 @@ __all__ = [
     "vector_signals",
 ]
 
-#: Velocity scale (rad/s, m/s) of the Coulomb friction the *simulated* arm feels:
-#: ``Fc tanh(qd / COULOMB_SMOOTHING)`` instead of ``Fc sign(qd)``. A discontinuous right-hand
-#: side makes implicit integrators chatter or stall at every velocity reversal; 1 mm/s
-#: (1 mrad/s) is below the encoders' velocity resolution at 1 kHz, so the logs cannot tell.
-COULOMB_SMOOTHING = 1e-3
 
 _EYE3 = np.eye(3)
 
@@ -108,7 +104,7 @@ def coulomb_smoothing_correction(
     fc = arm.coulomb_friction
     if not np.any(fc):
         return 0.0
-    return fc * (np.tanh(qd / COULOMB_SMOOTHING) - np.sign(qd))
+    return coulomb_smoothing(qd, fc)
 
 
 @dataclass(frozen=True)
@@ -269,6 +265,14 @@ class PlantModel:
     drives : JointDrives
         Motors and transmissions.
 
+    Attributes
+    ----------
+    packed : numpy.ndarray, shape (31,)
+        Every number of the plant law, read-only, for the compiled plant of
+        :func:`rplik.ctrl.integrate.integrate_sampled`: the arm's
+        :meth:`~rplik.manipulator.CylindricalManipulator.packed_parameters` (13), then per
+        joint ``r``, ``J``, ``B``, ``b``, ``log η`` and ``P0`` (3 each).
+
     Examples
     --------
     >>> drives = default_drives()
@@ -279,7 +283,7 @@ class PlantModel:
     True
     """
 
-    __slots__ = ("arm", "bm", "bt", "drives", "jm", "law", "log_eta", "p0", "r")
+    __slots__ = ("arm", "bm", "bt", "drives", "jm", "law", "log_eta", "p0", "packed", "r")
 
     def __init__(self, arm: CylindricalManipulator, drives: JointDrives) -> None:
         _check_types(arm, drives, "PlantModel")
@@ -289,6 +293,10 @@ class PlantModel:
         self.log_eta = np.log([t.efficiency for t in drives.transmissions])
         self.p0 = np.array([t.power_scale_W for t in drives.transmissions])
         self.law = drives._law()  # the drive-train law's numbers, for joint_efforts
+        # every number of the plant law, once, for the compiled plant (rplik.ctrl._sampled)
+        drive = (self.r, self.jm, self.bm, self.bt, self.log_eta, self.p0)
+        self.packed = np.concatenate([arm.packed_parameters(), *drive])
+        self.packed.setflags(write=False)
 
     def _terms(self, q, qd, te):  # type: ignore[no-untyped-def]
         r = self.r
@@ -301,9 +309,10 @@ class PlantModel:
         )
         if single:
             m_arm, h = m_arm[0], h[0]
-        m = m_arm + (eta * r**2 * self.jm)[..., None] * _EYE3  # + diag(η r² J)
+        reflected, force = drive_terms(eta, te, qd, r, self.jm, self.bm, self.bt)
+        m = m_arm + reflected[..., None] * _EYE3  # + diag(η r² J)
         h = h + coulomb_smoothing_correction(self.arm, qd)  # = bias_forces(arm, q, qd)
-        rhs = eta * r * te - (eta * r**2 * self.bm + self.bt) * qd - h
+        rhs = force - h
         qdd = np.linalg.solve(m, rhs) if single else np.linalg.solve(m, rhs[..., None])[..., 0]
         return qdd, eta
 

@@ -303,12 +303,7 @@ class CylindricalManipulator:
         return _squeeze(self._bias_torques(qq, qqd), single)
 
     def _bias_torques(self, q, qd):  # type: ignore[no-untyped-def]
-        c = dynamics.coriolis(q, qd, self._pi, self._geo)
-        return (
-            np.einsum("nij,nj->ni", c, qd)
-            + dynamics.gravity(q, self._pi, self.g)
-            + dynamics.friction(qd, self._pi)
-        )
+        return dynamics.bias(q, qd, self._pi, self._geo, self.g)
 
     def inertia_and_bias(
         self, q: NDArray[np.float64], qd: NDArray[np.float64]
@@ -328,6 +323,14 @@ class CylindricalManipulator:
         True
         """
         return dynamics.inertia(q, self._pi, self._geo), self._bias_torques(q, qd)
+
+    def packed_parameters(self) -> NDArray[np.float64]:
+        """The numbers of the inertia and bias laws ``(13,)``, for a compiled loop.
+
+        :func:`rplik.manipulator.dynamics.packed_parameters` of this arm (base parameters,
+        joint-3 offset, ``g``, friction; order ``dynamics.PACKED_NAMES``).
+        """
+        return dynamics.packed_parameters(self._pi, self._geo, self.g)
 
     def _inverse_dynamics(self, q, qd, qdd):  # type: ignore[no-untyped-def]
         m = dynamics.inertia(q, self._pi, self._geo)

@@ -40,13 +40,18 @@ from rplik.manipulator.links import STANDARD_PARAMETER_NAMES
 __all__ = [
     "BASE_PARAMETER_NAMES",
     "N_PARAMETERS",
+    "PACKED_NAMES",
     "PARAMETER_NAMES",
     "base_map",
     "base_regressor",
+    "bias",
+    "bias_entries",
     "coriolis",
     "friction",
     "gravity",
     "inertia",
+    "inertia_entries",
+    "packed_parameters",
     "regressor",
 ]
 
@@ -95,15 +100,123 @@ def _unpack(pi: NDArray[np.float64], geo: Geometry) -> dict[str, float]:
     }
 
 
+def packed_parameters(pi: NDArray[np.float64], geo: Geometry, g: float) -> NDArray[np.float64]:
+    """The numbers the laws below need, packed for a compiled loop: ``(13,)`` float64.
+
+    ``[ZZR, MX3R, MZ3, m2, m3, d3_offset, g, FV1, FV2, FV3, FC1, FC2, FC3]`` (SI units), the
+    arguments of :func:`inertia_entries` and :func:`bias_entries` in the order
+    :data:`PACKED_NAMES` lists them.
+
+    Parameters
+    ----------
+    pi : numpy.ndarray, shape (36,)
+        Full parameter vector (:data:`PARAMETER_NAMES`).
+    geo : Geometry
+        The arm's geometry (``a2``, ``d3_offset``).
+    g : float
+        Gravitational acceleration, m/s².
+
+    Returns
+    -------
+    numpy.ndarray, shape (13,)
+
+    Examples
+    --------
+    >>> from rplik.manipulator import CylindricalManipulator
+    >>> arm = CylindricalManipulator()
+    >>> p = packed_parameters(arm.dynamic_parameters, arm._geo, arm.g)
+    >>> dict(zip(PACKED_NAMES, p.round(3).tolist()))["d3_offset"]
+    0.35
+    """
+    u = _unpack(pi, geo)
+    head = [u["zzr"], u["mx3r"], u["mz3"], u["m2"], u["m3"], geo.d3_offset, g]
+    return np.array(head + list(pi[_I["FV1"] : _I["FC3"] + 1]), dtype=float)
+
+
+#: Names of the entries of :func:`packed_parameters`.
+PACKED_NAMES: tuple[str, ...] = (
+    "ZZR", "MX3R", "MZ3", "M2", "M3", "d3_offset", "g",
+    "FV1", "FV2", "FV3", "FC1", "FC2", "FC3",
+)  # fmt: skip
+
+
+def inertia_entries(r, zzr, mx3r, mz3, m2, m3):  # type: ignore[no-untyped-def]
+    """The nonzero entries ``M11, M13 = M31, M22, M33`` of the inertia matrix (the one law).
+
+    A function of floats or of equal-shape arrays (numpy semantics), so that :func:`inertia`
+    runs it on columns and a compiled loop (:func:`rplik._jit.law_kernel`) on scalars.
+
+    Parameters
+    ----------
+    r : float or numpy.ndarray
+        ``d3 + d3_offset``, m.
+    zzr, mx3r, mz3, m2, m3 : float
+        Base parameters ``ZZR`` (kg·m²), ``MX3R``, ``MZ3`` (kg·m), ``m2``, ``m3`` (kg).
+
+    Returns
+    -------
+    tuple
+        ``(M11, M13, M22, M33)``: kg·m², kg·m, kg, kg.
+
+    Examples
+    --------
+    >>> inertia_entries(0.5, 1.0, 0.2, 0.3, 10.0, 4.0)
+    (2.3, 0.2, 14.0, 4.0)
+    """
+    return zzr + m3 * r**2 + 2 * r * mz3, mx3r, m2 + m3, m3
+
+
+def bias_entries(r, qd1, qd2, qd3, mz3, m2, m3, g, fv1, fv2, fv3, fc1, fc2, fc3):  # type: ignore[no-untyped-def]
+    """``C(q, qd) qd + G + Fv qd + Fc sign(qd)`` joint by joint (the one law of the bias).
+
+    ``C qd`` from the Christoffel matrix of the module docstring (``D/2 = m3 r + MZ3``):
+    ``[D/2 (d3' θ1' + θ1' d3'), 0, -D/2 θ1'²]``, summed in the order of ``C @ qd``.
+    Floats or equal-shape arrays, like :func:`inertia_entries`.
+
+    Parameters
+    ----------
+    r : float or numpy.ndarray
+        ``d3 + d3_offset``, m.
+    qd1, qd2, qd3 : float or numpy.ndarray
+        Joint velocities (rad/s, m/s, m/s).
+    mz3, m2, m3 : float
+        Base parameters (kg·m, kg, kg).
+    g : float
+        Gravitational acceleration, m/s².
+    fv1, fv2, fv3, fc1, fc2, fc3 : float
+        Viscous (N·m·s/rad, N·s/m) and Coulomb (N·m, N) friction.
+
+    Returns
+    -------
+    tuple
+        ``(h1, h2, h3)``: N·m, N, N.
+
+    Examples
+    --------
+    >>> h = bias_entries(0.5, 2.0, 0.0, 0.1, 0.3, 10.0, 4.0, 9.81, *[0.0] * 6)
+    >>> [round(float(x), 6) for x in h]
+    [0.92, 137.34, -9.2]
+    """
+    half_d = m3 * r + mz3  # D / 2
+    c1 = half_d * qd3 * qd1 + half_d * qd1 * qd3
+    c3 = -half_d * qd1 * qd1
+    # + 0.0: joints 1 and 3 feel no gravity; it also gives a zero the sign C @ qd + G gives
+    h1 = (c1 + 0.0) + (fv1 * qd1 + fc1 * np.sign(qd1))
+    h2 = (m2 + m3) * g + (fv2 * qd2 + fc2 * np.sign(qd2))
+    h3 = (c3 + 0.0) + (fv3 * qd3 + fc3 * np.sign(qd3))
+    return h1, h2, h3
+
+
 def inertia(q: NDArray[np.float64], pi: NDArray[np.float64], geo: Geometry) -> NDArray[np.float64]:
     """Joint-space inertia matrices ``(n, 3, 3)``, kg·m² / kg·m / kg."""
     p = _unpack(pi, geo)
     r = q[:, 2] + geo.d3_offset
     m = np.zeros((q.shape[0], 3, 3))
-    m[:, 0, 0] = p["zzr"] + p["m3"] * r**2 + 2 * r * p["mz3"]
-    m[:, 0, 2] = m[:, 2, 0] = p["mx3r"]
-    m[:, 1, 1] = p["m2"] + p["m3"]
-    m[:, 2, 2] = p["m3"]
+    m11, m13, m22, m33 = inertia_entries(r, p["zzr"], p["mx3r"], p["mz3"], p["m2"], p["m3"])
+    m[:, 0, 0] = m11
+    m[:, 0, 2] = m[:, 2, 0] = m13
+    m[:, 1, 1] = m22
+    m[:, 2, 2] = m33
     return m
 
 
@@ -132,6 +245,37 @@ def friction(qd: NDArray[np.float64], pi: NDArray[np.float64]) -> NDArray[np.flo
     fv = pi[_I["FV1"] : _I["FV3"] + 1]
     fc = pi[_I["FC1"] : _I["FC3"] + 1]
     return fv * qd + fc * np.sign(qd)
+
+
+def bias(
+    q: NDArray[np.float64],
+    qd: NDArray[np.float64],
+    pi: NDArray[np.float64],
+    geo: Geometry,
+    g: float,
+) -> NDArray[np.float64]:
+    """``C(q, qd) qd + G(q) + friction(qd)`` ``(n, 3)``: :func:`bias_entries` on columns.
+
+    Parameters
+    ----------
+    q, qd : numpy.ndarray, shape (n, 3)
+        Joint positions (rad, m, m) and velocities (rad/s, m/s, m/s).
+    pi : numpy.ndarray, shape (36,)
+        Full parameter vector.
+    geo : Geometry
+        The arm's geometry.
+    g : float
+        Gravitational acceleration, m/s².
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 3)
+        N·m, N, N.
+    """
+    p = packed_parameters(pi, geo, g)
+    r = q[:, 2] + p[5]
+    h = bias_entries(r, qd[:, 0], qd[:, 1], qd[:, 2], *p[2:5], *p[6:])
+    return np.stack(h, axis=-1)
 
 
 def regressor(
