@@ -307,8 +307,8 @@ def simulate_adaptive(
         raise SimulationError("The adaptive closed loop diverged (non-finite states).")
     q, qd, t_e = x[:, 0:3], x[:, 3:6], x[:, 6:9]
     qdd, tau = np.empty_like(q), np.empty_like(q)
-    for i in range(n):  # the plant that acted at each log time
-        qdd[i], tau[i] = arms.plant_at(tt[i]).accelerations_and_torques(q[i], qd[i], t_e[i])
+    for plant, rows in arms.segments(tt):  # the plant that acted at each log time
+        qdd[rows], tau[rows] = plant.accelerations_and_torques(q[rows], qd[rows], t_e[rows])
     k_t = np.array([tuning.gains(mm)["k_t"] for mm in drives.motors])
     i_q = t_e / k_t
     readings = sensor_readings(
@@ -369,6 +369,17 @@ class _ScenarioPlants:
         if key not in self._plants:
             self._plants[key] = PlantModel(a, self.drives)
         return self._plants[key]
+
+    def segments(self, t: NDArray[np.float64]) -> list[tuple[PlantModel, slice]]:
+        """``(plant, rows)`` of each run of times ``t`` under one plant (the arm is piecewise
+        constant in time), in order."""
+        plants = [self.plant_at(tk) for tk in t]
+        out, start = [], 0
+        for i in range(1, len(plants) + 1):
+            if i == len(plants) or plants[i] is not plants[start]:
+                out.append((plants[start], slice(start, i)))
+                start = i
+        return out
 
 
 def write_outputs(result: AdaptiveResult, log_path: Path, *, overwrite: bool = False) -> list[Path]:
