@@ -11,6 +11,10 @@ assembled from the same laws, each written once: the plant
 :func:`integrate_sampled` runs any discrete-time controller ``controller(k, t_k, q, qd) -> u``
 (:class:`SampledPid` is the PD/PID with feedforward) against the continuous plant and drives,
 its commands held between samples: the place for a block that estimates while it controls.
+Each hold interval is one call of a compiled kernel (``rplik.ctrl._sampled``) built from the
+compiled twins of the same laws (:func:`rplik._jit.law_kernel`), on the plant's
+:attr:`~rplik.ctrl.PlantModel.packed` numbers read after every controller call (so a
+controller may swap ``loop.plant``); it agrees with the numpy plant at rounding level.
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from rplik.ctrl._sampled import hold_interval
 from rplik.ctrl.pid import PidGains
 from rplik.ctrl.plant import PlantModel
 from rplik.drives.reduced import torque_lag_rate
-from rplik.exceptions import SimulationError
+from rplik.exceptions import ShapeError, SimulationError
 
 __all__ = ["ReducedLoop", "SampledPid", "integrate_continuous", "integrate_sampled"]
 
@@ -206,6 +210,11 @@ def integrate_sampled(
     for k in range(n_ctrl):
         t_k = float(t_ctrl[k])
         u = np.array(controller(k, t_k, x[0:3].copy(), x[3:6].copy()), dtype=np.float64)
+        if u.shape != (3,):  # the compiled hold reads u[0..2] unchecked
+            raise ShapeError(
+                f"The controller of integrate_sampled must return 3 motor torques. "
+                f"Got shape {u.shape} at sample {k} (t = {t_k:g} s) instead."
+            )
         last = k + 1 == n_ctrl
         t_end = float(t[-1] if last else t_ctrl[k + 1])
         plant = loop.plant  # read after the controller ran: it may swap loop.plant

@@ -214,3 +214,18 @@ def test_post_processing_segments_cover_the_run_in_order() -> None:
             assert a.stop == b.start
         for plant, rows in segs:
             assert all(plants.plant_at(tk) is plant for tk in t[rows])
+
+
+def test_a_controller_returning_the_wrong_shape_is_named() -> None:
+    from rplik.exceptions import ShapeError
+
+    tr = helix(duration=0.25, rate_hz=1000.0, ramp=0.05)
+    loop = ReducedLoop(
+        PlantModel(ARMS[0], default_drives()), design_gains(ARMS[0], default_drives()),
+        1800.0, tr.t, tr.q, tr.qd, 0 * tr.q,
+    )  # fmt: skip
+    x0 = np.concatenate([tr.q[0], tr.qd[0], np.zeros(3)])
+    with pytest.raises(
+        ShapeError, match=r"must return 3 motor torques. Got shape \(2,\) at sample 0"
+    ):
+        integrate_sampled(loop, lambda k, t, q, qd: np.zeros(2), tr.t, x0, 1000.0)
