@@ -132,6 +132,26 @@ def test_compiled_accelerations_equal_the_plant_model(arm) -> None:  # type: ign
     np.testing.assert_allclose(got, want, rtol=ULPS)  # measured: 6.5e-15
 
 
+@settings(max_examples=100, deadline=None)
+@given(
+    geometry=st.sampled_from(["paper", "table2"]),
+    fv=st.tuples(*[st.floats(0.0, 50.0)] * 3),
+    fc=st.tuples(*[st.floats(0.0, 50.0)] * 3),
+    q3=st.floats(0.0, 0.9),
+    qd=st.tuples(*[st.floats(-5.0, 5.0)] * 3),
+    te=st.tuples(*[st.floats(-50.0, 50.0)] * 3),
+)
+def test_compiled_accelerations_property(geometry, fv, fc, q3, qd, te) -> None:  # type: ignore[no-untyped-def]
+    arm = CylindricalManipulator(geometry=geometry, viscous_friction=fv, coulomb_friction=fc)
+    model = PlantModel(arm, default_drives())
+    q = np.array([0.3, 0.4, q3])
+    want = model.accelerations(q, np.array(qd), np.array(te))
+    got = _sampled.plant_accelerations(model.packed, q3, *qd, *te)
+    # the right-hand side is a difference of forces: compare to the size of its terms
+    terms = model.accelerations(q, np.zeros(3), np.abs(te) + 1.0) + np.abs(want)
+    np.testing.assert_allclose(got, want, rtol=ULPS, atol=ULPS * float(np.abs(terms).max()))
+
+
 def _python_sampled(loop, controller, t, x0, rate_hz, rk_step):  # type: ignore[no-untyped-def]
     """integrate_sampled as it was before the compiled plant: a numpy RK4 per hold."""
     q, qd, te = x0[0:3].copy(), x0[3:6].copy(), x0[6:9].copy()
