@@ -198,7 +198,7 @@ def integrate_sampled(
         The command held at each log time, N·m.
     """
     x = np.array(x0[0:9], dtype=np.float64)  # q, qd, T_e, advanced in place
-    t = np.ascontiguousarray(t, dtype=np.float64)
+    t = np.array(t, dtype=np.float64)  # a writable copy: one compiled signature for every caller
     period = 1.0 / rate_hz
     snap = 1e-9 * period
     n_ctrl = int(np.floor((t[-1] - t[0]) / period * (1.0 + 1e-12))) + 1
