@@ -9,9 +9,10 @@ numpy's, and the 3×3 solve below is not LAPACK's).
 
 The solve uses the RPP structure of ``M + diag(η r² J)``: ``[[a, 0, b], [0, c, 0], [b, 0, d]]``
 (``M12 = M23 = 0`` for every parameter vector and both geometries), so joint 2 decouples and
-joints 1 and 3 are a 2×2 symmetric positive definite system solved by Cramer's rule: 13
-flops instead of a general elimination, no pivoting needed (SPD), and the reflected rotor
-inertias keep it well conditioned.
+joints 1 and 3 are a 2×2 symmetric positive definite system solved by Cramer's rule: a few
+multiplications instead of a general elimination, and no pivoting (``M`` is SPD, and the
+reflected rotor inertias on its diagonal keep it well conditioned). Against LAPACK's solve the
+accelerations agree to 6.5e-15 relative (``tests/ctrl/test_compiled_plant.py``).
 """
 
 from __future__ import annotations
