@@ -34,6 +34,16 @@ _f = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False)
 _pos = st.floats(1e-3, 1e3, allow_nan=False, allow_infinity=False)
 
 
+# the twins, made once (a dispatcher compiles, or loads its cache, on its first call)
+TWIN = {
+    law: law_kernel(law)
+    for law in (
+        dynamics.inertia_entries, dynamics.bias_entries, smooth_efficiency, drive_terms,
+        coulomb_smoothing, torque_lag_held,
+    )
+}  # fmt: skip
+
+
 def _close(fast, slow) -> None:  # type: ignore[no-untyped-def]
     fast, slow = np.atleast_1d(np.asarray(fast, float)), np.atleast_1d(np.asarray(slow, float))
     np.testing.assert_allclose(fast, slow, rtol=ULPS, atol=1e-300)
@@ -43,7 +53,7 @@ def _close(fast, slow) -> None:  # type: ignore[no-untyped-def]
 @given(r=_f, zzr=_pos, mx3r=_f, mz3=_f, m2=_pos, m3=_pos)
 def test_inertia_twin(r, zzr, mx3r, mz3, m2, m3) -> None:  # type: ignore[no-untyped-def]
     args = (r, zzr, mx3r, mz3, m2, m3)
-    fast_all = law_kernel(dynamics.inertia_entries)(*args)
+    fast_all = TWIN[dynamics.inertia_entries](*args)
     for fast, slow in zip(fast_all, dynamics.inertia_entries(*args), strict=True):
         _close(fast, slow)
 
@@ -52,7 +62,7 @@ def test_inertia_twin(r, zzr, mx3r, mz3, m2, m3) -> None:  # type: ignore[no-unt
 @given(r=_f, qd=st.tuples(_f, _f, _f), mz3=_f, m2=_pos, m3=_pos, g=_pos, fr=st.tuples(*[_pos] * 6))
 def test_bias_twin(r, qd, mz3, m2, m3, g, fr) -> None:  # type: ignore[no-untyped-def]
     args = (r, *qd, mz3, m2, m3, g, *fr)
-    fast = law_kernel(dynamics.bias_entries)(*args)
+    fast = TWIN[dynamics.bias_entries](*args)
     slow = dynamics.bias_entries(*args)
     # a sum of terms of either sign: compare to the size of the terms, not of the sum
     scale = max(abs(x) for x in args) ** 3
@@ -63,14 +73,14 @@ def test_bias_twin(r, qd, mz3, m2, m3, g, fr) -> None:  # type: ignore[no-untype
 @given(p=st.floats(-1e5, 1e5), eta=st.floats(0.05, 1.0), p0=_pos)
 def test_efficiency_twin(p, eta, p0) -> None:  # type: ignore[no-untyped-def]
     args = (p, math.log(eta), p0)
-    _close(law_kernel(smooth_efficiency)(*args), smooth_efficiency(np.float64(p), *args[1:]))
+    _close(TWIN[smooth_efficiency](*args), smooth_efficiency(np.float64(p), *args[1:]))
 
 
 @settings(max_examples=200, deadline=None)
 @given(eta=st.floats(0.05, 20.0), te=_f, qd=_f, r=_pos, jm=_pos, bm=_pos, bt=_pos)
 def test_drive_twin(eta, te, qd, r, jm, bm, bt) -> None:  # type: ignore[no-untyped-def]
     args = (eta, te, qd, r, jm, bm, bt)
-    fast, slow = law_kernel(drive_terms)(*args), drive_terms(*args)
+    fast, slow = TWIN[drive_terms](*args), drive_terms(*args)
     _close(fast[0], slow[0])
     scale = eta * r * abs(te) + (eta * r**2 * bm + bt) * abs(qd)
     np.testing.assert_allclose(fast[1], slow[1], rtol=ULPS, atol=ULPS * scale)
@@ -82,11 +92,11 @@ def test_drive_twin(eta, te, qd, r, jm, bm, bt) -> None:  # type: ignore[no-unty
 )
 def test_coulomb_and_lag_twins(qd, fc, t0, u, wc, t) -> None:  # type: ignore[no-untyped-def]
     np.testing.assert_allclose(
-        law_kernel(coulomb_smoothing)(qd, fc), coulomb_smoothing(np.float64(qd), fc),
+        TWIN[coulomb_smoothing](qd, fc), coulomb_smoothing(np.float64(qd), fc),
         rtol=ULPS, atol=ULPS * fc,
     )  # fmt: skip
     np.testing.assert_allclose(
-        law_kernel(torque_lag_held)(t0, u, wc, t), torque_lag_held(np.float64(t0), u, wc, t),
+        TWIN[torque_lag_held](t0, u, wc, t), torque_lag_held(np.float64(t0), u, wc, t),
         rtol=ULPS, atol=ULPS * (abs(t0) + abs(u)),
     )  # fmt: skip
 
