@@ -3,9 +3,8 @@
 tests/data/adaptive_reference.npz was written by tests/data/make_adaptive_reference.py on rplik
 at commit 6297736, before the controllers' per-sample step was compiled. numba's ``exp`` and
 ``tanh`` and the compiled sums differ from numpy's in the last bits, which the closed loop and
-the RLS carry on: the parameters move by about 1e-11 of their scale (3.9e-10 relative at the end
-of the 10 s run), the positions by about 1e-12 m, so the tolerance is that of
-tests/test_simulate_reference.py, 1e-9; the alarm times are exact.
+the RLS carry on (a parameter that passes through zero is compared at its column's scale), so
+the tolerance is that of tests/test_simulate_reference.py, 1e-9; the alarm times are exact.
 """
 
 from __future__ import annotations

@@ -25,7 +25,7 @@ __all__ = ["ThresholdDetector"]
 def _normalised_square(e, s):  # type: ignore[no-untyped-def]
     """``eᵀ S⁻¹ e`` by Gaussian elimination with partial pivoting (LAPACK's ``gesv``); -1 if
     ``S`` is singular (an exact zero pivot, where ``numpy.linalg.solve`` raises). One compiled
-    call instead of numpy's solve (4.5 µs of Python per 3×3 sample); NaN in, NaN out."""
+    call instead of numpy's solve and its Python overhead, at each sample; NaN in, NaN out."""
     r = e.shape[0]
     a = s.copy()
     b = e.copy()
