@@ -12,6 +12,7 @@ import sys
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -29,6 +30,23 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         help="also run the release tests (the installed-wheel test of tests/test_release.py: "
         "install from the package index, run outside the checkout); .ci/run runs them",
     )
+
+
+@pytest.hookimpl(optionalhook=True)  # an xdist hook: pytest -p no:xdist has no such hook
+def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
+    """``-n N`` schedules by work stealing unless ``--dist`` says otherwise.
+
+    xdist's default ``load`` scheduler sends each worker its share of the tests ahead of time
+    and never takes it back, so one worker can finish a long test alone while the other is
+    idle (the whole suite ran at 146 % CPU of 200 with it); an idle worker steals from the
+    other's queue instead (``--dist worksteal``; 3 min 50 s -> 2 min 57 s wall on 2 cores).
+    """
+    asked = any(a == "--dist" or a.startswith("--dist=") for a in config.invocation_params.args)
+    if asked or config.getoption("dist") != "load":
+        return None
+    from xdist.scheduler import WorkStealingScheduling
+
+    return WorkStealingScheduling(config, log)
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
