@@ -7,9 +7,14 @@ import pytest
 distributed = pytest.importorskip("distributed")
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def client():
-    """Two worker processes of one thread each (as on the 2-core CI machine); shut down after."""
+    """Two worker processes of one thread each (as on the 2-core CI machine); shut down after.
+
+    One cluster per test session (per xdist worker): its start (a scheduler and two worker
+    processes importing rplik) cost about as much as the tests that use it, once per module.
+    The tests release what they submit (``test_workers_keep_nothing_after_a_run`` checks).
+    """
     cluster = distributed.LocalCluster(
         n_workers=2, processes=True, threads_per_worker=1, dashboard_address=":0"
     )
