@@ -1,8 +1,10 @@
 """The adaptive loop: what issue 16 says it must show, on seeded runs of the sampled loop.
 
 The runs are 10 s of the reproduction's helix at 1 kHz (the payload, +30 % of link 3's mass,
-picked up at 5 s), each ~5-15 s of wall time: the 10-seed studies are marked slow (they run in
-CI). The fixed-model loop has the same sensors and filters as the adaptive one.
+picked up at 5 s), each 0.2-0.5 s of wall time since the plant's hold interval and the
+controllers' sample steps are compiled; the 10-seed studies (60 runs, 22 s of test time in the
+whole suite) are still marked slow, to keep the fast loop under a minute (they run in CI). The
+fixed-model loop has the same sensors and filters as the adaptive one.
 """
 
 from __future__ import annotations
