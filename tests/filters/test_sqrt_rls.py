@@ -152,15 +152,30 @@ def test_explicit_covariance_failure_message_names_the_cause():
     M=st.integers(1, 6),
 )
 def test_property_P_symmetric_positive_definite(seed, lam, log_p0, M):
+    """The factor keeps a positive diagonal, so P = L Lᵀ is positive definite; the explicit P
+    formed from it is exactly symmetric and positive definite to the rounding of that product.
+
+    Only to its rounding: with P0 up to 1e12 and regressor columns scaled by 1e-3 to 1e3, the
+    first samples give cond(P) beyond 1/ε (4e16 for seed 1, P0 = 10^11.875, M = 6: unexcited
+    directions at 7.5e11, excited ones at 1e-4), where no computed product L Lᵀ can pass a
+    Cholesky test; its smallest eigenvalue is then within M ε ‖P‖ of zero.
+    """
     g = np.random.default_rng(seed)
     n = 200
     Hs = g.normal(size=(n, M)) * 10.0 ** g.uniform(-3, 3, size=M)
     zs = Hs @ g.normal(size=M) + g.normal(size=n)
-    res = SquareRootRLS(M, lam=lam, P0=10.0**log_p0, max_trace=1e14).batch_filter(
-        zs, Hs, store_covariance=True
-    )
-    np.linalg.cholesky(res.P)
+    kw = dict(lam=lam, P0=10.0**log_p0, max_trace=1e14)
+    res = SquareRootRLS(M, **kw).batch_filter(zs, Hs, store_covariance=True)
     assert np.array_equal(res.P, np.swapaxes(res.P, 1, 2))
+    est = SquareRootRLS(M, **kw)
+    eps = np.finfo(float).eps
+    for k in range(n):
+        est.update(zs[k], Hs[k])
+        assert np.all(np.diag(est._L) > 0.0), k
+        w = np.linalg.eigvalsh(res.P[k])
+        assert w[0] >= -M * eps * w[-1], (k, w)
+        if w[0] > 1e3 * M * eps * w[-1]:  # well inside double precision: a Cholesky test
+            np.linalg.cholesky(res.P[k])
 
 
 def test_update_steps_equal_the_batch_and_return_the_prediction(rng):
