@@ -38,8 +38,8 @@ def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
 
     xdist's default ``load`` scheduler sends each worker its share of the tests ahead of time
     and never takes it back, so one worker can finish a long test alone while the other is
-    idle (the whole suite ran at 146 % CPU of 200 with it); an idle worker steals from the
-    other's queue instead (``--dist worksteal``; 3 min 50 s -> 2 min 57 s wall on 2 cores).
+    idle; with ``--dist worksteal`` an idle worker takes half of the other's remaining queue
+    instead (the commit that made it the default gives the figures).
     """
     asked = any(a == "--dist" or a.startswith("--dist=") for a in config.invocation_params.args)
     if asked or config.getoption("dist") != "load":
