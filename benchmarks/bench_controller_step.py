@@ -35,11 +35,10 @@ from rplik.ctrl import _step, default_drives
 from rplik.ctrl.adaptive import _slotine_li_step
 from rplik.ctrl.detect import ThresholdDetector
 from rplik.ctrl.estimator import ArmRegressor
-from rplik.ctrl.feedforward import drive_law_table
 from rplik.ctrl.sensing import Sensing
 from rplik.manipulator import CylindricalManipulator
 v, z3, z11 = np.array([0.1, 0.2, 0.3]), np.zeros((2, 3)), np.zeros(11)
-table = drive_law_table(default_drives())
+table = default_drives().law_table()
 calls = {
     "Sensing.read": lambda: Sensing([1e-5] * 3, np.zeros((2, 3)), 1e2, 1e3, v).read(0, v, v, v),
     "ArmRegressor.matrix": lambda: ArmRegressor(CylindricalManipulator()).matrix(v, v, v),

@@ -38,8 +38,8 @@ _lag = law_kernel(torque_lag_held)
 
 _kernel = njit(cache=True, nogil=True, error_model="numpy")
 
-# offsets in PlantModel.packed (13 arm numbers, then six per-joint triples)
-_R, _J, _B, _BT, _LOG_ETA, _P0 = 13, 16, 19, 22, 25, 28
+# offsets in PlantModel.packed (13 arm numbers, then the rows of JointDrives.law_table)
+_R, _LOG_ETA, _J, _B, _BT, _P0 = 13, 16, 19, 22, 25, 28
 
 
 @_kernel

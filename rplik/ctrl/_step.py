@@ -56,7 +56,7 @@ def observe(qf, vf, af, uf, x, P, sigma2, table, d3_offset, g, H, vec):  # type:
     ``H`` (3, 11) ← ``Y_b(q_f, q̇_f, q̈_f)``; ``vec`` (5, 3): row 0 the efforts
     ``τ̂ = drive_effort(T_f, q̇_f, q̈_f)``, row 1 the innovation ``τ̂ - H x``, rows 2-4 its
     covariance for the detector ``S = D^½ (I + H P Hᵀ) D^½``, ``D = diag(sigma2)``. ``table``
-    is :func:`rplik.ctrl.feedforward.drive_law_table`.
+    is :meth:`rplik.ctrl.JointDrives.law_table`.
     """
     base_regressor_into(qf, vf, af, d3_offset, g, H)
     n = x.shape[0]

@@ -33,7 +33,6 @@ from rplik._jit import law_kernel
 from rplik._validation import as_finite_array, check_choice, check_positive
 from rplik.ctrl import _step
 from rplik.ctrl.estimator import XP_STATE_TYPES, ArmRegressor
-from rplik.ctrl.feedforward import drive_law_table
 from rplik.ctrl.pid import PidGains
 from rplik.ctrl.plant import PlantModel
 from rplik.ctrl.sensing import Sensing
@@ -155,7 +154,7 @@ class _SampledLaw:
         self.plant, self.drives, self.gains, self.sensing = plant, plant.drives, gains, sensing
         self.regressor = ArmRegressor(plant.arm)
         self.q_d, self.qd_d, self.qdd_d = (np.ascontiguousarray(r, dtype=float) for r in refs)
-        self._table = drive_law_table(plant.drives)  # the drive-train law's numbers
+        self._table = plant.drives.law_table()  # the drive-train law's numbers
         self._geo, self._g = self.regressor._geo, float(self.regressor._g)
         n = self.q_d.shape[0]
         self.period = 1.0 / rate_hz

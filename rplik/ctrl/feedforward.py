@@ -106,32 +106,7 @@ def motor_torques(
     >>> motor_torques(d, np.array([0.0, 357.0, 0.0]), np.zeros(3), np.zeros(3)).round(4).tolist()
     [0.0, 2.8409, 0.0]
     """
-    return motor_torque_law(tau, qd, qdd, *drive_law_table(drives))
-
-
-def drive_law_table(drives: JointDrives) -> NDArray[np.float64]:
-    """The drive-train law's numbers, one row each, a column per joint: ``(6, 3)``.
-
-    Rows ``r``, ``log(η)``, ``J``, ``B``, ``b``, ``P0``: the arguments after ``(·, q̇, q̈)`` of
-    :func:`motor_torque_law` and :func:`rplik.drives.drivetrain.drive_effort`, in their order.
-
-    Examples
-    --------
-    >>> from rplik.ctrl import default_drives
-    >>> drive_law_table(default_drives())[0].round(2).tolist()
-    [50.0, 125.66, 125.66]
-    """
-    trs = drives.transmissions
-    return np.array(
-        [
-            drives.ratio,
-            np.log([t.efficiency for t in trs]),
-            drives.rotor_inertia,
-            drives.rotor_friction,
-            drives.joint_viscous,
-            [t.power_scale_W for t in trs],
-        ]
-    )
+    return motor_torque_law(tau, qd, qdd, *drives.law_table())
 
 
 def motor_torque_law(  # type: ignore[no-untyped-def]
@@ -142,7 +117,7 @@ def motor_torque_law(  # type: ignore[no-untyped-def]
     ``T = (τ + b q̇) / (η_eff r) + J r q̈ + B r q̇`` with ``η_eff`` at ``T r q̇`` after
     ``_ETA_ITERATIONS`` fixed-point steps; unchecked, numpy semantics, so :func:`motor_torques`
     runs it on arrays and a compiled controller step (:func:`rplik._jit.law_kernel`) on one
-    joint's floats. Arguments: the rows of :func:`drive_law_table`, ``log_efficiency = log(η)``.
+    joint's floats. Arguments: the rows of :meth:`rplik.ctrl.JointDrives.law_table`, ``log_efficiency = log(η)``.
 
     Examples
     --------

@@ -193,6 +193,31 @@ class JointDrives:
             "power_scale_W": np.array([t.power_scale_W for t in trs]),
         }
 
+    def law_table(self) -> NDArray[np.float64]:
+        """The drive-train law's numbers, one row each, a column per joint: ``(6, 3)``.
+
+        Rows ``r``, ``log(η)``, ``J``, ``B``, ``b``, ``P0``: the arguments after ``(·, q̇, q̈)``
+        of :func:`rplik.ctrl.feedforward.motor_torque_law` and
+        :func:`rplik.drives.drivetrain.drive_effort`, in their order (the numbers of
+        :meth:`joint_effort`'s law, with ``log η`` for ``η``).
+
+        Examples
+        --------
+        >>> default_drives().law_table()[0].round(2).tolist()
+        [50.0, 125.66, 125.66]
+        """
+        law = self._law()
+        return np.array(
+            [
+                law["ratio"],
+                np.log(law["efficiency"]),
+                law["rotor_inertia"],
+                law["rotor_friction"],
+                law["joint_viscous"],
+                law["power_scale_W"],
+            ]
+        )
+
     def reflected_inertia(self) -> NDArray[np.float64]:
         """Rotor inertia seen at each joint while driving, ``η r² J`` (kg·m², kg, kg)."""
         eff = np.array([t.efficiency for t in self.transmissions])
@@ -270,8 +295,8 @@ class PlantModel:
     packed : numpy.ndarray, shape (31,)
         Every number of the plant law, read-only, for the compiled plant of
         :func:`rplik.ctrl.integrate.integrate_sampled`: the arm's
-        :meth:`~rplik.manipulator.CylindricalManipulator.packed_parameters` (13), then per
-        joint ``r``, ``J``, ``B``, ``b``, ``log η`` and ``P0`` (3 each).
+        :meth:`~rplik.manipulator.CylindricalManipulator.packed_parameters` (13), then the rows
+        of :meth:`JointDrives.law_table` (``r``, ``log η``, ``J``, ``B``, ``b``, ``P0``; 3 each).
 
     Examples
     --------
@@ -288,15 +313,11 @@ class PlantModel:
     def __init__(self, arm: CylindricalManipulator, drives: JointDrives) -> None:
         _check_types(arm, drives, "PlantModel")
         self.arm, self.drives = arm, drives
-        self.r, self.jm = drives.ratio, drives.rotor_inertia
-        self.bm, self.bt = drives.rotor_friction, drives.joint_viscous
-        self.log_eta = np.log([t.efficiency for t in drives.transmissions])
-        self.p0 = np.array([t.power_scale_W for t in drives.transmissions])
         self.law = drives._law()  # the drive-train law's numbers, for joint_efforts
         # every number of the plant law, once, for the compiled plant (rplik.ctrl._sampled)
-        drive = (self.r, self.jm, self.bm, self.bt, self.log_eta, self.p0)
-        self.packed = np.concatenate([arm.packed_parameters(), *drive])
+        self.packed = np.concatenate([arm.packed_parameters(), drives.law_table().ravel()])
         self.packed.setflags(write=False)
+        self.r, self.log_eta, self.jm, self.bm, self.bt, self.p0 = self.packed[13:].reshape(6, 3)
 
     def _terms(self, q, qd, te):  # type: ignore[no-untyped-def]
         r = self.r

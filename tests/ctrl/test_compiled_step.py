@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from rplik.ctrl import _step, default_drives
 from rplik.ctrl.adaptive import _slotine_li_step, slotine_li_regressor
 from rplik.ctrl.estimator import ArmRegressor
-from rplik.ctrl.feedforward import drive_law_table, motor_torque_law, motor_torques
+from rplik.ctrl.feedforward import motor_torque_law, motor_torques
 from rplik.ctrl.plant import PlantModel
 from rplik.ctrl.sensing import DerivativeFilter, Sensing, _quantise, filter_step, quantise
 from rplik.drives.drivetrain import drive_effort
@@ -30,7 +30,7 @@ from rplik.manipulator.kinematics import get_geometry
 ARM = CylindricalManipulator(viscous_friction=[1.0, 2.0, 3.0], coulomb_friction=[0.5, 0.0, 1.5])
 GEO = get_geometry(ARM.geometry)
 DRIVES = default_drives()
-TABLE = drive_law_table(DRIVES)
+TABLE = DRIVES.law_table()
 RTOL = 1e-13
 
 
