@@ -7,8 +7,15 @@ induction-motor joint drives, encoder-log datasets and the paper's experiment.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+import time as _time
+
+#: The wall clock (``time.time()``, s) and this process's CPU time (``time.process_time()``, s)
+#: when ``import rplik`` began: the earliest instant rplik's own code runs. The command line's
+#: start-up is timed from here (:func:`rplik.reproduce.timing.interpreter_start`).
+_IMPORT_STARTED = (_time.time(), _time.process_time())
+
+import importlib  # noqa: E402
+from typing import TYPE_CHECKING, Any  # noqa: E402
 
 # The one place the version is written: pyproject.toml reads it (dynamic version), CHANGELOG.md
 # says what each version added.

@@ -1,10 +1,11 @@
 """The compiled controllers reproduce the adaptive loop as the numpy controllers ran it (issue 19).
 
-tests/data/adaptive_reference.npz was written by tests/data/make_adaptive_reference.py on rplik
-at commit 6297736, before the controllers' per-sample step was compiled. numba's ``exp`` and
-``tanh`` and the compiled sums differ from numpy's in the last bits, which the closed loop and
-the RLS carry on (a parameter that passes through zero is compared at its column's scale), so
-the tolerance is that of tests/test_simulate_reference.py, 1e-9; the alarm times are exact.
+tests/data/adaptive_reference.npz was written by tests/data/make_adaptive_reference.py from rplik
+at commit 6297736, before the controllers' per-sample step was compiled (with today's reference
+spline, issue 24). numba's ``exp`` and ``tanh`` and the compiled sums differ from numpy's in the
+last bits, which the closed loop and the RLS carry on (a parameter that passes through zero is
+compared at its column's scale), so the tolerance is that of rplik's own sampled-data arithmetic
+in docs/explanations/tolerances.md, 1e-9; the alarm times are exact.
 """
 
 from __future__ import annotations

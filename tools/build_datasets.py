@@ -9,8 +9,10 @@ exact command and the checksums. Nothing is written into the checkout unless ``-
 given (then ``DIR`` is the checkout's ``datasets/``). Builders are registered in
 :data:`BUILDERS` (``@register_builder(name, description)``).
 
-Values are rounded to 12 significant digits before writing, so the files do not depend on the
-last bit of a platform's ``sin``. The ``generator`` entries of the logs' metadata keep the
+Values are rounded to 12 significant digits before writing, so a platform's last bits reach
+the files only where a value sits at the edge of its 12th digit (a handful of the 20,001 rows
+of ``helix`` on numpy 2.4); tests/datasets/test_registry.py compares a regeneration by value, at
+the tolerances docs/explanations/tolerances.md gives. The ``generator`` entries of the logs' metadata keep the
 names these functions had when the logs were first shipped (``rplik.datasets.build`` and
 ``rplik.datasets.helix_logs``), so the shipped bytes and their checksums stay as they were.
 

@@ -24,11 +24,11 @@ from collections.abc import Callable
 import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
-from scipy.interpolate import CubicSpline
 
 from rplik.ctrl._sampled import hold_interval
 from rplik.ctrl.pid import PidGains
 from rplik.ctrl.plant import PlantModel
+from rplik.ctrl.reference import ReferenceSpline
 from rplik.drives.reduced import torque_lag_rate
 from rplik.exceptions import ShapeError, SimulationError
 
@@ -48,7 +48,8 @@ class ReducedLoop:
 
     States ``q, qd, T_e`` [, ``xi``]; the references and feedforward are interpolated between
     samples with a cubic spline (smooth, so the implicit Radau integrator takes long steps
-    across the stiff current-loop lag).
+    across the stiff current-loop lag) that returns the samples themselves at their times
+    (:class:`rplik.ctrl.reference.ReferenceSpline`).
 
     Parameters
     ----------
@@ -77,7 +78,7 @@ class ReducedLoop:
         self.plant, self.gains = plant, gains
         self.pid = not gains.is_pd
         self.wc = bandwidth
-        self.spline = CubicSpline(t, np.hstack([q_ref, qd_ref, T_ff]), axis=0)
+        self.spline = ReferenceSpline(t, np.hstack([q_ref, qd_ref, T_ff]))
 
     @property
     def state_labels(self) -> list[str]:

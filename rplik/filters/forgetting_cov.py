@@ -34,6 +34,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rplik._reduce import weighted_gram, weighted_sum
 from rplik._validation import check_in_interval, check_int
 from rplik.exceptions import ParameterError, ShapeError
 
@@ -163,18 +164,18 @@ def forgetting_uncertainty(
     w = np.exp((n - 1 - np.arange(n)) * np.log(lam)) if lam < 1.0 else np.ones(n)
     Hu = np.where(used[:, :, None], H, 0.0).reshape(n * r, M)
     wr = np.repeat(w, r)
-    A = (Hu * (wr * wr)[:, None]).T @ Hu
+    A = weighted_gram(Hu, wr * wr)  # summed over the rows without threaded BLAS (_reduce)
     PAP = Pm @ A @ Pm
     PAP = 0.5 * (PAP + PAP.T)
     e = np.where(used, z - H @ xv, 0.0)
-    n_eff = float(w @ used.sum(axis=1))
+    n_eff = weighted_sum(w, used.sum(axis=1))
     dof = n_eff - float(np.trace(Pm @ A))
     if not dof > 0.0:
         raise ParameterError(
             f"The effective number of rows ({n_eff:.3g}) does not exceed tr(P A) "
             f"({n_eff - dof:.3g}): lam={lam} remembers too few samples to estimate sigma²."
         )
-    sigma2 = float(w @ (e * e).sum(axis=1)) / dof
+    sigma2 = weighted_sum(w, (e * e).sum(axis=1)) / dof
     return ForgettingUncertainty(sigma2 * PAP, sigma2, n_eff, dof)
 
 

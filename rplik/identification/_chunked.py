@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from rplik._reduce import sum_of_squares, weighted_sum
 from rplik.exceptions import ParameterError
 from rplik.identification._linear import LinearFit, factor_rank_check
 
@@ -90,7 +91,7 @@ class _Passes:
             Rj[j] = _fold(Rj[j], np.column_stack([A, b]))
             n_j[j] += A.shape[0]
             excited[j] |= np.any(A != 0.0, axis=0)
-            tss[j] += b @ b
+            tss[j] += sum_of_squares(b)
         return Rj, n_j, excited, tss
 
     def residual_ss(self, beta: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -98,7 +99,7 @@ class _Passes:
         ss = np.zeros(self.r)
         for j, A, b in self.rows():
             res = b - A @ beta
-            ss[j] += res @ res
+            ss[j] += sum_of_squares(res)
         return ss
 
 
@@ -177,7 +178,7 @@ def fit_ls_chunked(
     R = _combine(Rj, w) if weighting == "joint" and r > 1 else R0
     cond, cond_scaled = factor_rank_check(R[:p, :p], dead, names)
     beta = _solve(R[:p, :p], R[:p, p])
-    sigma2 = float(np.sum(w**2 * passes.residual_ss(beta))) / (n_rows - p)
+    sigma2 = weighted_sum(w**2, passes.residual_ss(beta)) / (n_rows - p)
     _, s, vt = np.linalg.svd(R[:p, :p])
     cov = sigma2 * (vt.T / s**2) @ vt
     cov = 0.5 * (cov + cov.T)

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rplik._reduce import sum_of_squares
 from rplik._validation import as_finite_array, check_choice
 from rplik.exceptions import ParameterError, ShapeError
 from rplik.identification._chunked import fit_ls_chunked
@@ -58,7 +59,7 @@ def joint_weights(
             )
         res = tau[mask[:, j], j] - rows @ beta
         rms = float(np.sqrt(np.mean(tau[mask[:, j], j] ** 2)))
-        sigma[j] = max(float(np.sqrt(res @ res / (n_j - p_j))), 1e-9 * rms, 1e-300)
+        sigma[j] = max(float(np.sqrt(sum_of_squares(res) / (n_j - p_j))), 1e-9 * rms, 1e-300)
     return sigma, sigma.max() / sigma
 
 

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from rplik._reduce import sum_of_squares
 from rplik._validation import check_choice
 from rplik.exceptions import ParameterError, RplikError
 from rplik.filters.factory import METHODS, make_estimator, pso_settings
@@ -246,7 +247,7 @@ def fit_linear(
         est.fit(tz, Wz)
         beta = np.asarray(est.x, dtype=float).copy()
         resid = b - A @ beta
-        sigma2 = float(resid @ resid) / (n_rows - p)
+        sigma2 = sum_of_squares(resid) / (n_rows - p)
         # Gautier: cov = sigma² (WᵀW)⁻¹, via the SVD of R (A = QR).
         _, s, vt = np.linalg.svd(R)
         cov = sigma2 * (vt.T / s**2) @ vt
@@ -259,7 +260,7 @@ def fit_linear(
         history = np.asarray(res.x)
         beta = np.asarray(est.x, dtype=float).copy()
         resid = b - A @ beta
-        sigma2 = float(resid @ resid) / (n_rows - p)
+        sigma2 = sum_of_squares(resid) / (n_rows - p)
         # with lam = 1 and a weak prior sigma² P is Gautier's sigma² (WᵀW)⁻¹; with forgetting
         # it overstates the scatter of beta: the sandwich sigma² P A P of the weighted fit
         # (rplik.filters.forgetting_cov states the formula; its coverage is tested)

@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
 
+from rplik._atomic import atomic_write, check_output_file
 from rplik._validation import as_finite_array, check_choice, check_int, check_positive
 from rplik.ctrl.adaptive import AdaptiveComputedTorque, AlarmEvent, SlotineLi
 from rplik.ctrl.detect import ThresholdDetector
@@ -30,6 +30,7 @@ from rplik.ctrl.feedforward import feedforward_torque
 from rplik.ctrl.integrate import ReducedLoop, integrate_sampled
 from rplik.ctrl.pid import PidGains, design_gains
 from rplik.ctrl.plant import JointDrives, PlantModel, default_drives
+from rplik.ctrl.reference import ReferenceSpline
 from rplik.ctrl.sensing import Sensing
 from rplik.drives.foc import FocTuning
 from rplik.exceptions import ParameterError, SimulationError
@@ -268,8 +269,7 @@ def simulate_adaptive(
     period = 1.0 / rate
     m = int(np.floor((tt[-1] - tt[0]) / period * (1.0 + 1e-12))) + 1
     t_ctrl = tt[0] + period * np.arange(m)
-    spline = CubicSpline(tt, np.hstack([qr, qdr, qddr]), axis=0)
-    ref_c = spline(t_ctrl)
+    ref_c = ReferenceSpline(tt, np.hstack([qr, qdr, qddr]))(t_ctrl)  # the samples at knots
     refs = (ref_c[:, 0:3], ref_c[:, 3:6], ref_c[:, 6:9])
     resolution = np.array([r.si_per_count for r in encoder_resolutions(drives, counts_per_rev)])
     rng = np.random.default_rng(seed)
@@ -399,7 +399,6 @@ def write_outputs(result: AdaptiveResult, log_path: Path, *, overwrite: bool = F
     list of pathlib.Path
         The files written.
     """
-    from rplik._atomic import check_output_file
     from rplik.datasets import save_encoder_log
 
     log_path = Path(log_path)
@@ -413,12 +412,12 @@ def write_outputs(result: AdaptiveResult, log_path: Path, *, overwrite: bool = F
     for p in paths:
         check_output_file(p, overwrite=overwrite, flag="--force")
     save_encoder_log(result.log.to_frame(), log_path, overwrite=overwrite)
-    result.estimates_frame().to_csv(paths[1])
-    _plots(result, paths[2], paths[3])
+    atomic_write(paths[1], result.estimates_frame().to_csv(), overwrite=overwrite)
+    _plots(result, paths[2], paths[3], overwrite)
     return paths
 
 
-def _plots(result: AdaptiveResult, tracking: Path, estimates: Path) -> None:
+def _plots(result: AdaptiveResult, tracking: Path, estimates: Path, overwrite: bool) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -434,7 +433,7 @@ def _plots(result: AdaptiveResult, tracking: Path, estimates: Path) -> None:
     axes[0].set_title("tracking error (dashed: alarms)")
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
-    fig.savefig(tracking, dpi=100)
+    atomic_write(tracking, lambda fh: fig.savefig(fh, format="png", dpi=100), overwrite=overwrite)
     plt.close(fig)
     fig, axes = plt.subplots(5, 1, sharex=True, figsize=(8, 8))
     for i, ax in enumerate(axes):
@@ -445,5 +444,5 @@ def _plots(result: AdaptiveResult, tracking: Path, estimates: Path) -> None:
     axes[0].set_title("rigid-body base parameters")
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
-    fig.savefig(estimates, dpi=100)
+    atomic_write(estimates, lambda fh: fig.savefig(fh, format="png", dpi=100), overwrite=overwrite)
     plt.close(fig)

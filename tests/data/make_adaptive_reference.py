@@ -1,9 +1,13 @@
 """Write tests/data/adaptive_reference.npz: short runs of the sampled adaptive loop.
 
-Run from the repository root: ``python tests/data/make_adaptive_reference.py``. The stored file
-was written by rplik at commit 6297736, when the controllers' per-sample step was still numpy
-(before the compiled steps of issue 19), so tests/test_adaptive_reference.py checks that the
-compiled controllers reproduce the numpy ones. Every 10th controller sample is stored.
+Run from the repository root with the checkout of commit 6297736 in a folder (``git worktree add
+/tmp/rplik-6297736 6297736``): ``python tests/data/make_adaptive_reference.py /tmp/rplik-6297736``.
+That commit's controllers ran their per-sample step in numpy (before the compiled steps of
+issue 19), so tests/test_adaptive_reference.py checks that the compiled controllers reproduce
+the numpy ones. The earlier checkout runs with today's reference sampling
+(``_old_checkout.use_reference_spline``, the fix of issue 24), so the stored runs differ from
+that commit's only by it. Every 10th controller sample is stored. Without a folder, the
+script runs this checkout (to see what the test compares).
 """
 
 from __future__ import annotations
@@ -14,10 +18,8 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[2]
-if len(sys.argv) < 2:  # a folder holding another rplik may be passed (the commit above)
-    sys.path.insert(0, str(REPO))
-else:
-    sys.path.insert(0, sys.argv[1])
+EARLIER = __name__ == "__main__" and len(sys.argv) > 1  # a folder holding another rplik
+sys.path.insert(0, sys.argv[1] if EARLIER else str(REPO))
 
 from rplik.simulate import make_scenario, simulate_adaptive  # noqa: E402
 from rplik.trajectory import helix  # noqa: E402
@@ -51,5 +53,10 @@ def fields(res) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
 
 
 if __name__ == "__main__":
+    if EARLIER:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from _old_checkout import use_reference_spline
+
+        print("reference spline patched into", use_reference_spline())
     arrays = {f"{law}/{k}": v for law in LAWS for k, v in fields(run(law)).items()}
     np.savez_compressed(REPO / "tests" / "data" / "adaptive_reference.npz", **arrays)

@@ -62,23 +62,45 @@ def test_sine_sweep_matches_its_formulas():
     )
 
 
-# The reference of excitation_closed_loop comes out of design_excitation's optimiser
-# (scipy.optimize), whose optimum moves in the fifth digit between SciPy releases (1.17 -> 1.18:
-# 1e-4 of each column's largest value, found by .ci/run on a fresh install), and the closed-loop
-# log follows it. That log is compared by value, 10x wider than that; its README and checksums
-# differ only in the digests. Every other log must come back byte for byte on any version.
-OPTIMISED = {"excitation_closed_loop": 1e-3}
+# Every log is compared with its regeneration by value, at the accuracy its producer guarantees
+# (docs/explanations/tolerances.md); the files around it (the sidecar, the README and the
+# checksums) must come back byte for byte, the digests apart.
+# * The writer rounds to 12 significant digits, so a value computed one ulp apart on another
+#   numpy (its SIMD sin and cos) may round to the neighbouring 12th digit: 1e-11 of the value.
+# * The closed-loop logs come out of SciPy's Radau at simulate's rtol 1e-6: a rounding-level
+#   change anywhere changes its steps and moves the states by up to the integrator's global
+#   error (1e-6 of a column's scale measured after issue 24's reference spline), so they are
+#   compared at 100 times the rtol, and an encoder count may move by one where a position
+#   sits at a count's edge.
+# * The reference of excitation_closed_loop comes out of design_excitation's optimiser
+#   (scipy.optimize), whose optimum moves in the fifth digit between SciPy releases (1.17 ->
+#   1.18: 1e-4 of each column's largest value, found by .ci/run on a fresh install), and the
+#   closed-loop log follows it: 10x wider than that.
+#: name -> (relative tolerance, of each value or of its column's scale)
+REGENERATION_TOLERANCE: dict[str, tuple[float, str]] = {
+    "excitation_closed_loop": (1e-3, "column"),
+    "helix_closed_loop": (1e-4, "column"),
+}
+WRITER_DIGITS_TOLERANCE = (1e-11, "value")
 SHA256 = re.compile(r"\b[0-9a-f]{64}\b")
 
 
-def _same_values(name: str, made: Path, shipped: Path, rtol: float) -> None:
+def _same_values(name: str, made: Path, shipped: Path, tolerance: tuple[float, str]) -> None:
+    rtol, of = tolerance
     a = pd.read_csv(made / f"{name}.csv", comment="#")
     b = pd.read_csv(shipped / f"{name}.csv", comment="#")
     assert list(a.columns) == list(b.columns) and len(a) == len(b), f"{name}: shape differs"
     for c in b.columns:
         x, y = a[c].to_numpy(dtype=float), b[c].to_numpy(dtype=float)
-        tol = rtol * max(np.abs(y).max(), 1.0 if c.startswith("enc") else 0.0)
-        assert np.abs(x - y).max() <= tol, f"{name}/{c}: {np.abs(x - y).max():.3g} > {tol:.3g}"
+        if of == "value":
+            tol = rtol * np.abs(y)
+        else:
+            tol = np.full_like(y, rtol * max(np.abs(y).max(), 1.0 if c.startswith("enc") else 0.0))
+        worst = int(np.argmax(np.abs(x - y) - tol))
+        assert np.all(np.abs(x - y) <= tol), (
+            f"{name}/{c} row {worst}: {x[worst]!r} against the shipped {y[worst]!r} "
+            f"(tolerance {rtol:g} of the {of})"
+        )
     for fname in ("README.md", CHECKSUM):
         made_text = SHA256.sub("<sha256>", (made / fname).read_text(encoding="utf-8"))
         shipped_text = SHA256.sub("<sha256>", (shipped / fname).read_text(encoding="utf-8"))
@@ -86,19 +108,19 @@ def _same_values(name: str, made: Path, shipped: Path, rtol: float) -> None:
 
 
 @pytest.mark.slow
-def test_regenerating_gives_the_shipped_bytes(tmp_path):
+def test_regenerating_gives_the_shipped_logs(tmp_path):
     for name in BUILDERS:
         folder = build(name, tmp_path)
         shipped = REPO / "datasets" / name
         assert sorted(f.name for f in folder.iterdir()) == sorted(f.name for f in shipped.iterdir())
+        if all(f.read_bytes() == (shipped / f.name).read_bytes() for f in folder.iterdir()):
+            continue
         for f in folder.iterdir():
-            if f.read_bytes() == (shipped / f.name).read_bytes():
-                continue
-            assert name in OPTIMISED, f"{name}/{f.name} differs"
-            if f.suffix not in (".md", ".csv") and f.name != CHECKSUM:
-                pytest.fail(f"{name}/{f.name} differs")
-        if name in OPTIMISED:
-            _same_values(name, folder, shipped, OPTIMISED[name])
+            if f.name not in (f"{name}.csv", "README.md", CHECKSUM):
+                assert f.read_bytes() == (shipped / f.name).read_bytes(), f"{name}/{f.name} differs"
+        _same_values(
+            name, folder, shipped, REGENERATION_TOLERANCE.get(name, WRITER_DIGITS_TOLERANCE)
+        )
 
 
 def _copy_dataset(tmp_path, monkeypatch, name="sine_sweep_example"):

@@ -101,20 +101,30 @@ def _normal_equations(zs, Hs, k):
 
 
 def test_ill_conditioned_early_steps_are_accurate():
-    """Issue 13's case: normal equations lose ~7e-7 relative early on; the QR factor does not."""
+    """Issue 13's case: the QR factor keeps the accuracy a backward-stable solver guarantees.
+
+    Each prefix's estimate is compared with the exact parameters at the bound of a backward
+    stable least-squares solver on a consistent system, ``cond(H_k) eps`` relative
+    (docs/explanations/tolerances.md); the normal equations square the condition and break it.
+    The reference is ``theta`` itself, not LAPACK's ``lstsq``, whose own error (up to
+    ``0.3 cond eps`` here) moves with the LAPACK build.
+    """
     t = np.linspace(0.0, 1.0, 40)
-    Hs = np.vander(t, 6, increasing=True)  # cond ~ 1e5 on the first few samples
+    Hs = np.vander(t, 6, increasing=True)  # cond 4e6 on the first 8 samples, 3.5e3 on all 40
     theta = np.array([1.0, -2.0, 3.0, -1.0, 0.5, 0.25])
     zs = Hs @ theta
     res = BatchLeastSquares(6).batch_filter(zs, Hs)
-    worst_qr = worst_ne = 0.0
+    eps = np.finfo(float).eps
+    worst_qr = worst_ne = 0.0  # relative errors in units of cond(H_k) eps
     for k in range(8, 41):
-        ref = _prefix_lstsq(zs, Hs, k)
-        scale = np.linalg.norm(ref)
-        worst_qr = max(worst_qr, np.linalg.norm(res.x[k - 1] - ref) / scale)
-        worst_ne = max(worst_ne, np.linalg.norm(_normal_equations(zs, Hs, k) - ref) / scale)
-    assert worst_qr < 1e-10
-    assert worst_ne > 1e-8  # the test can tell the two apart
+        bound = np.linalg.cond(Hs[:k]) * eps
+        scale = np.linalg.norm(theta)
+        worst_qr = max(worst_qr, np.linalg.norm(res.x[k - 1] - theta) / scale / bound)
+        worst_ne = max(
+            worst_ne, np.linalg.norm(_normal_equations(zs, Hs, k) - theta) / scale / bound
+        )
+    assert worst_qr < 1.0
+    assert worst_ne > 100.0  # the test can tell the two apart
 
 
 @pytest.mark.parametrize("scale", [1e300, 1e-300, 1e150, 1e-150])
