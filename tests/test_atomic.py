@@ -80,7 +80,7 @@ def full_device(monkeypatch):
         opened.append(fh)
         return fh
 
-    monkeypatch.setattr(_atomic, "_opened", to_dev_full)
+    monkeypatch.setattr(_atomic.files, "_opened", to_dev_full)
     return opened
 
 
@@ -169,9 +169,73 @@ def test_a_writer_killed_at_random_points_leaves_the_old_or_the_new_log(tmp_path
         expected = _frame(version)
         pd.testing.assert_frame_equal(back, expected, check_exact=True, check_flags=False)
         seen.append(version)
-        leftovers = list(tmp_path.glob(".log.csv.*.tmp"))  # a write killed midway leaves one
+        leftovers = list(tmp_path.glob(".*.tmp"))  # a write killed midway leaves one
         mid_write += bool(leftovers)
-        for tmp in leftovers:
-            tmp.unlink()
+        save_encoder_log(_frame(version), target, overwrite=True)  # the next run cleans them
+        assert not list(tmp_path.glob(".*.tmp")), "the next write left the killed one's temp"
     assert len(seen) == 20
     assert mid_write >= 1, "no kill landed inside a write: the test exercised nothing"
+
+
+def test_only_the_temps_of_dead_writers_are_cleaned(tmp_path):
+    """A killed writer's temp file goes at the next write; a live writer's stays (issue 27)."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    dead = int(done.stdout)
+    live = os.getppid()
+    target = tmp_path / "table.csv"
+    stale = tmp_path / f".table.csv.{dead}.abc123.tmp"
+    busy = tmp_path / f".table.csv.{live}.def456.tmp"
+    other = tmp_path / f".other.csv.{dead}.ghi789.tmp"
+    legacy = tmp_path / ".table.csv.jkl012.tmp"  # no pid: cannot be shown dead, kept
+    for p in (stale, busy, other, legacy):
+        p.write_bytes(b"partial")
+    atomic_write(target, "a,b\n")
+    assert not stale.exists()
+    assert busy.exists() and other.exists() and legacy.exists()
+    assert _atomic.clean_stale_temps(tmp_path / "other.csv") == [other]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs fork")
+def test_loads_racing_a_rewrite_of_log_and_sidecar_get_one_version(tmp_path):
+    """250 loads while another process rewrites the log and its YAML sidecar (issue 27).
+
+    Each version's data and metadata carry the version number: a load must return one version
+    of both, never the data of one and the metadata of another, and nearly every load must
+    succeed (the pair is replaced back to back and the loader retries a pair caught between).
+    """
+    target = tmp_path / "log.csv"
+    save_encoder_log(_frame(0, 2_000), target, metadata="yaml")
+    pid = os.fork()
+    if pid == 0:  # the writer
+        try:
+            v = 1
+            while True:
+                save_encoder_log(_frame(v, 2_000), target, metadata="yaml", overwrite=True)
+                v += 1
+        finally:
+            os._exit(1)
+    ok = failed = 0
+    versions = set()
+    try:
+        for _ in range(250):
+            try:
+                back = load_encoder_log(target)
+            except DataFormatError:
+                failed += 1
+                continue
+            version = back.attrs["version"]
+            pd.testing.assert_frame_equal(
+                back, _frame(version, 2_000), check_exact=True, check_flags=False
+            )
+            versions.add(version)
+            ok += 1
+    finally:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+    assert ok >= 0.99 * 250, f"{failed} of 250 loads failed"
+    assert len(versions) > 10, "the loads did not race the writer"

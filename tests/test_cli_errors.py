@@ -94,12 +94,12 @@ BAD = [
     (
         "identify_huge_values",
         lambda d: ["identify", str(_log(d, scale=1e300))],
-        "holds values beyond 1e+100",
+        "above 1e+15: not a measurement of a robot",  # the loader names line and column
     ),
     (
         "identify_large_efforts",
         lambda d: ["identify", str(_log(d, scale=1e120))],
-        "would overflow the least squares",
+        "above 1e+15: not a measurement of a robot",
     ),
     ("simulate_out_exists", lambda d: [*SIM, "--out", str(_file(d))], "--force"),
     (
@@ -152,7 +152,7 @@ def test_a_full_device_exits_2_and_leaves_no_file(tmp_path, capsys, monkeypatch)
         opened.append(open("/dev/full", "wb", buffering=0))
         return opened[-1]
 
-    monkeypatch.setattr(_atomic, "_opened", to_dev_full)
+    monkeypatch.setattr(_atomic.files, "_opened", to_dev_full)
     code = main([*SIM, "--out", str(tmp_path / "log.csv")])
     for fh in opened:
         fh.close()

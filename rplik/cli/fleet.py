@@ -13,12 +13,15 @@ from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
+from rplik._atomic import atomic_write, output_set
 from rplik.exceptions import ParameterError
 
 __all__ = ["add_arguments", "run", "wanted"]
 
 #: Files written into ``--out``.
 OUTPUTS = ("fleet.parquet", "summary.csv", "outliers.csv", "parameters.png")
+#: The finished rows of a run in progress, in --out (removed when the run ends).
+CHECKPOINT = ".rplik-fleet-progress.jsonl"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,8 +39,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--scheduler",
         metavar="ADDRESS",
-        help="identify the logs on a running Dask scheduler, e.g. tcp://10.0.0.5:8786 "
-        "(default: none)",
+        help="identify the logs on a running Dask scheduler, e.g. tcp://10.0.0.5:8786; Dask's "
+        "protocol unpickles what the scheduler sends, so connect only to a scheduler you "
+        "trust (default: none)",
+    )
+    group.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted run into the same --out: its finished rows are kept "
+        f"(in --out's {CHECKPOINT}) and only the other logs are identified (default: refuse "
+        "to start while that file exists; --force starts over)",
     )
 
 
@@ -82,6 +93,8 @@ def _check(args: argparse.Namespace) -> None:
         raise ParameterError("rplik identify: give --workers or --scheduler, not both.")
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"rplik identify: --workers must be >= 1. Got {args.workers}.")
+    if getattr(args, "resume", False) and args.out is None:
+        raise ParameterError("rplik identify: --resume continues a run into its --out; give it.")
     if args.out is not None:  # before any work: existing outputs are refused without --force
         from rplik._atomic import check_output_dir
 
@@ -104,8 +117,8 @@ def _client(args: argparse.Namespace, stack: ExitStack) -> Any:
     return stack.enter_context(distributed.Client(cluster))
 
 
-def figure(table: Any, outliers: Any, path: Path) -> Path:
-    """Each parameter across the logs (± one standard deviation), outliers in red."""
+def figure(table: Any, outliers: Any, path: Path, *, overwrite: bool = False) -> Path:
+    """Each parameter across the logs (± one standard deviation), outliers in red, as a PNG."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -136,9 +149,12 @@ def figure(table: Any, outliers: Any, path: Path) -> Path:
         ax.set_xlabel("log index", fontsize=8)
     fig.suptitle("parameters across the fleet (red: outliers, grey: median)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    try:
+        return atomic_write(
+            path, lambda fh: fig.savefig(fh, format="png", dpi=110), overwrite=overwrite
+        )
+    finally:
+        plt.close(fig)
 
 
 def run(args: argparse.Namespace, column_maps: dict[str, str]) -> int:
@@ -153,12 +169,16 @@ def run(args: argparse.Namespace, column_maps: dict[str, str]) -> int:
     cmap = getattr(known, column_maps[args.column_map]) if args.column_map else None
     with ExitStack() as stack:
         client = _client(args, stack)
+        force = bool(getattr(args, "force", False))
         table = identify_many(
             [str(p) for p in args.log],
             model=args.model,
             method=args.method,
             client=client,
             column_map=cmap,
+            checkpoint=None if args.out is None else args.out / CHECKPOINT,
+            resume=bool(getattr(args, "resume", False)),
+            overwrite=force,
             **_options(args),
         )
     ok = int((table["status"] == "ok").sum())
@@ -177,13 +197,20 @@ def run(args: argparse.Namespace, column_maps: dict[str, str]) -> int:
     if args.out:
         from rplik.fleet import write_table
 
-        args.out.mkdir(parents=True, exist_ok=True)
-        force = bool(getattr(args, "force", False))
-        written = [write_table(table, args.out / "fleet.parquet", overwrite=force)]
-        if summary is not None:
-            summary.to_csv(args.out / "summary.csv")
-            outliers.to_csv(args.out / "outliers.csv", index=False)
-            written += [args.out / "summary.csv", args.out / "outliers.csv"]
-            written.append(figure(table, outliers, args.out / "parameters.png"))
+        with output_set(args.out):  # all of them or none; one writer at a time
+            force = bool(getattr(args, "force", False))
+            written = [write_table(table, args.out / "fleet.parquet", overwrite=force)]
+            if summary is not None:
+                written.append(
+                    atomic_write(args.out / "summary.csv", summary.to_csv(), overwrite=force)
+                )
+                written.append(
+                    atomic_write(
+                        args.out / "outliers.csv", outliers.to_csv(index=False), overwrite=force
+                    )
+                )
+                written.append(
+                    figure(table, outliers, args.out / "parameters.png", overwrite=force)
+                )
         print(f"\nWrote {', '.join(p.name for p in written)} to {args.out}")
     return 0 if ok else 1

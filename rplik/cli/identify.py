@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from rplik._atomic import atomic_open, atomic_write, check_output_dir
+from rplik._atomic import atomic_open, atomic_write, check_output_dir, output_set
 from rplik.cli._types import HelpFormatter, nonneg_float, positive_float
 from rplik.filters.factory import METHODS
 
@@ -164,7 +164,9 @@ def _robot(df: Any, args: argparse.Namespace) -> int:
     from rplik.robots.spec import load_model_spec
 
     robot = load_model_spec(args.model)
-    log = log_from_frame(df, robot.n_joints, source=", ".join(map(str, args.log)))
+    log = log_from_frame(
+        df, robot.n_joints, source=", ".join(map(str, args.log)), joint_kinds=robot.joint_kinds
+    )
     res = identify_robot(
         robot,
         log,
@@ -180,7 +182,12 @@ def _robot(df: Any, args: argparse.Namespace) -> int:
     val, tv = None, None
     if args.validate:
         vdf = _load(args.validate, args.column_map)
-        vlog = log_from_frame(vdf, robot.n_joints, source=", ".join(map(str, args.validate)))
+        vlog = log_from_frame(
+            vdf,
+            robot.n_joints,
+            source=", ".join(map(str, args.validate)),
+            joint_kinds=robot.joint_kinds,
+        )
         val = validate_robot(res, vlog)
         tv = vlog.t[0] + res.settings["dt_grid_s"] * res.settings["decimate"] * np.arange(
             len(val.tau)
@@ -188,12 +195,13 @@ def _robot(df: Any, args: argparse.Namespace) -> int:
     print(f"model {args.model}: {robot.n_joints} joints, {len(res.names)} base parameters")
     _print_table(res, val)
     if args.out:
-        files = res.write(args.out, val)
-        fig = args.out / "torques.png"
-        t = log.t[0] + res.settings["dt_grid_s"] * res.settings["decimate"] * np.arange(
-            len(res.identification.tau)
-        )
-        _figure(res, t, val, tv, fig)
+        with output_set(args.out):  # all of them or none; one writer at a time
+            files = res.write(args.out, val, overwrite=args.force)
+            fig = args.out / "torques.png"
+            t = log.t[0] + res.settings["dt_grid_s"] * res.settings["decimate"] * np.arange(
+                len(res.identification.tau)
+            )
+            _figure(res, t, val, tv, fig, args.force)
         print(f"\nWrote {', '.join(f.name for f in [*files, fig])} to {args.out}")
     return 0
 
@@ -288,7 +296,7 @@ def _effort_label(column: str) -> str:
     """``tau1_Nm`` -> ``joint 1 torque τ1 [N·m]``, ``f2_N`` -> ``joint 2 force f2 [N]``."""
     import re
 
-    match = re.fullmatch(r"(tau|f)(\d*)_(Nm|N)", column)
+    match = re.fullmatch(r"(tau|f)([0-9]*)_(Nm|N)", column)
     if match is None:
         return column
     kind, joint, _ = match.groups()
@@ -298,7 +306,7 @@ def _effort_label(column: str) -> str:
     return f"{where}force f{joint} [N]"
 
 
-def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path) -> None:
+def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path, overwrite: bool) -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.ticker import MaxNLocator, ScalarFormatter
@@ -328,7 +336,7 @@ def _figure(res: Any, t: Any, val: Any, tv: Any, path: Path) -> None:
             ax.yaxis.set_major_locator(MaxNLocator(nbins=5))
         axes[-1, c].set_xlabel("t [s]")
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside upper center", ncol=2)
-    atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=120), overwrite=True)
+    atomic_write(path, lambda fh: fig.savefig(fh, format="png", dpi=120), overwrite=overwrite)
 
 
 def _kinematics(df: Any, args: argparse.Namespace) -> int:
@@ -364,10 +372,11 @@ def _kinematics(df: Any, args: argparse.Namespace) -> int:
         out["validation"] = {"r2": r2.tolist(), "rmse": rmse.tolist()}
         print("validation R² " + "  ".join(f"{v:.6f}" for v in r2))
     if args.out:
-        args.out.mkdir(parents=True, exist_ok=True)
-        atomic_write(args.out / "kinematics.json", json.dumps(out, indent=2) + "\n", overwrite=True)
-        with atomic_open(args.out / "theta.csv", "w", overwrite=True) as fh:
-            np.savetxt(fh, res.theta, delimiter=",", header="joint1,joint2,joint3", comments="")
+        with output_set(args.out):  # all of them or none; one writer at a time
+            text = json.dumps(out, indent=2) + "\n"
+            atomic_write(args.out / "kinematics.json", text, overwrite=args.force)
+            with atomic_open(args.out / "theta.csv", "w", overwrite=args.force) as fh:
+                np.savetxt(fh, res.theta, delimiter=",", header="joint1,joint2,joint3", comments="")
         print(f"\nWrote kinematics.json and theta.csv to {args.out}")
     return 0
 
@@ -400,9 +409,10 @@ def run(args: argparse.Namespace) -> int:
         val = res.validate(*vsig[1:5])
     print("signals: " + "; ".join(sig[5]))
     _print_table(res, val)
-    if args.out:
-        files = res.write(args.out, val, overwrite=True)  # --out was checked before the work
-        fig = args.out / "torques.png"
-        _figure(res, sig[0], val, tv, fig)
+    if args.out:  # checked before the work; all of them or none, one writer at a time
+        with output_set(args.out):
+            files = res.write(args.out, val, overwrite=args.force)
+            fig = args.out / "torques.png"
+            _figure(res, sig[0], val, tv, fig, args.force)
         print(f"\nWrote {', '.join(f.name for f in [*files, fig])} to {args.out}")
     return 0

@@ -11,10 +11,6 @@ from pathlib import Path
 
 from rplik.cli._types import HelpFormatter, positive_float, positive_int
 
-#: When this module was imported (during ``main()``'s parser set-up): the start of the
-#: command where the process's own start time is unknown.
-_IMPORTED_AT = time.time()
-
 __all__ = ["register"]
 
 
@@ -194,82 +190,86 @@ def run(args: argparse.Namespace) -> int:
     """Run the reproduction, print Tables 3 and 4 and the wall time by phase."""
     from tqdm import tqdm
 
-    from rplik._atomic import atomic_write, check_output_dir
+    from rplik._atomic import atomic_write, check_output_dir, output_set
     from rplik.cli._progress import working
     from rplik.reproduce.experiment import run_experiment
     from rplik.reproduce.figures import figure_specs
     from rplik.reproduce.parallel import FigureWriter, available_cpus
     from rplik.reproduce.report import TABLE_COLUMNS, format_timing, write_report, write_tables
-    from rplik.reproduce.timing import Phases, process_start
+    from rplik.reproduce.timing import Phases, interpreter_start
 
     entered = time.time()
-    started = min(process_start() or _IMPORTED_AT, _IMPORTED_AT)
+    started, start_source = interpreter_start()
     config = _config(args)
     out: Path = args.out
     outputs = ("report.md", "table3.csv", "table4.csv", "table5.csv", "timing.json", "figures")
     check_output_dir(out, outputs, overwrite=args.force, flag="--force")  # before the run
-    figures = out / "figures"
-    figures.mkdir(parents=True, exist_ok=True)
-    bars: dict[str, tqdm] = {}
+    # every output waits and appears at the end, together; one writer of the folder at a time
+    with output_set(out):
+        figures = out / "figures"
+        figures.mkdir(parents=True, exist_ok=True)
+        bars: dict[str, tqdm] = {}
 
-    def progress(stage: str, done: int, total: int) -> None:
-        bar = bars.get(stage)
-        if bar is None:  # disable=None: a bar on a terminal, nothing in a file or a pipe
-            bar = bars[stage] = tqdm(
-                total=total, desc=stage, unit="iter", file=sys.stderr, leave=False, disable=None
-            )
-        bar.update(done - bar.n)
-        if done >= total:
-            bar.close()
-
-    def draw(result, label: str) -> None:  # type: ignore[no-untyped-def]
-        writer.submit(figure_specs(result, figures, [label], helix=len(result.cases) == 1))
-
-    jobs = args.jobs or available_cpus()
-    with FigureWriter(jobs) as writer:
-        result = run_experiment(config, progress=progress, on_case=draw)
-        for bar in bars.values():
-            bar.close()
-        waited = time.perf_counter()
-        with working("drawing the last figures"):
-            writer.close()
-    phases = Phases()
-    phases.add("start-up (interpreter, imports, options)", entered - started)
-    for name, seconds in result.phases.items():
-        phases.add(name, seconds)
-    # what run_experiment timed includes nothing of the drawing done inside on_case
-    # Figures: drawn here between cases (one process) and waited for after the experiment.
-    phases.add("figures", writer.inline_s + time.perf_counter() - waited)
-    command = "rplik reproduce " + " ".join(shlex.quote(a) for a in sys.argv[2:])
-    study = None
-    if args.rlspso_study:
-        from rplik.reproduce.rlspso_study import rlspso_study, study_section, summarize_study
-
-        with phases("RLSPSO seed study"), working("running the RLSPSO seed study"):
-            study = study_section(summarize_study(rlspso_study()), command.strip())
-    with phases("tables and report"):
-        write_tables(result, out, overwrite=args.force)
-        timing = {
-            "total_s": time.time() - started,
-            "phases_s": phases.seconds,
-            "figure_drawing_s": writer.draw_s,
-            "figure_workers": writer.workers,
-        }
-        write_report(result, out, command.strip(), timing, overwrite=args.force, study=study)
-    for label, title in (("noise-free", "Table 3 (noise-free)"), ("noisy", "Table 4 (noisy)")):
-        if label not in result.cases:
-            continue
-        print(f"\n{title}")
-        print("  ".join(f"{c:>10}" for c in TABLE_COLUMNS))
-        for row in result.table(label):
-            print(
-                "  ".join(
-                    f"{row[c]:>10.4f}" if c != "method" else f"{row[c]:>10}" for c in TABLE_COLUMNS
+        def progress(stage: str, done: int, total: int) -> None:
+            bar = bars.get(stage)
+            if bar is None:  # disable=None: a bar on a terminal, nothing in a file or a pipe
+                bar = bars[stage] = tqdm(
+                    total=total, desc=stage, unit="iter", file=sys.stderr, leave=False, disable=None
                 )
-            )
-    total = time.time() - started
-    timing["total_s"] = total
-    atomic_write(out / "timing.json", json.dumps(timing, indent=2) + "\n", overwrite=args.force)
+            bar.update(done - bar.n)
+            if done >= total:
+                bar.close()
+
+        def draw(result, label: str) -> None:  # type: ignore[no-untyped-def]
+            writer.submit(figure_specs(result, figures, [label], helix=len(result.cases) == 1))
+
+        jobs = args.jobs or available_cpus()
+        with FigureWriter(jobs, overwrite=args.force) as writer:
+            result = run_experiment(config, progress=progress, on_case=draw)
+            for bar in bars.values():
+                bar.close()
+            waited = time.perf_counter()
+            with working("drawing the last figures"):
+                writer.close()
+        phases = Phases()
+        phases.add("start-up (interpreter, imports, options)", entered - started)
+        for name, seconds in result.phases.items():
+            phases.add(name, seconds)
+        # what run_experiment timed includes nothing of the drawing done inside on_case
+        # Figures: drawn here between cases (one process) and waited for after the experiment.
+        phases.add("figures", writer.inline_s + time.perf_counter() - waited)
+        command = "rplik reproduce " + " ".join(shlex.quote(a) for a in sys.argv[2:])
+        study = None
+        if args.rlspso_study:
+            from rplik.reproduce.rlspso_study import rlspso_study, study_section, summarize_study
+
+            with phases("RLSPSO seed study"), working("running the RLSPSO seed study"):
+                study = study_section(summarize_study(rlspso_study()), command.strip())
+        with phases("tables and report"):
+            write_tables(result, out, overwrite=args.force)
+            timing = {
+                "total_s": time.time() - started,
+                "phases_s": phases.seconds,
+                "figure_drawing_s": writer.draw_s,
+                "figure_workers": writer.workers,
+                "start_up_from": start_source,
+            }
+            write_report(result, out, command.strip(), timing, overwrite=args.force, study=study)
+        for label, title in (("noise-free", "Table 3 (noise-free)"), ("noisy", "Table 4 (noisy)")):
+            if label not in result.cases:
+                continue
+            print(f"\n{title}")
+            print("  ".join(f"{c:>10}" for c in TABLE_COLUMNS))
+            for row in result.table(label):
+                print(
+                    "  ".join(
+                        f"{row[c]:>10.4f}" if c != "method" else f"{row[c]:>10}"
+                        for c in TABLE_COLUMNS
+                    )
+                )
+        total = time.time() - started
+        timing["total_s"] = total
+        atomic_write(out / "timing.json", json.dumps(timing, indent=2) + "\n", overwrite=args.force)
     print(f"\nWrote tables, figures and report.md to {out} in {total:.1f} s (wall, whole command):")
     print(format_timing(timing))
     return 0

@@ -212,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from rplik._atomic import check_output_file
+    from rplik._atomic import check_output_file, file_lock_name, output_set
     from rplik.cli._progress import working
     from rplik.datasets import save_encoder_log
     from rplik.simulate import SensorNoise, default_drives, simulate
@@ -245,7 +245,8 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed,
             extra_metadata={"trajectory": source},
         )
-    path = save_encoder_log(res.to_frame(), args.out, overwrite=args.force)
+    with output_set(Path(args.out).parent, lock_name=file_lock_name(args.out)):
+        path = save_encoder_log(res.to_frame(), args.out, overwrite=args.force)
     rms = res.rms_error()
     print(
         f"wrote {path} ({t.size} samples); RMS tracking error "
@@ -259,6 +260,7 @@ def _run_adaptive(args: argparse.Namespace, ref: tuple, noise: Any, source: str)
     """``rplik simulate --adapt``: the adaptive loop, its log, estimates and figures."""
     import math
 
+    from rplik._atomic import file_lock_name, output_set
     from rplik.cli._progress import working
     from rplik.exceptions import ParameterError
     from rplik.simulate import default_drives
@@ -285,7 +287,8 @@ def _run_adaptive(args: argparse.Namespace, ref: tuple, noise: Any, source: str)
             position_noise=args.encoder_noise, log_noise=noise, seed=args.seed,
             extra_metadata={"trajectory": source},
         )  # fmt: skip
-    paths = write_outputs(res, args.out, overwrite=args.force)
+    with output_set(Path(args.out).parent, lock_name=file_lock_name(args.out)):
+        paths = write_outputs(res, args.out, overwrite=args.force)
     rms = res.rms_error()
     alarms = ", ".join(f"{ev.t:.3f} s" for ev in res.events) or "none"
     print(

@@ -123,10 +123,19 @@ def _decode(raw: bytes, path: Path, problems: Problems, line: int) -> str | None
         return None
 
 
-def _read_regular(path: Path, problems: Problems) -> tuple[bytes, os.stat_result] | None:
+_READ_CHUNK = 1 << 22  # 4 MiB
+_CR_ONLY = "lines end in CR only (classic Mac OS); save the file with LF or CRLF line endings"
+
+
+def _read_regular(
+    path: Path, problems: Problems, max_line_bytes: int
+) -> tuple[bytes, os.stat_result] | None:
     """The bytes of ``path`` and its ``fstat`` if it is a regular file (else ``None``).
 
-    A FIFO, device or folder is refused.
+    A FIFO, device or folder is refused. The file is read in chunks and the line-length cap is
+    applied as it is read: the first line longer than ``max_line_bytes`` stops the reading (its
+    true length is counted on, without holding it), so a valid log followed by gigabytes
+    without a newline costs one chunk of memory beyond the log, never the file.
     """
     try:
         info = os.stat(path)  # follows symlinks: a link to /dev/zero is a device
@@ -148,7 +157,26 @@ def _read_regular(path: Path, problems: Problems) -> tuple[bytes, os.stat_result
             if not stat.S_ISREG(info.st_mode):  # swapped since the stat
                 problems.add("cannot read: not a regular file")
                 return None
-            return fh.read(), info
+            data = bytearray()
+            scan = _LineScan(max_line_bytes)
+            buffer = bytearray(_READ_CHUNK)  # one buffer for every chunk: no allocation per read
+            while n := fh.readinto(buffer):
+                chunk = memoryview(buffer)[:n]
+                over = scan.feed(chunk)
+                if over is not None:
+                    if over == 1 and b"\r" in bytes(chunk) and b"\n" not in bytes(chunk):
+                        problems.add(_CR_ONLY, 1)
+                        return None
+                    while not scan.ended and (n := fh.readinto(buffer)):
+                        scan.count_on(memoryview(buffer)[:n])  # the line's true length, not kept
+                    problems.add(
+                        f"line of {scan.long_length} bytes, longer than the limit of "
+                        f"{max_line_bytes} (ReadLimits.max_line_bytes)",
+                        over,
+                    )
+                    return None
+                data += chunk
+            return bytes(data), info
     except OSError as exc:
         problems.add(f"cannot read file: {exc.strerror or exc}")
     except MemoryError:
@@ -156,27 +184,44 @@ def _read_regular(path: Path, problems: Problems) -> tuple[bytes, os.stat_result
     return None
 
 
-def _long_line(data: bytes | memoryview, limit: int) -> tuple[int, int] | None:
-    """``(line number from 1, length)`` of the first line longer than ``limit`` bytes."""
-    buf = np.frombuffer(data, dtype=np.uint8)
-    chunk = 1 << 24
-    start_of_line = 0  # byte offset where the current line starts
-    lines_before = 0
-    for lo in range(0, buf.size, chunk):
-        nl = np.flatnonzero(buf[lo : lo + chunk] == 10) + lo
+class _LineScan:
+    """The length of the current line across chunks; the first line longer than the cap."""
+
+    def __init__(self, limit: int) -> None:
+        self.limit = limit
+        self.lines_before = 0  # complete lines seen
+        self.current = 0  # bytes of the line being read
+        self.long_line: int | None = None  # its number, from 1
+        self.long_length = 0
+        self.ended = False  # the long line's newline was found
+
+    def feed(self, chunk: bytes | memoryview) -> int | None:
+        """Scan ``chunk``; the number of the first line longer than the limit, or None."""
+        buf = np.frombuffer(chunk, dtype=np.uint8)
+        nl = np.flatnonzero(buf == 10)
         if nl.size:
-            lengths = np.diff(nl, prepend=start_of_line - 1) - 1
-            lengths[0] = nl[0] - start_of_line
-            over = np.flatnonzero(lengths > limit)
+            lengths = np.diff(nl, prepend=-1) - 1
+            lengths[0] += self.current
+            over = np.flatnonzero(lengths > self.limit)
             if over.size:
-                return lines_before + int(over[0]) + 1, int(lengths[over[0]])
-            lines_before += nl.size
-            start_of_line = int(nl[-1]) + 1
-        elif lo + chunk - start_of_line > limit:
-            return lines_before + 1, min(buf.size, lo + chunk) - start_of_line
-    if buf.size - start_of_line > limit:
-        return lines_before + 1, buf.size - start_of_line
-    return None
+                k = int(over[0])
+                self.long_line, self.long_length = self.lines_before + k + 1, int(lengths[k])
+                self.ended = True
+                return self.long_line
+            self.lines_before += nl.size
+            self.current = buf.size - int(nl[-1]) - 1
+        else:
+            self.current += buf.size
+        if self.current > self.limit:
+            self.long_line, self.long_length = self.lines_before + 1, self.current
+            return self.long_line
+        return None
+
+    def count_on(self, chunk: bytes | memoryview) -> None:
+        """Count the long line on in ``chunk`` up to its newline."""
+        nl = np.flatnonzero(np.frombuffer(chunk, dtype=np.uint8) == 10)
+        self.long_length += len(chunk) if nl.size == 0 else int(nl[0])
+        self.ended = nl.size > 0
 
 
 def read_raw(
@@ -191,7 +236,7 @@ def read_raw(
     """
     path = Path(path)
     problems = Problems(path)
-    read = _read_regular(path, problems)
+    read = _read_regular(path, problems, limits.max_line_bytes)
     if read is None:
         return RawTable(path, {}, [], 0, problems=problems)
     data, identity = read
@@ -203,18 +248,7 @@ def read_raw(
     if data.startswith(b"\xef\xbb\xbf"):
         data, offset = data[3:], 3
     if b"\r" in data[: limits.max_line_bytes + 1] and b"\n" not in data:
-        problems.add(
-            "lines end in CR only (classic Mac OS); save the file with LF or CRLF line endings",
-            1,
-        )
-        return RawTable(path, {}, [], 0, problems=problems)
-    long = _long_line(data, limits.max_line_bytes)
-    if long is not None:
-        problems.add(
-            f"line of {long[1]} bytes, longer than the limit of {limits.max_line_bytes} "
-            "(ReadLimits.max_line_bytes)",
-            long[0],
-        )
+        problems.add(_CR_ONLY, 1)
         return RawTable(path, {}, [], 0, problems=problems)
 
     # Header block: leading '#' lines (a short Python loop over header lines only).

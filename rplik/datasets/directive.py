@@ -16,7 +16,7 @@ __all__ = ["DIRECTIVE_PREFIX", "Directive", "parse_directive", "render_directive
 #: the log was written with, if any. Logs without it (older or foreign) load as before.
 DIRECTIVE_PREFIX = b"#@rplik-log"
 _DIRECTIVE = re.compile(
-    r"#@rplik-log v1 rows=(?P<rows>\d{1,15})"
+    r"#@rplik-log v1 rows=(?P<rows>[0-9]{1,15})"  # ASCII digits only
     r"(?: sidecar=(?P<kind>yaml|json):(?P<sha>[0-9a-f]{64}))?"
 )
 

@@ -10,6 +10,7 @@ an error naming file, line and column, all listed in one
 from __future__ import annotations
 
 import hashlib
+import time
 import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -24,7 +25,8 @@ from rplik.datasets.metadata import (
     MetadataProblem,
     merge_metadata,
     normalise_metadata,
-    read_sidecar,
+    parse_sidecar,
+    read_sidecar_bytes,
     sidecar_paths,
 )
 from rplik.datasets.schema import TIME_COLUMN, ColumnSpec, column_name
@@ -115,6 +117,41 @@ def load_encoder_log(
     paths = [Path(path)] if isinstance(path, (str, Path)) else [Path(p) for p in path]
     if not paths:
         raise DataFormatError("load_encoder_log needs at least one file")
+    for attempt in range(STALE_PAIR_RETRIES):
+        try:
+            return _load(paths, column_map, metadata, required, max_gap_s, limits)
+        except DataFormatError as exc:  # the checks fail before any warning is issued
+            if not _is_a_pair_being_replaced(exc):
+                raise
+        time.sleep(0.002 * 2**attempt)  # a writer is giving the pair its names
+    return _load(paths, column_map, metadata, required, max_gap_s, limits)
+
+
+#: How often a load that finds a log and a sidecar that do not belong together is retried:
+#: :func:`rplik.datasets.save_encoder_log` replaces the two back to back, so a reader racing a
+#: rewrite can see the new sidecar beside the old log for a few microseconds.
+STALE_PAIR_RETRIES = 8
+_PAIR_PROBLEMS = (
+    "is not the one the log was written with",
+    "the log was written with is missing",
+    "the file changed while it was being read",
+)
+
+
+def _is_a_pair_being_replaced(exc: DataFormatError) -> bool:
+    problems = getattr(exc, "problems", ()) or ()
+    return bool(problems) and all(any(p in q for p in _PAIR_PROBLEMS) for q in problems)
+
+
+def _load(
+    paths: list[Path],
+    column_map: ColumnMap | None,
+    metadata: Mapping[str, Any] | None,
+    required: Sequence[str],
+    max_gap_s: float | None,
+    limits: ReadLimits | None,
+) -> pd.DataFrame:
+    """One reading of :func:`load_encoder_log`'s files."""
     label = str(paths[0]) if len(paths) == 1 else f"{len(paths)} files ({paths[0].name}, ...)"
     all_problems: list[str] = []
     tables: list[tuple[RawTable, list[ColumnSpec | None]]] = []
@@ -131,12 +168,12 @@ def load_encoder_log(
         )
         problems = raw.problems or Problems(p)
         meta_sources.append((f"the header of {p}", raw.metadata))
-        sidecars = _paired_sidecars(raw, problems, notes)
+        sidecars = _paired_sidecars(raw, problems, notes, limits.max_header_bytes)
         if len(sidecars) > 1:
-            problems.add(f"several sidecar files, keep one: {[s.name for s in sidecars]}")
-        for sc in sidecars[:1]:
+            problems.add(f"several sidecar files, keep one: {[s.name for s, _ in sidecars]}")
+        for sc, content in sidecars[:1]:
             try:
-                meta_sources.append((f"sidecar {sc}", read_sidecar(sc, limits.max_header_bytes)))
+                meta_sources.append((f"sidecar {sc}", parse_sidecar(content, sc)))
             except MetadataProblem as exc:
                 problems.items.append(str(exc))
         if raw.names:
@@ -194,12 +231,21 @@ def load_encoder_log(
     return _build_frame(tables, merged, resolutions, paths, column_map, notes)
 
 
-def _paired_sidecars(raw: RawTable, problems: Problems, notes: list[str]) -> list[Path]:
-    """The sidecars to read: those next to the file, or the one its first line names."""
+def _paired_sidecars(
+    raw: RawTable, problems: Problems, notes: list[str], max_bytes: int
+) -> list[tuple[Path, bytes]]:
+    """The sidecars to read and their bytes: those next to the file, or the one its first line
+    names (checked against its digest: the bytes hashed are the bytes parsed)."""
     found = sidecar_paths(raw.path)
     d = raw.directive
     if d is None:  # a log rplik did not write (or an older rplik): every sidecar counts
-        return found
+        out = []
+        for sc in found:
+            try:
+                out.append((sc, read_sidecar_bytes(sc, max_bytes)))
+            except MetadataProblem as exc:
+                problems.items.append(str(exc))
+        return out
     stem = raw.path.name[: -len(raw.path.suffix)] if raw.path.suffix else raw.path.name
     want = raw.path.with_name(f"{stem}.meta.{d.sidecar_kind}") if d.sidecar_kind else None
     for other in found:
@@ -214,10 +260,11 @@ def _paired_sidecars(raw: RawTable, problems: Problems, notes: list[str]) -> lis
         problems.add(f"the sidecar {want.name} the log was written with is missing", 1)
         return []
     try:
-        digest = hashlib.sha256(want.read_bytes()).hexdigest()
-    except OSError as exc:
-        problems.add(f"cannot read the sidecar {want.name}: {exc.strerror or exc}", 1)
+        content = read_sidecar_bytes(want, max_bytes)
+    except MetadataProblem as exc:
+        problems.add(f"cannot read the sidecar {want.name}: {exc}", 1)
         return []
+    digest = hashlib.sha256(content).hexdigest()
     if digest != d.sidecar_sha256:
         problems.add(
             f"the sidecar {want.name} is not the one the log was written with (SHA-256 "
@@ -227,7 +274,7 @@ def _paired_sidecars(raw: RawTable, problems: Problems, notes: list[str]) -> lis
             1,
         )
         return []
-    return [want]
+    return [(want, content)]
 
 
 def _check_derived(tables, resolutions, problems: list[str]) -> None:
@@ -336,7 +383,7 @@ def _build_frame(tables, merged, resolutions, paths, column_map, notes) -> pd.Da
         notes.extend(sampling_warnings(t, raw.lines, str(raw.path)))
         break  # joined files share t: one report
     for text in notes:
-        warnings.warn(text, DataFormatWarning, stacklevel=3)
+        warnings.warn(text, DataFormatWarning, stacklevel=4)  # the caller of load_encoder_log
     attrs = dict(merged)
     attrs[RPLIK_ATTR] = {
         "source": [str(p) for p in paths] if len(paths) > 1 else str(paths[0]),

@@ -26,7 +26,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import stat
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -35,6 +34,15 @@ import numpy as np
 import yaml
 
 from rplik._atomic import atomic_write
+from rplik._strict import (
+    EXPONENT_FLOAT,
+    MAX_DEPTH,
+    StrictInputError,
+    decode_utf8,
+    read_regular_file,
+    strict_json,
+    strict_yaml,
+)
 from rplik.exceptions import DataFormatError
 
 __all__ = [
@@ -53,54 +61,16 @@ class MetadataProblem(DataFormatError):
 
 #: Deepest nesting of lists / mappings a metadata block may have (deeper is refused before
 #: Python's recursion limit is near).
-MAX_YAML_DEPTH = 64
-
-# The C parser where libyaml is present (10-100x faster); the pure-Python one otherwise. Both are
-# "safe" loaders: plain scalars, lists and mappings only, never a Python object.
-_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+MAX_YAML_DEPTH = MAX_DEPTH
 
 
 def _safe_yaml(text: str, where: str, line_offset: int = 0) -> Any:
-    """``yaml.safe_load`` that refuses aliases and deep nesting, and never raises raw.
-
-    Anchors and aliases (``&a`` / ``*a``) are refused outright: a metadata block never needs
-    them, and their expansion is the "billion laughs" attack. Every failure is a
-    :class:`MetadataProblem` naming ``where`` and the line (``line_offset`` is added to
-    YAML's own line numbers).
-    """
-
-    def fail(what: str, mark: Any = None) -> MetadataProblem:
-        loc = f"{where}, line {mark.line + 1 + line_offset}" if mark is not None else where
-        return MetadataProblem(f"{loc}: {what}")
-
+    """:func:`rplik._strict.strict_yaml` (no aliases, no deep nesting, no duplicate keys, no
+    YAML 1.1-only numbers or booleans), its failures as :class:`MetadataProblem`."""
     try:
-        depth = 0
-        for event in yaml.parse(text, Loader=_YAML_LOADER):
-            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
-                raise fail(
-                    "YAML anchors and aliases (&name / *name) are not accepted in metadata; "
-                    "write the values out",
-                    event.start_mark,
-                )
-            if isinstance(event, (yaml.MappingStartEvent, yaml.SequenceStartEvent)):
-                depth += 1
-                if depth > MAX_YAML_DEPTH:
-                    raise fail(
-                        f"metadata nested deeper than {MAX_YAML_DEPTH} levels", event.start_mark
-                    )
-            elif isinstance(event, (yaml.MappingEndEvent, yaml.SequenceEndEvent)):
-                depth -= 1
-        return yaml.load(text, Loader=_YAML_LOADER)  # a safe loader (CSafeLoader/SafeLoader)
-    except MetadataProblem:
-        raise
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise fail(f"not valid YAML: {problem}", mark) from None
-    except (ValueError, OverflowError, RecursionError, MemoryError) as exc:
-        # e.g. an integer of more digits than Python converts (ValueError)
-        text_exc = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise fail(f"a value cannot be read: {text_exc[:200]}") from None
+        return strict_yaml(text, where, line_offset)
+    except StrictInputError as exc:
+        raise MetadataProblem(str(exc)) from None
 
 
 def parse_header_block(lines: Sequence[str], path: str | Path) -> tuple[dict[str, Any], int]:
@@ -155,7 +125,9 @@ def sidecar_paths(csv_path: str | Path) -> list[Path]:
     p = Path(csv_path)
     stem = p.name[: -len(p.suffix)] if p.suffix else p.name
     found = [p.with_name(f"{stem}.meta{ext}") for ext in (".yaml", ".yml", ".json")]
-    return [f for f in found if f.is_file()]
+    # every name that exists, a FIFO, a folder or a dangling link included: reading one that is
+    # not a regular file is an error that names it, never a silent skip
+    return [f for f in found if os.path.lexists(f)]
 
 
 def read_sidecar(path: str | Path, max_bytes: int = 1 << 20) -> dict[str, Any]:
@@ -169,28 +141,44 @@ def read_sidecar(path: str | Path, max_bytes: int = 1 << 20) -> dict[str, Any]:
     MetadataProblem
         If it cannot be parsed or is not a mapping; the message names the file and line.
     """
+    return parse_sidecar(read_sidecar_bytes(path, max_bytes), path)
+
+
+def read_sidecar_bytes(path: str | Path, max_bytes: int = 1 << 20) -> bytes:
+    """The bytes of a sidecar file: a regular file of at most ``max_bytes`` bytes, read once.
+
+    A loader that checks a sidecar's digest hashes and parses these same bytes, so a sidecar
+    replaced between the check and the parse cannot be paired with the wrong log.
+
+    Raises
+    ------
+    MetadataProblem
+        If it is not a regular file, is too large or cannot be read.
+    """
+    try:
+        return read_regular_file(path, max_bytes, "sidecar")
+    except StrictInputError as exc:
+        raise MetadataProblem(str(exc)) from None
+
+
+def parse_sidecar(raw: bytes, path: str | Path) -> dict[str, Any]:
+    """Parse the bytes of sidecar ``path`` (YAML with a safe loader, or JSON by its suffix).
+
+    Raises
+    ------
+    MetadataProblem
+        If it is not UTF-8, cannot be parsed or is not a mapping; the message names the file.
+    """
     path = Path(path)
     try:
-        if not stat.S_ISREG(os.stat(path).st_mode):
-            raise MetadataProblem(f"{path}: the sidecar is not a regular file")
-        with path.open("rb") as fh:
-            raw = fh.read(max_bytes + 1)
-        if len(raw) > max_bytes:
-            raise MetadataProblem(
-                f"{path}: the sidecar is larger than {max_bytes} bytes (max_bytes)"
-            )
-        text = raw.decode("utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MetadataProblem(f"{path}: cannot read sidecar: {exc}") from None
+        text = decode_utf8(raw, f"{path}: cannot read sidecar")
+    except StrictInputError as exc:
+        raise MetadataProblem(str(exc)) from None
     if path.suffix == ".json":
         try:
-            meta = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise MetadataProblem(
-                f"{path}, line {exc.lineno}, column {exc.colno}: invalid JSON: {exc.msg}"
-            ) from None
-        except (ValueError, RecursionError) as exc:  # huge integers, deep nesting
-            raise MetadataProblem(f"{path}: invalid JSON: {str(exc)[:200]}") from None
+            meta = strict_json(text, str(path))
+        except StrictInputError as exc:
+            raise MetadataProblem(str(exc)) from None
     else:
         meta = _safe_yaml(text, str(path))
     if meta is None:
@@ -343,6 +331,10 @@ class _Dumper(yaml.SafeDumper):
 
     def ignore_aliases(self, data: Any) -> bool:
         return True
+
+
+# the strict loader reads 1e100 as a number (YAML 1.2): the dumper must quote such a string
+_Dumper.add_implicit_resolver("tag:yaml.org,2002:float", EXPONENT_FLOAT, list("-+0123456789."))
 
 
 def _represent_str(dumper: yaml.SafeDumper, data: str) -> yaml.Node:

@@ -21,6 +21,10 @@ quantity          meaning                                unit suffixes          
 ``enc``           raw encoder reading                    ``counts``                 yes
 ``i``             motor current                          ``A``                      yes
 ``u``             motor voltage                          ``V``                      yes
+``ia`` ``ib``     phase current of a three-phase motor   ``A``                      yes
+``ic``
+``ua`` ``ub``     phase voltage (to the star point)      ``V``                      yes
+``uc``
 ``qm``            motor-side position                    ``rad``                    yes
 ``w``             motor-side angular velocity            ``rad_s``                  yes
 ``tau_m``         motor-side torque                      ``Nm``                     yes
@@ -91,6 +95,12 @@ QUANTITIES: dict[str, tuple[tuple[str, ...], bool, str]] = {
     "enc": (("counts",), True, "raw encoder counts"),
     "i": (("A",), True, "motor current"),
     "u": (("V",), True, "motor voltage"),
+    "ia": (("A",), True, "phase-a motor current"),
+    "ib": (("A",), True, "phase-b motor current"),
+    "ic": (("A",), True, "phase-c motor current"),
+    "ua": (("V",), True, "phase-a motor voltage"),
+    "ub": (("V",), True, "phase-b motor voltage"),
+    "uc": (("V",), True, "phase-c motor voltage"),
     "qm": (("rad",), True, "motor-side position"),
     "w": (("rad_s",), True, "motor-side angular velocity"),
     "tau_m": (("Nm",), True, "motor-side torque"),

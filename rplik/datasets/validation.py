@@ -85,6 +85,12 @@ def check_columns(
     return specs
 
 
+#: The largest magnitude a value of a robot log may have in its unit (rad, deg, m, mm, s, N·m,
+#: N, A, ...): 1e15 is beyond any robot's position, speed, effort or current in any of them, and
+#: one such cell would otherwise dominate a fit without naming its line.
+MAX_ABS_VALUE = 1e15
+
+
 def check_values(
     names: Sequence[str],
     specs: Sequence[ColumnSpec | None],
@@ -93,7 +99,7 @@ def check_values(
     lines: NDArray[np.int64],
     problems: Problems,
 ) -> None:
-    """Report NaN / infinite cells, and encoder counts that are not integers."""
+    """Report NaN / infinite cells, absurd magnitudes, and encoder counts that are not integers."""
     columns = zip(names, specs, values, empty, strict=True)
     for j, (name, spec, col, blank) in enumerate(columns, start=1):
         finite = np.isfinite(col)
@@ -101,6 +107,14 @@ def check_values(
         inf = ~finite & ~np.isnan(col)
         problems.add_cells("NaN value", lines[nan], (j, name))
         problems.add_cells("infinite value", lines[inf], (j, name))
+        if spec is None or spec.unit != "counts":
+            absurd = finite & (np.abs(col) > MAX_ABS_VALUE)
+            problems.add_cells(
+                f"|value| above {MAX_ABS_VALUE:g}: not a measurement of a robot in any unit "
+                "the schema knows (a corrupted cell, or a logger that overflowed)",
+                lines[absurd],
+                (j, name),
+            )
         if spec is not None and spec.unit == "counts":
             frac = finite & (col != np.round(col))
             problems.add_cells("encoder counts must be whole numbers", lines[frac], (j, name))

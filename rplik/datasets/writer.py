@@ -19,12 +19,13 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.csv as pacsv
 
-from rplik._atomic import atomic_open, atomic_write, check_output_file
+from rplik._atomic import atomic_open, atomic_write, check_output_file, output_set
 from rplik.datasets.directive import render_directive
 from rplik.datasets.loader import RPLIK_ATTR
 from rplik.datasets.metadata import dump_header_block, render_sidecar, sidecar_paths
 from rplik.datasets.schema import TIME_COLUMN, SchemaProblem, parse_column
 from rplik.datasets.units import EncoderResolution
+from rplik.datasets.validation import MAX_ABS_VALUE
 from rplik.exceptions import DataFormatError, DataFormatWarning, OutputExistsError, ParameterError
 
 __all__ = ["save_encoder_log"]
@@ -112,6 +113,20 @@ def save_encoder_log(
     if problems:
         raise DataFormatError(f"cannot save the DataFrame to {path}", problems)
     names = [c for c in df.columns if not _is_rederived(df, c, meta)]
+    for c in names:  # what the loader would refuse is not written
+        values = df[c].to_numpy()
+        if (
+            parse_column(c).unit != "counts"
+            and values.size
+            and np.abs(values).max() > MAX_ABS_VALUE
+        ):
+            n = int(np.count_nonzero(np.abs(values) > MAX_ABS_VALUE))
+            problems.append(
+                f"column '{c}': {n} value(s) beyond ±{MAX_ABS_VALUE:g}, which the loader "
+                "refuses as no robot measurement"
+            )
+    if problems:
+        raise DataFormatError(f"cannot save the DataFrame to {path}", problems)
 
     try:
         header = dump_header_block(meta) if metadata == "header" else ""
@@ -148,16 +163,22 @@ def save_encoder_log(
         )
     table = pa.table(arrays)
     signature = None
-    if sidecar is not None:  # the sidecar first: a log never names a sidecar not yet on disk
-        atomic_write(sidecar, side, overwrite=overwrite)
-        signature = (metadata, hashlib.sha256(side).hexdigest())
-    with atomic_open(path, "wb", overwrite=overwrite) as fh:
-        fh.write(render_directive(table.num_rows, signature).encode("utf-8"))
-        fh.write(header.encode("utf-8"))
-        fh.write((",".join(arrays) + "\n").encode("utf-8"))
-        pacsv.write_csv(
-            table, fh, write_options=pacsv.WriteOptions(include_header=False, quoting_style="none")
-        )
+    # The log and its sidecar are one output set: both written completely, then given their
+    # names back to back (the sidecar first: a log never names a sidecar not yet on disk), so
+    # a reader finds the old pair or the new one, and a kill leaves no half pair behind.
+    with output_set():
+        if sidecar is not None:
+            atomic_write(sidecar, side, overwrite=overwrite)
+            signature = (metadata, hashlib.sha256(side).hexdigest())
+        with atomic_open(path, "wb", overwrite=overwrite) as fh:
+            fh.write(render_directive(table.num_rows, signature).encode("utf-8"))
+            fh.write(header.encode("utf-8"))
+            fh.write((",".join(arrays) + "\n").encode("utf-8"))
+            pacsv.write_csv(
+                table,
+                fh,
+                write_options=pacsv.WriteOptions(include_header=False, quoting_style="none"),
+            )
     return path
 
 
@@ -168,6 +189,8 @@ def _check_frame(df: pd.DataFrame) -> list[str]:
     t = np.asarray(df.index, dtype=np.float64)
     if not np.all(np.isfinite(t)):
         problems.append("the time index holds NaN or infinite values")
+    elif t.size and np.abs(t).max() > MAX_ABS_VALUE:
+        problems.append(f"the time index holds values beyond ±{MAX_ABS_VALUE:g} s")
     elif t.size > 1 and not np.all(np.diff(t) > 0):
         i = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
         problems.append(f"the time index must increase strictly (row {i}: {t[i]!r} s)")
@@ -196,6 +219,7 @@ def _check_frame(df: pd.DataFrame) -> list[str]:
         elif not np.all(np.isfinite(values)):
             n = int(np.count_nonzero(~np.isfinite(values)))
             problems.append(f"column '{c}': {n} NaN or infinite value(s)")
+
     return problems
 
 

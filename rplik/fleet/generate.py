@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from rplik._atomic import atomic_write
 from rplik.exceptions import ParameterError
 
 __all__ = ["FAULTS", "simulate_fleet"]
@@ -174,5 +175,5 @@ def simulate_fleet(
             }
         )
     manifest = pd.DataFrame(rows)
-    manifest.to_json(folder / "manifest.json", orient="records", indent=1)
+    atomic_write(folder / "manifest.json", manifest.to_json(orient="records", indent=1))
     return manifest

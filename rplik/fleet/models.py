@@ -98,7 +98,10 @@ class ModelSpec:
             from rplik.identification.robot_log import log_from_frame
 
             source = df.attrs.get("rplik", {}).get("source")
-            return (log_from_frame(df, _robot(self.name).n_joints, source=source),)
+            robot = _robot(self.name)
+            return (
+                log_from_frame(df, robot.n_joints, source=source, joint_kinds=robot.joint_kinds),
+            )
         if self.kind is None:
             return rpp_signals(df, cutoff_hz=cutoff)
         return axis_signals(df, int(options.get("joint", 1)), self.kind, cutoff_hz=cutoff)

@@ -208,6 +208,7 @@ def log_from_frame(
     torque: str = "tau",
     reduction: ArrayLike | None = None,
     source: str | None = None,
+    joint_kinds: Sequence[str] | None = None,
 ) -> RobotLog:
     """A :class:`RobotLog` from an encoder-log DataFrame (``rplik.datasets.load_encoder_log``).
 
@@ -224,11 +225,14 @@ def log_from_frame(
         Motor positions ``q_m = reduction @ q`` (needed for ``torque="tau_m"``).
     source : str, optional
         Name for messages (default: the frame's ``attrs["rplik"]["source"]`` or ``"<frame>"``).
+    joint_kinds : sequence of {"R", "P"}, optional
+        The model's joint types (:attr:`SerialManipulator.joint_kinds`): a revolute joint reads
+        ``q{j}_rad``, a prismatic one ``q{j}_m``, and a column in the other unit is refused.
 
     Raises
     ------
     DataFormatError
-        If a column is missing; the message names it.
+        If a column is missing, or in the unit of the other joint type; the message names it.
     """
     src = source or str(df.attrs.get("rplik", {}).get("path", "<frame>"))
     cols = set(df.columns)
@@ -244,6 +248,15 @@ def log_from_frame(
         )
 
     joints = range(1, n_joints + 1)
+    if joint_kinds is not None:
+        for j, kind in zip(joints, joint_kinds, strict=True):
+            want, other = ("rad", "m") if kind == "R" else ("m", "rad")
+            if f"q{j}_{want}" not in cols and f"q{j}_{other}" in cols:
+                raise DataFormatError(
+                    f"{src}: joint {j} of the model is {'revolute' if kind == 'R' else 'prismatic'}"
+                    f" but the log gives q{j}_{other}, a {'length' if other == 'm' else 'angle'}; "
+                    "check the model or the log's columns"
+                )
     q = np.column_stack([df[pick(["q{j}_rad", "q{j}_m"], j)].to_numpy(float) for j in joints])
     if torque == "tau":
         tau = np.column_stack(

@@ -144,7 +144,7 @@ def write_figures(
     if not overwrite:
         check_output_dir(folder, figure_names(result))
     folder.mkdir(parents=True, exist_ok=True)
-    with FigureWriter(workers) as writer:
+    with FigureWriter(workers, overwrite=overwrite) as writer:
         writer.submit(figure_specs(result, folder))
         return writer.close()
 

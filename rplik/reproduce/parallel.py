@@ -17,7 +17,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from rplik.reproduce.render import FigureSpec, render
+from rplik._atomic import atomic_write
+from rplik.reproduce.render import FigureSpec, draw
 
 __all__ = ["FigureWriter", "available_cpus"]
 
@@ -42,19 +43,24 @@ def _start_method() -> str:
     return "spawn" if getattr(parallel, "_is_initialized", False) else "fork"
 
 
-def _timed_render(spec: FigureSpec) -> tuple[Path, float]:
+def _timed_draw(spec: FigureSpec) -> tuple[Path, bytes, float]:
     start = time.perf_counter()
-    path = render(spec)
-    return path, time.perf_counter() - start
+    png = draw(spec)
+    return spec.path, png, time.perf_counter() - start
 
 
 class FigureWriter:
     """Queue figure specs as they become ready; :meth:`close` waits and returns the paths.
 
+    The workers draw; this process writes each PNG (atomically, so inside an
+    :func:`rplik._atomic.output_set` the figures belong to the command's set).
+
     Parameters
     ----------
     workers : int
         Worker processes; 1 draws each figure in this process, in :meth:`submit`.
+    overwrite : bool, default True
+        Replace existing figure files (the command line checked beforehand that it may).
 
     Attributes
     ----------
@@ -70,8 +76,9 @@ class FigureWriter:
     []
     """
 
-    def __init__(self, workers: int = 1) -> None:
+    def __init__(self, workers: int = 1, *, overwrite: bool = True) -> None:
         self.workers = max(1, int(workers))
+        self.overwrite = overwrite
         self.draw_s = 0.0
         self.inline_s = 0.0
         self._done: list[tuple[Path, float]] = []
@@ -90,15 +97,17 @@ class FigureWriter:
         start = time.perf_counter()
         specs = list(specs)
         if self._pool is None:
-            self._done.extend(_timed_render(spec) for spec in specs)
+            for spec in specs:
+                self._write(*_timed_draw(spec))
         elif specs:
-            self._pending.append(self._pool.map_async(_timed_render, specs, chunksize=1))
+            self._pending.append(self._pool.map_async(_timed_draw, specs, chunksize=1))
         self.inline_s += time.perf_counter() - start
 
     def close(self) -> list[Path]:
         """Wait for every figure; return their paths in submission order."""
         for job in self._pending:
-            self._done.extend(job.get())
+            for drawn in job.get():
+                self._write(*drawn)
         self._pending.clear()
         if self._pool is not None:
             self._pool.close()
@@ -106,6 +115,10 @@ class FigureWriter:
             self._pool = None
         self.draw_s = sum(seconds for _, seconds in self._done)
         return [path for path, _ in self._done]
+
+    def _write(self, path: Path, png: bytes, seconds: float) -> None:
+        atomic_write(path, png, overwrite=self.overwrite)
+        self._done.append((path, seconds))
 
     def __enter__(self) -> FigureWriter:
         return self

@@ -6,6 +6,7 @@ the worker processes of :mod:`rplik.reproduce.parallel` import the drawing alone
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -194,8 +195,18 @@ def _template(spec: FigureSpec) -> tuple[Any, Any, list[list[Any]], list[Any], A
     return _TEMPLATES[key]
 
 
-def render(spec: FigureSpec) -> Path:
-    """Draw ``spec`` with matplotlib's Agg canvas (no pyplot state) and write its PNG."""
+def render(spec: FigureSpec, *, overwrite: bool = True) -> Path:
+    """Draw ``spec`` (:func:`draw`) and write its PNG atomically to ``spec.path``.
+
+    ``overwrite`` replaces an existing file (the command line checked beforehand that it may);
+    inside an :func:`rplik._atomic.output_set` the file waits for the rest of the set.
+    """
+    atomic_write(spec.path, draw(spec), overwrite=overwrite)
+    return spec.path
+
+
+def draw(spec: FigureSpec) -> bytes:
+    """The PNG of ``spec``, drawn with matplotlib's Agg canvas (no pyplot state)."""
     if spec.kind == "helix":
         return _draw_helix(spec)
     fig, axes, artists, notes, title = _template(spec)
@@ -214,17 +225,18 @@ def render(spec: FigureSpec) -> Path:
             note.set(x=0.01, y=0.03, ha="left", va="baseline")
         ax.set_ylabel(panel.ylabel, fontsize=9)
     title.set_text(spec.title)
-    _save(fig, spec.path)
-    return spec.path
+    return _png(fig)
 
 
-def _save(fig: Any, path: Path) -> None:
-    """Write the PNG atomically (the caller checked beforehand that it may replace a file)."""
+def _png(fig: Any) -> bytes:
+    """The figure as PNG bytes."""
+    buffer = io.BytesIO()
     png = {"format": "png", "dpi": DPI, "pil_kwargs": {"compress_level": PNG_COMPRESSION}}
-    atomic_write(path, lambda fh: fig.savefig(fh, **png), overwrite=True)
+    fig.savefig(buffer, **png)
+    return buffer.getvalue()
 
 
-def _draw_helix(spec: FigureSpec) -> Path:
+def _draw_helix(spec: FigureSpec) -> bytes:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -241,5 +253,4 @@ def _draw_helix(spec: FigureSpec) -> Path:
     ax.tick_params(labelsize=7)
     ax.legend(loc="upper left", fontsize=8, frameon=False)
     fig.suptitle(spec.title, fontsize=11)
-    _save(fig, spec.path)
-    return spec.path
+    return _png(fig)

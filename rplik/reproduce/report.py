@@ -165,6 +165,16 @@ def format_timing(timing: dict) -> str:
     return "\n".join(lines)
 
 
+#: How :func:`rplik.reproduce.timing.interpreter_start` knew the start, in the report's words.
+_START_UP_FROM = {
+    "process start": "the process's start, read from the operating system",
+    "rplik's import less the process's CPU time": (
+        "the process ran something else before Python, as a shell's last command of an `&&` "
+        "chain does, so it is rplik's first import less the CPU time the process had used"
+    ),
+}
+
+
 def _timing_section(result: ExperimentResult, timing: dict | None) -> list[str]:
     if timing is None:
         return [
@@ -178,8 +188,9 @@ def _timing_section(result: ExperimentResult, timing: dict | None) -> list[str]:
     return [
         "## Wall time",
         "",
-        f"The whole command took {timing['total_s']:.1f} s of wall time, from the process's "
-        "start to the writing of this report; by phase:",
+        f"The whole command took {timing['total_s']:.1f} s of wall time, from the Python "
+        f"interpreter's start ({_START_UP_FROM.get(timing.get('start_up_from'), 'the process start')}) "
+        "to the writing of this report; by phase:",
         "",
         "```",
         format_timing(timing),

@@ -10,6 +10,7 @@ standard-DH table joint ``i``'s frame is DH frame ``i - 1`` moved by joint ``i``
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -18,8 +19,9 @@ import numpy as np
 
 from rplik.exceptions import DataFormatError, ParameterError
 from rplik.robots._pin import require_pinocchio
+from rplik.robots.checks import check_inertial, check_pose, check_urdf, read_model_text
 
-__all__ = ["DH_KEYS", "example_robot_urdf", "model_from_dh", "model_from_urdf"]
+__all__ = ["DH_KEYS", "dh_rows", "example_robot_urdf", "model_from_dh", "model_from_urdf"]
 
 #: Keys of one row of a DH table (``type`` is ``"R"`` or ``"P"``; ``"F"`` marks a fixed row).
 DH_KEYS = ("a", "alpha", "d", "theta", "type")
@@ -39,8 +41,10 @@ _ONE_DOF = {
 def example_robot_urdf(name: str) -> Path:
     """Path of the URDF of a robot shipped by the ``example-robot-data`` package.
 
-    ``name`` is the URDF's stem (``"panda"``, ``"ur5_robot"``, ``"ur10_robot"``, ...);
-    ``"ur5"`` and ``"ur10"`` are accepted for ``"ur5_robot"`` and ``"ur10_robot"``.
+    ``name`` is the URDF's stem (``"panda"``, ``"ur5_robot"``, ``"ur10_robot"``,
+    ``"tiago_no_hand"``, ...); ``"ur5"`` and ``"ur10"`` are accepted for ``"ur5_robot"`` and
+    ``"ur10_robot"``. The package keeps most URDFs in ``<robot>/urdf/`` and some (TIAGo,
+    TALOS, Solo, ...) in ``<robot>/robots/``; both are searched, ``urdf/`` first.
 
     Raises
     ------
@@ -58,18 +62,25 @@ def example_robot_urdf(name: str) -> Path:
         ) from exc
     root = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
     stems = [name, f"{name}_robot"]
-    for stem in stems:
-        hits = sorted(root.glob(f"*/urdf/{stem}.urdf"))
-        if hits:
-            return hits[0]
-    known = sorted(p.stem for p in root.glob("*/urdf/*.urdf"))
+    for folder in ("urdf", "robots"):
+        for stem in stems:
+            hits = sorted(root.glob(f"*/{folder}/{stem}.urdf"))
+            if hits:
+                return hits[0]
+    known = sorted(
+        {p.stem for folder in ("urdf", "robots") for p in root.glob(f"*/{folder}/*.urdf")}
+    )
     raise ParameterError(
         f"{name!r} is neither an existing URDF file nor a robot of example-robot-data. "
         f"Its robots include: {', '.join(known[:40])}."
     )
 
 
-def model_from_urdf(source: str | Path, locked_joints: Mapping[str, float] | None = None):  # type: ignore[no-untyped-def]
+def model_from_urdf(  # type: ignore[no-untyped-def]
+    source: str | Path,
+    locked_joints: Mapping[str, float] | None = None,
+    inertia: str = "error",
+):
     """Pinocchio model of a URDF file (or example-robot-data robot name), fixed base.
 
     Parameters
@@ -79,6 +90,9 @@ def model_from_urdf(source: str | Path, locked_joints: Mapping[str, float] | Non
     locked_joints : mapping of str to float, optional
         Joints to freeze at the given value (rad or m), e.g. a gripper's fingers; their
         links are merged into their parents.
+    inertia : {"error", "warn"}
+        A physically impossible inertia of a moving link: an error, or a warning
+        (:func:`rplik.robots.checks.check_urdf`).
 
     Raises
     ------
@@ -90,18 +104,25 @@ def model_from_urdf(source: str | Path, locked_joints: Mapping[str, float] | Non
     """
     pin = require_pinocchio()
     path = Path(source)
-    if not path.is_file():
+    if not os.path.lexists(path):  # a name of example-robot-data, or a missing file
         if path.suffix.lower() == ".urdf" or len(path.parts) > 1:
             raise DataFormatError(f"The URDF file {str(path)!r} does not exist.")
         path = example_robot_urdf(str(source))
+    text = read_model_text(path, "URDF file")
+    check_urdf(text, path, inertia=inertia)  # before Pinocchio: physics, axes, no entities
     try:
-        model = pin.buildModelFromUrdf(str(path))
+        model = pin.buildModelFromXML(text)  # the bytes checked, not the path read again
     except (ValueError, RuntimeError) as exc:
         raise DataFormatError(f"The file {str(path)!r} is not a valid URDF: {exc}") from exc
     if model.njoints <= 1:
         raise DataFormatError(f"The URDF {str(path)!r} has no movable joint.")
     locked = dict(locked_joints or {})
     if locked:
+        if set(locked) >= set(list(model.names)[1:]):
+            raise ParameterError(
+                f"The lock {','.join(locked)} freezes every joint of {str(path)!r}: nothing is "
+                "left to move. Lock only the joints without a log column (a gripper's fingers)."
+            )
         ids = []
         q0 = pin.neutral(model)
         for jname, value in locked.items():
@@ -175,6 +196,32 @@ def _dh_row(row: Mapping[str, Any] | Sequence[Any], k: int) -> dict[str, Any]:
     return out
 
 
+def dh_rows(table: Sequence[Mapping[str, Any] | Sequence[Any]]) -> list[dict[str, Any]]:
+    """The rows of a DH table as dicts with float ``a, alpha, d, theta`` and ``type`` R/P/F.
+
+    Parameters
+    ----------
+    table : sequence of rows
+        As in :func:`model_from_dh`.
+
+    Returns
+    -------
+    list of dict
+        One dict per row, the row's other keys (``name``, ``qlim``, ...) kept.
+
+    Raises
+    ------
+    ParameterError
+        If a row is malformed (the message names the row).
+
+    Examples
+    --------
+    >>> dh_rows([[0.0, 1.5707963267948966, 0.333, 0.0]])[0]["type"]
+    'R'
+    """
+    return [_dh_row(row, k) for k, row in enumerate(table)]
+
+
 def model_from_dh(  # type: ignore[no-untyped-def]
     table: Sequence[Mapping[str, Any] | Sequence[Any]],
     convention: str = "standard",
@@ -212,7 +259,7 @@ def model_from_dh(  # type: ignore[no-untyped-def]
             f"The 'convention' parameter of from_dh must be 'standard' or 'modified'. "
             f"Got {convention!r} instead."
         )
-    rows = [_dh_row(row, k) for k, row in enumerate(table)]
+    rows = dh_rows(table)
     moving = [r for r in rows if r["type"] != "F"]
     if not moving:
         raise ParameterError("The DH table has no revolute or prismatic row.")
@@ -221,9 +268,11 @@ def model_from_dh(  # type: ignore[no-untyped-def]
             f"The 'links' argument must give one link per moving DH row ({len(moving)}). "
             f"Got {len(links)}."
         )
+    if not math.isfinite(float(gravity)):
+        raise ParameterError(f"The gravity of the DH model must be finite. Got {gravity!r}.")
     model = pin.Model()
     model.gravity = pin.Motion(np.array([0, 0, -float(gravity), 0, 0, 0]))
-    base_m = np.eye(4) if base is None else np.asarray(base, dtype=float)
+    base_m = np.eye(4) if base is None else check_pose(base, "the DH model's base")
     placement = _se3(pin, base_m[:3, :3], base_m[:3, 3])  # next joint frame in the parent's
     parent = 0
     k_link = 0
@@ -274,6 +323,12 @@ def _inertia(pin, link: Any, k: int):  # type: ignore[no-untyped-def]
         raise ParameterError(
             f"Link {k + 1} must give 'mass' (kg), 'com' (3, m) and 'inertia' (3x3, kg·m²): {exc}"
         ) from exc
-    if mass < 0:
-        raise ParameterError(f"Link {k + 1} has a negative mass {mass!r} kg.")
+    if not np.all(np.isfinite(com)):
+        raise ParameterError(
+            f"Link {k + 1} has a centre of mass that is not finite: {com.tolist()}."
+        )
+    try:
+        check_inertial(mass, inertia, f"link {k + 1} of the DH table")
+    except DataFormatError as exc:
+        raise ParameterError(str(exc)) from None
     return pin.Inertia(mass, com, 0.5 * (inertia + inertia.T))

@@ -83,6 +83,18 @@ class SerialManipulator:
     name : str
         A label.
 
+    Attributes
+    ----------
+    urdf_path : pathlib.Path or None
+        The URDF file the model was read from (:meth:`from_urdf`), else None.
+    locked_joints : dict of str to float
+        The joints :meth:`from_urdf` froze, with their values (rad or m); empty otherwise.
+    dh_table : tuple of dict or None
+        The DH rows :meth:`from_dh` built the model from (keys ``a, alpha, d, theta, type``
+        and the row's others), else None; :mod:`rplik.calibration` calibrates these numbers.
+    dh_convention : str or None
+        ``"standard"`` or ``"modified"`` for a model from :meth:`from_dh`, else None.
+
     Notes
     -----
     Parameters of link ``j`` are ``XX, XY, XZ, YY, YZ, ZZ`` (inertia about the origin of
@@ -136,6 +148,10 @@ class SerialManipulator:
         self._drive_p = as_finite_array(dp, "drive_parameters", (nd,), "SerialManipulator")
         self._tool = model.getFrameId("tool") if model.existFrame("tool") else len(model.frames) - 1
         self._base: Any = None
+        self.urdf_path: Path | None = None
+        self.locked_joints: dict[str, float] = {}
+        self.dh_table: tuple[dict[str, Any], ...] | None = None
+        self.dh_convention: str | None = None
         # Pinocchio's per-link order m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz -> rplik's.
         order = np.array([4, 5, 7, 6, 8, 9, 1, 2, 3, 0])
         self._from_pin = np.concatenate([10 * j + order for j in range(nj)])
@@ -147,21 +163,27 @@ class SerialManipulator:
         source: str | Path,
         *,
         locked_joints: Mapping[str, float] | None = None,
+        inertia: str = "error",
         **kwargs: Any,
     ) -> SerialManipulator:
         """A robot from a URDF file or an ``example-robot-data`` name (e.g. ``"panda"``).
 
         ``locked_joints`` freezes joints (e.g. ``{"panda_finger_joint1": 0.0, ...}``);
-        other keyword arguments go to :class:`SerialManipulator`.
+        ``inertia="warn"`` accepts a moving link whose nominal inertia is physically
+        impossible with a warning (:func:`rplik.robots.checks.check_urdf`); other keyword
+        arguments go to :class:`SerialManipulator`.
 
         Raises
         ------
         DataFormatError
             If the file does not exist or does not parse (the message names the file).
         """
-        model, path = build.model_from_urdf(source, locked_joints)
+        model, path = build.model_from_urdf(source, locked_joints, inertia)
         kwargs.setdefault("name", Path(path).stem)
-        return cls(model, **kwargs)
+        robot = cls(model, **kwargs)
+        robot.urdf_path = Path(path)
+        robot.locked_joints = {str(k): float(v) for k, v in (locked_joints or {}).items()}
+        return robot
 
     @classmethod
     def from_dh(
@@ -178,7 +200,10 @@ class SerialManipulator:
         model = build.model_from_dh(
             table, convention, links, None if base is None else np.asarray(base), g
         )
-        return cls(model, **kwargs)
+        robot = cls(model, **kwargs)
+        robot.dh_table = tuple(build.dh_rows(table))
+        robot.dh_convention = convention
+        return robot
 
     # --------------------------------------------------------------- basics
     def __repr__(self) -> str:
@@ -196,6 +221,16 @@ class SerialManipulator:
     def joint_names(self) -> tuple[str, ...]:
         """Joint names, base to tip."""
         return tuple(self.model.names[j] for j in range(1, self.model.njoints))
+
+    @property
+    def joint_kinds(self) -> tuple[str, ...]:
+        """``"R"`` (revolute, rad) or ``"P"`` (prismatic, m) per joint, base to tip."""
+        return tuple("R" if r else "P" for r in self.chain.revolute)
+
+    @property
+    def tool_frame_id(self) -> int:
+        """Index of the tool frame in ``model.frames`` (the frame :meth:`pose` reports)."""
+        return int(self._tool)
 
     @property
     def joint_limits(self) -> NDArray[np.float64]:

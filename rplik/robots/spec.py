@@ -1,8 +1,11 @@
 """Robot models named on the command line: ``urdf:FILE`` or ``dh:FILE.yaml``.
 
 * ``urdf:FILE`` -- a URDF file or an example-robot-data name (``urdf:panda``);
-  ``urdf:FILE?lock=J1,J2`` freezes joints at 0 (the Panda's fingers).
-* ``dh:FILE.yaml`` -- a DH table in YAML (read with ``yaml.safe_load``)::
+  ``urdf:FILE?lock=J1,J2`` freezes joints at 0 (the Panda's fingers); ``&inertia=warn`` (or
+  ``?inertia=warn``) accepts a moving link whose nominal inertia is physically impossible, with
+  a warning, where the work does not use it.
+* ``dh:FILE.yaml`` -- a DH table in YAML (read by :func:`rplik._strict.strict_yaml`: a safe
+  loader without aliases or duplicate keys, from a regular file of bounded size)::
 
       convention: modified        # or standard
       gravity: 9.81               # m/s², along -z of the base (optional)
@@ -33,8 +36,12 @@ def is_robot_spec(text: str) -> bool:
     return text.startswith(("urdf:", "dh:"))
 
 
-def load_model_spec(text: str) -> Any:
+def load_model_spec(text: str, *, inertia: str = "error") -> Any:
     """The :class:`SerialManipulator` a ``urdf:`` or ``dh:`` spec names.
+
+    ``inertia`` is what a physically impossible nominal inertia of a moving URDF link is by
+    default (``"error"``; ``"warn"`` for work that does not use the inertials, such as
+    geometric calibration); an ``inertia=`` option in ``text`` overrides it.
 
     Raises
     ------
@@ -49,30 +56,37 @@ def load_model_spec(text: str) -> Any:
         body = text[len("urdf:") :]
         path, _, query = body.partition("?")
         locked: dict[str, float] = {}
-        if query:
-            key, _, value = query.partition("=")
-            if key != "lock" or not value:
-                raise ParameterError(f"Unknown option {query!r} in {text!r}; use ?lock=J1,J2.")
-            locked = {name: 0.0 for name in value.split(",") if name}
-        return SerialManipulator.from_urdf(path, locked_joints=locked or None)
+        for option in query.split("&") if query else []:
+            key, _, value = option.partition("=")
+            if key == "lock" and value:
+                locked = {name: 0.0 for name in value.split(",") if name}
+            elif key == "inertia" and value in ("error", "warn"):
+                inertia = value
+            else:
+                raise ParameterError(
+                    f"Unknown option {option!r} in {text!r}; the options are ?lock=J1,J2 and "
+                    "&inertia=warn (accept impossible nominal inertias with a warning)."
+                )
+        return SerialManipulator.from_urdf(path, locked_joints=locked or None, inertia=inertia)
     if text.startswith("dh:"):
         return _from_yaml(Path(text[len("dh:") :]))
     raise ParameterError(f"A robot model is 'urdf:FILE' or 'dh:FILE.yaml'. Got {text!r}.")
 
 
 def _from_yaml(path: Path) -> Any:
-    import yaml
-
+    from rplik._strict import StrictInputError, strict_yaml
+    from rplik.robots.checks import read_model_text
     from rplik.robots.model import SerialManipulator
 
+    text = read_model_text(path, "DH model file")
     try:
-        spec = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise DataFormatError(f"Cannot read the DH model file {str(path)!r}: {exc}") from exc
-    except yaml.YAMLError as exc:
-        raise DataFormatError(f"The DH model file {str(path)!r} is not valid YAML: {exc}") from exc
-    if not isinstance(spec, dict) or "joints" not in spec:
-        raise DataFormatError(f"The DH model file {str(path)!r} needs a 'joints' list.")
+        spec = strict_yaml(text, str(path))
+    except StrictInputError as exc:
+        raise DataFormatError(f"The DH model file {exc}") from None
+    if not isinstance(spec, dict) or not isinstance(spec.get("joints"), list):
+        raise DataFormatError(
+            f"The DH model file {str(path)!r} needs a 'joints' list (one row per joint)."
+        )
     unknown = set(spec) - _DH_KEYS
     if unknown:
         raise DataFormatError(

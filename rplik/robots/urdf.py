@@ -16,16 +16,19 @@ from typing import Any
 
 import numpy as np
 
+from rplik._atomic import atomic_write
 from rplik.robots._pin import require_pinocchio
 
-__all__ = ["write_urdf"]
+__all__ = ["urdf_element", "write_urdf"]
 
 
 def _fmt(values: Any) -> str:
     return " ".join(f"{float(v):.17g}" for v in np.ravel(values))
 
 
-def write_urdf(robot: Any, path: str | Path, name: str | None = None) -> Path:
+def write_urdf(
+    robot: Any, path: str | Path, name: str | None = None, *, overwrite: bool = False
+) -> Path:
     """Write ``robot`` with its current inertial parameters to ``path`` (returns the path).
 
     Parameters
@@ -36,6 +39,29 @@ def write_urdf(robot: Any, path: str | Path, name: str | None = None) -> Path:
         Output ``.urdf`` file.
     name : str, optional
         The URDF robot name (default the model's name or ``"robot"``).
+    overwrite : bool, default False
+        Replace an existing file (written atomically either way: :mod:`rplik._atomic`).
+    """
+    root = urdf_element(robot, name)
+    return atomic_write(
+        Path(path), ET.tostring(root, encoding="unicode") + "\n", overwrite=overwrite
+    )
+
+
+def urdf_element(robot: Any, name: str | None = None) -> ET.Element:
+    """The ``<robot>`` element :func:`write_urdf` writes (to add links to before writing).
+
+    Parameters
+    ----------
+    robot : SerialManipulator
+        The model.
+    name : str, optional
+        The URDF robot name (default the model's name or ``"robot"``).
+
+    Returns
+    -------
+    xml.etree.ElementTree.Element
+        Indented; the tool frame is the link ``tool``.
     """
     pin = require_pinocchio()
     model = robot.model
@@ -95,7 +121,7 @@ def write_urdf(robot: Any, path: str | Path, name: str | None = None) -> Path:
             effort=f"{min(float(robot.effort_limits[k]), 1e9):.17g}",
             velocity=f"{min(float(robot.velocity_limits[k]), 1e9):.17g}",
         )
-    tool = model.frames[robot._tool]
+    tool = model.frames[robot.tool_frame_id]
     ET.SubElement(root, "link", name="tool")
     fixed = ET.SubElement(root, "joint", name="tool_joint", type="fixed")
     ET.SubElement(
@@ -107,6 +133,4 @@ def write_urdf(robot: Any, path: str | Path, name: str | None = None) -> Path:
     ET.SubElement(fixed, "parent", link=links[tool.parentJoint])
     ET.SubElement(fixed, "child", link="tool")
     ET.indent(root)
-    out = Path(path)
-    out.write_text(ET.tostring(root, encoding="unicode") + "\n", encoding="utf-8")
-    return out
+    return root

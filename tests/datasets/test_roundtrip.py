@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from rplik.datasets import load_encoder_log, save_encoder_log
+from rplik.datasets.validation import MAX_ABS_VALUE
 
 FLOAT_COLUMNS = [
     "q1_rad",
@@ -26,6 +27,8 @@ FLOAT_COLUMNS = [
     "u3_V",
 ]
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+# A log's values: any float up to the magnitude a robot log may hold (MAX_ABS_VALUE, 1e15).
+sample = st.floats(-MAX_ABS_VALUE, MAX_ABS_VALUE, allow_nan=False, width=64)
 # Letters, digits, punctuation, spaces, and YAML's other line breaks (U+0085, U+2028, U+2029).
 text = st.text(
     st.characters(categories=["L", "N", "P", "Zs", "Zl", "Zp"], include_characters="\x85\t"),
@@ -49,7 +52,7 @@ meta_values = st.recursive(
 @st.composite
 def logs(draw):
     n = draw(st.integers(1, 40))
-    t = np.sort(np.array(draw(st.lists(finite, min_size=n, max_size=n, unique=True))))
+    t = np.sort(np.array(draw(st.lists(sample, min_size=n, max_size=n, unique=True))))
     t = t + 0.0  # normalise -0.0 so sorting and uniqueness agree
     if np.unique(t).size != n:
         t = np.arange(n) * 0.001
@@ -57,9 +60,9 @@ def logs(draw):
     cols = {}
     for c in names:
         if draw(st.booleans()):
-            cols[c] = draw(hnp.arrays(np.float64, n, elements=finite))
+            cols[c] = draw(hnp.arrays(np.float64, n, elements=sample))
         else:  # float32 columns load back as float64 with the same values (stated)
-            f32 = st.floats(allow_nan=False, allow_infinity=False, width=32)
+            f32 = st.floats(-999999986991104.0, 999999986991104.0, allow_nan=False, width=32)
             cols[c] = draw(hnp.arrays(np.float32, n, elements=f32))
     if draw(st.booleans()):
         dtype = draw(st.sampled_from([np.int64, np.int32]))

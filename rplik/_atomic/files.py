@@ -1,4 +1,4 @@
-"""Atomic, no-clobber file writes: every file rplik writes goes through here.
+"""Atomic, no-clobber writes of single files (:mod:`rplik._atomic` re-exports them).
 
 A write goes to a temporary file in the target's folder, is flushed and ``fsync``-ed, and then
 takes the target's name in one step (:func:`os.replace`, or :func:`os.link` when the target must
@@ -7,7 +7,11 @@ the complete new one, never a partial file. The target itself is never opened, s
 planted at the target's name is replaced, not followed. An existing target (a file, a directory
 or a symlink, even a dangling one) is refused unless ``overwrite=True``.
 
-This module imports only the standard library and :mod:`rplik.exceptions`, so every layer (the
+Inside an :func:`rplik._atomic.output_set` block a finished file is not published at once: it
+waits, complete and fsync-ed under its temporary name, and the set publishes all of its files
+together when the block ends (:mod:`rplik._atomic.sets`).
+
+This package imports only the standard library and :mod:`rplik.exceptions`, so every layer (the
 pure-I/O :mod:`rplik.datasets` included) may use it.
 
 Examples
@@ -28,6 +32,7 @@ refused: True
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import errno
 import os
 import stat
@@ -36,18 +41,26 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
+from rplik._atomic._fs import _alive, _exists, _fsync_folder
+from rplik._atomic.journal import recover_interrupted
 from rplik.exceptions import OutputError, OutputExistsError
 
-__all__ = ["atomic_open", "atomic_write", "check_output_dir", "check_output_file"]
+#: The output set whose block is running in this context (rplik._atomic.sets), or None.
+_CURRENT: contextvars.ContextVar[Any] = contextvars.ContextVar("rplik_output_set", default=None)
 
 
-def _exists(path: Path) -> bool:
-    """Whether anything (a dangling symlink included) has this name."""
-    try:
-        os.lstat(path)
-    except (FileNotFoundError, NotADirectoryError):
-        return False
-    return True
+def current_set() -> Any:
+    """The :class:`~rplik._atomic.sets.OutputSet` whose block runs in this context, or None."""
+    return _CURRENT.get()
+
+
+__all__ = [
+    "atomic_open",
+    "atomic_write",
+    "check_output_dir",
+    "check_output_file",
+    "clean_stale_temps",
+]
 
 
 def _refuse_existing(path: Path, flag: str) -> None:
@@ -183,8 +196,11 @@ def atomic_open(
     path = Path(path)
     check_output_file(path, overwrite=overwrite)
     folder = path.parent if str(path.parent) else Path(".")
+    for where in (folder, folder.parent):  # a killed set's journal first: it needs its temps
+        recover_interrupted(where)
+    clean_stale_temps(path)
     try:
-        fd, tmp_name = tempfile.mkstemp(dir=folder, prefix=f".{path.name}.", suffix=".tmp")
+        fd, tmp_name = tempfile.mkstemp(dir=folder, prefix=_temp_prefix(path), suffix=_TEMP_SUFFIX)
     except OSError as exc:
         raise OutputError(f"{path}: cannot create a file in {folder}: {exc.strerror}") from None
     tmp = Path(tmp_name)
@@ -205,7 +221,11 @@ def atomic_open(
             yield _opened(handle, path)
             handle.flush()
             os.fsync(handle.fileno())
-        _publish(tmp, path, overwrite)
+        group = current_set()
+        if group is None:
+            _publish(tmp, path, overwrite)
+        else:  # published with the rest of the set when its block ends
+            group.add(tmp, path, overwrite)
         done = True
     except OSError as exc:
         if isinstance(exc, OutputError):
@@ -218,12 +238,73 @@ def atomic_open(
                 tmp.unlink()
 
 
+_TEMP_SUFFIX = ".tmp"
+
+
+def _temp_prefix(path: Path) -> str:
+    """``.<name>.<pid>.``: a temporary file names its target and the process writing it."""
+    return f".{path.name}.{os.getpid()}."
+
+
+def clean_stale_temps(path: str | Path) -> list[Path]:
+    """Remove the temporary files a killed writer of ``path`` left beside it.
+
+    A temporary file of :func:`atomic_open` is named ``.<name>.<pid>.<random>.tmp``; one whose
+    process no longer exists can never be published and is removed. Those of running processes
+    (another writer at work) are kept. On systems without POSIX process signals nothing is
+    removed.
+
+    Parameters
+    ----------
+    path : str or Path
+        The target whose leftovers are removed.
+
+    Returns
+    -------
+    list of Path
+        The files removed.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / ".log.csv.999999999.x1.tmp").write_bytes(b"half a log")
+    >>> [p.name for p in clean_stale_temps(folder / "log.csv")]
+    ['.log.csv.999999999.x1.tmp']
+    """
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if os.name != "posix":
+        return []
+    head = f".{path.name}."
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return []
+    for entry in entries:
+        name = entry.name
+        if not (name.startswith(head) and name.endswith(_TEMP_SUFFIX)):
+            continue
+        pid = name[len(head) :].split(".", 1)[0]
+        if not pid.isdigit() or int(pid) == os.getpid() or _alive(int(pid)):
+            continue
+        try:
+            if entry.is_file(follow_symlinks=False) or entry.is_symlink():
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+        except OSError:
+            continue
+    return removed
+
+
 def _opened(handle: IO[Any], path: Path) -> IO[Any]:
     """Hook for tests (they swap it to simulate a full device); returns ``handle``."""
     return handle
 
 
 def _publish(tmp: Path, path: Path, overwrite: bool) -> None:
+    """Give ``tmp`` the name ``path``: replaced, or linked exclusively without ``overwrite``."""
     if overwrite:
         os.replace(tmp, path)  # replaces a symlink itself, never its target
     else:
@@ -240,19 +321,6 @@ def _publish(tmp: Path, path: Path, overwrite: bool) -> None:
         else:
             tmp.unlink()
     _fsync_folder(path.parent if str(path.parent) else Path("."))
-
-
-def _fsync_folder(folder: Path) -> None:
-    """Make the rename durable (best effort: not every platform can open a folder)."""
-    try:
-        fd = os.open(folder, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
-    except OSError:
-        return
-    try:
-        with contextlib.suppress(OSError):
-            os.fsync(fd)
-    finally:
-        os.close(fd)
 
 
 def atomic_write(
