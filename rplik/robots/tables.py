@@ -7,6 +7,10 @@
   github.com/JonasWeigand/Robot_Identification (Weigand et al. 2021).
 * The RPP cylindrical arm of the RLSPSO paper, standard DH, from a
   :class:`rplik.CylindricalManipulator`.
+* Universal Robots UR10e, standard DH: Universal Robots' published table ("DH parameters for
+  calculations of kinematics and dynamics", the e-Series UR10e row), the same numbers as the
+  joint origins of ``examples/ur10/data/robot.urdf`` in github.com/thanhndv212/figaroh-examples
+  (the robot of the shared UR10 calibration data).
 """
 
 from __future__ import annotations
@@ -15,7 +19,26 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["KR300_BASE", "KR300_GEAR_RATIOS", "kr300_dh", "panda_dh", "rpp_dh", "tx40_mdh"]
+__all__ = [
+    "KR300_BASE",
+    "KR300_GEAR_RATIOS",
+    "UR_JOINT_NAMES",
+    "kr300_dh",
+    "panda_dh",
+    "rpp_dh",
+    "tx40_mdh",
+    "ur10e_dh",
+]
+
+#: The joint names of Universal Robots' URDFs (example-robot-data's ``ur10``, FIGAROH's data).
+UR_JOINT_NAMES = (
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
+)
 
 
 def panda_dh() -> list[dict[str, Any]]:
@@ -133,4 +156,30 @@ def tx40_mdh() -> list[dict[str, Any]]:
             "qlim": list(lim),
         }
         for k, (a, al, d, th, lim) in enumerate(rows)
+    ]
+
+
+def ur10e_dh() -> list[dict[str, Any]]:
+    """The UR10e's standard DH table (six revolute rows named as in UR's URDFs).
+
+    ``d1 = 0.1807``, ``a2 = -0.6127``, ``a3 = -0.57155``, ``d4 = 0.17415``, ``d5 = 0.11985``,
+    ``d6 = 0.11655`` (m), ``alpha1 = alpha4 = pi/2``, ``alpha5 = -pi/2`` (rad); the zero
+    configuration is the controller's. Example-robot-data's ``ur10`` is the earlier CB-series
+    UR10 (``d1 = 0.1273``, ``a2 = -0.612``, ``a3 = -0.5723``, ``d4 = 0.163941``,
+    ``d5 = 0.1157``, ``d6 = 0.0922``).
+
+    Examples
+    --------
+    >>> from rplik.robots import SerialManipulator
+    >>> ur10e = SerialManipulator.from_dh(ur10e_dh())
+    >>> [round(float(v), 5) for v in ur10e.fkine([0.0] * 6)]  # arm stretched along -x, m
+    [-1.18425, -0.2907, 0.06085]
+    """
+    h = np.pi / 2
+    a = (0.0, -0.6127, -0.57155, 0.0, 0.0, 0.0)
+    alpha = (h, 0.0, 0.0, h, -h, 0.0)
+    d = (0.1807, 0.0, 0.0, 0.17415, 0.11985, 0.11655)
+    return [
+        {"a": a[k], "alpha": alpha[k], "d": d[k], "theta": 0.0, "type": "R", "name": n}
+        for k, n in enumerate(UR_JOINT_NAMES)
     ]
