@@ -11,6 +11,7 @@ Python user would expect, so ``except ValueError`` keeps working::
 from __future__ import annotations
 
 __all__ = [
+    "CommissioningError",
     "ConvergenceError",
     "DataFormatError",
     "DataFormatWarning",
@@ -22,6 +23,7 @@ __all__ = [
     "RplikWarning",
     "ShapeError",
     "SimulationError",
+    "StabilityWarning",
     "WorkspaceError",
 ]
 
@@ -121,6 +123,34 @@ class DataFormatError(RplikError, ValueError):
         super().__init__(text)
 
 
+class CommissioningError(DataFormatError):
+    """A commissioning test log cannot give what is asked of it.
+
+    A signal is missing, the test is too short to excite a parameter, or a current exceeds the
+    motor's rating. The message names the test and the signal; so do the attributes.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and what to do.
+    test : str
+        The test (``"dc_injection"``, ``"coast_down"``, ...).
+    signal : str
+        The log column (``"ia1_A"``, ``"qm1_rad"``, ...).
+
+    Examples
+    --------
+    >>> err = CommissioningError("too short", test="coast_down", signal="qm1_rad")
+    >>> err.test, err.signal, isinstance(err, ValueError)
+    ('coast_down', 'qm1_rad', True)
+    """
+
+    def __init__(self, message: str, *, test: str, signal: str) -> None:
+        self.test = test
+        self.signal = signal
+        super().__init__(message)
+
+
 class OutputError(RplikError, OSError):
     """An output file cannot be written (missing or read-only folder, full device, ...).
 
@@ -195,4 +225,17 @@ class DataFormatWarning(RplikWarning):
     ...     warnings.warn("irregular sampling: rows kept as recorded", DataFormatWarning)
     >>> caught[0].category.__name__
     'DataFormatWarning'
+    """
+
+
+class StabilityWarning(RplikWarning):
+    """An estimated denominator is unstable: a simulation diverges, or it was projected back.
+
+    The message names the model's orders, the polynomial and (for a recursive estimator) the
+    sample.
+
+    Examples
+    --------
+    >>> issubclass(StabilityWarning, RplikWarning)
+    True
     """

@@ -1,5 +1,6 @@
 """Joint-space control of the arm: plant with drive trains, computed torque, PD/PID, the loop,
-estimators as python-control blocks and adaptive computed torque.
+estimators as python-control blocks (the arm's parameters, a motor's rotor time constant) and
+adaptive computed torque.
 
 Named ``ctrl`` so that it never shadows the ``control`` (python-control) package.
 """
@@ -18,6 +19,8 @@ from rplik.ctrl.plant import (
     joint_accelerations,
     vector_signals,
 )
+from rplik.ctrl.reference import ReferenceSpline
+from rplik.ctrl.rotor_time_constant import RotorTimeConstantRegressor, rotor_time_constant_block
 
 __all__ = [
     "AdaptiveComputedTorque",
@@ -25,6 +28,8 @@ __all__ = [
     "JointDrives",
     "PidGains",
     "PlantModel",
+    "ReferenceSpline",
+    "RotorTimeConstantRegressor",
     "SlotineLi",
     "ThresholdDetector",
     "arm_plant",
@@ -37,5 +42,6 @@ __all__ = [
     "joint_accelerations",
     "motor_torques",
     "pid_controller",
+    "rotor_time_constant_block",
     "vector_signals",
 ]

@@ -13,7 +13,13 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 from rplik.drives.drivetrain import DriveTrain, joint_effort, motor_torque
-from rplik.drives.params import InductionMotorParams, RatedData, list_motors, load_motor
+from rplik.drives.params import (
+    InductionMotorParams,
+    RatedData,
+    list_motors,
+    load_motor,
+    resistances_at,
+)
 from rplik.drives.transmission import Transmission, default_transmissions, effective_efficiency
 
 if TYPE_CHECKING:
@@ -98,6 +104,7 @@ __all__ = [
     "rated_flux",
     "reduced_speed_drive",
     "reduced_torque_drive",
+    "resistances_at",
     "torque_lag_held",
     "torque_lag_rate",
 ]

@@ -141,6 +141,7 @@ def foc_controller(
     tuning: FocTuning | None = None,
     *,
     mode: str = "torque",
+    rotor_resistance_input: bool = False,
     name: str = "foc",
 ) -> control.NonlinearIOSystem:
     """The field-oriented controller as a :func:`control.nlsys`.
@@ -154,13 +155,19 @@ def foc_controller(
     mode : {"torque", "speed"}
         ``"torque"``: the command input is ``T_ref`` (N·m); ``"speed"``: ``omega_ref`` (rad/s)
         through a PI speed loop.
+    rotor_resistance_input : bool, optional
+        With True the rotor resistance the controller assumes is a last input ``Rr_hat``
+        (ohm), e.g. from an online estimator (:func:`rplik.ctrl.rotor_time_constant_block`):
+        it replaces ``params.Rr`` in the flux observer, the slip and the decoupling voltage;
+        the current PI gains stay those designed for ``params``.
     name : str, optional
         System name.
 
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs ``T_ref`` or ``omega_ref``, ``i_sd, i_sq`` (A), ``omega_m`` (rad/s);
+        Inputs ``T_ref`` or ``omega_ref``, ``i_sd, i_sq`` (A), ``omega_m`` (rad/s)
+        [, ``Rr_hat`` (ohm)];
         outputs ``v_sd, v_sq`` (V, limited), ``w_frame`` (rad/s), ``T_cmd`` (N·m, limited);
         states ``psi_hat`` (Wb), ``xi_d, xi_q`` (A·s) [, ``xi_w`` (rad)]. Parameters
         ``motor`` and ``tuning`` (default: the arguments) may be overridden in
@@ -181,7 +188,7 @@ def foc_controller(
     def laws(params, tuning):  # type: ignore[no-untyped-def]
         """The controller's equations for one machine and tuning."""
         g = tuning.gains(params)
-        p, rr, lr, lm = params.pole_pairs, params.Rr, params.Lr, params.Lm
+        p, lr, lm = params.pole_pairs, params.Lr, params.Lm
         sig_ls = params.sigma * params.Ls
         kp, ki, psi_ref = g["kp_i"], g["ki_i"], g["psi_ref"]
         k_flux = 1.5 * p * lm / lr
@@ -199,6 +206,7 @@ def foc_controller(
         aw_w = tuning.speed_bandwidth / g["ki_w"] if tuning.anti_windup else 0.0
 
         def parts(x, u):
+            rr = u[4] if rotor_resistance_input else params.Rr
             psi = max(x[0], 1e-3 * psi_ref)
             t_free = g["kp_w"] * (u[0] - u[3]) + g["ki_w"] * x[3] if speed else u[0]
             i_q_free = t_free / (k_flux * psi)
@@ -214,6 +222,7 @@ def foc_controller(
 
         def rates(x, u):
             _, t_free, t_cmd, e_d, e_q, _, v_d, v_q, scale = parts(x, u)
+            rr = u[4] if rotor_resistance_input else params.Rr
             d = [
                 rr / lr * (lm * u[1] - x[0]),
                 e_d + aw_i * (scale - 1.0) * v_d,
@@ -252,7 +261,8 @@ def foc_controller(
     return control.nlsys(
         updfcn,
         outfcn,
-        inputs=["omega_ref" if speed else "T_ref", "i_sd", "i_sq", "omega_m"],
+        inputs=["omega_ref" if speed else "T_ref", "i_sd", "i_sq", "omega_m"]
+        + (["Rr_hat"] if rotor_resistance_input else []),
         outputs=["v_sd", "v_sq", "w_frame", "T_cmd"],
         states=states,
         params={"motor": params, "tuning": tuning},

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import check_positive
-from rplik.drives.params import InductionMotorParams
+from rplik.drives.params import InductionMotorParams, resistances_at
 from rplik.exceptions import ParameterError
 
 __all__ = [
@@ -135,8 +135,11 @@ def electrical_power(v_s: ArrayLike, i_s: ArrayLike) -> NDArray[np.float64]:
     return 1.5 * np.sum(np.asarray(v_s, float) * np.asarray(i_s, float), axis=-1)
 
 
-def _motor_rhs(params: InductionMotorParams, x, u, omega_m, mechanical: bool):
-    rs, rr, p = params.Rs, params.Rr, params.pole_pairs
+def _motor_rhs(params: InductionMotorParams, x, u, omega_m, mechanical: bool, rs=None, rr=None):
+    """The dq model's rates; ``rs``, ``rr`` (ohm) replace the record's resistances if given."""
+    rs = params.Rs if rs is None else rs
+    rr = params.Rr if rr is None else rr
+    p = params.pole_pairs
     i_s, i_r = currents_from_fluxes(params, x[:4])
     v_sd, v_sq, w = u[0], u[1], u[2]
     psd, psq, prd, prq = x[0], x[1], x[2], x[3]
@@ -154,7 +157,11 @@ def _motor_rhs(params: InductionMotorParams, x, u, omega_m, mechanical: bool):
 
 
 def induction_motor(
-    params: InductionMotorParams, *, mechanical: bool = True, name: str = "motor"
+    params: InductionMotorParams,
+    *,
+    mechanical: bool = True,
+    temperature_input: bool = False,
+    name: str = "motor",
 ) -> control.NonlinearIOSystem:
     """The dq induction machine as a :func:`control.nlsys`.
 
@@ -167,6 +174,10 @@ def induction_motor(
         ``J dω/dt = T_e - tau_load - B ω``; inputs ``v_sd, v_sq, w_frame, tau_load``.
         With False the speed is an input (the rotor is part of a larger mechanism, e.g. a
         manipulator joint): inputs ``v_sd, v_sq, w_frame, omega_m``, states the four fluxes.
+    temperature_input : bool, optional
+        With True the winding temperature is a last input ``T_C`` (degC) and the resistances
+        follow it by :func:`rplik.drives.params.resistances_at` (a record with temperature
+        data only, e.g. ``"Imc112M04"``): the machine heats or cools during a run.
     name : str, optional
         System name.
 
@@ -194,6 +205,12 @@ def induction_motor(
     True
     """
     params = _check_params(params, "induction_motor")
+    if temperature_input:
+        resistances_at(params, 20.0)  # refuses a record without temperature data
+    thermal = ["T_C"] if temperature_input else []
+
+    def resistances(m, u):  # type: ignore[no-untyped-def]
+        return resistances_at(m, u[-1]) if temperature_input else (None, None)
 
     checked = [params]  # the last 'motor' params seen, checked
 
@@ -211,7 +228,8 @@ def induction_motor(
     if mechanical:
 
         def updfcn(t, x, u, prm):
-            return _motor_rhs(motor(prm), x, u, x[4], True)
+            m = motor(prm)
+            return _motor_rhs(m, x, u, x[4], True, *resistances(m, u))
 
         def outfcn(t, x, u, prm):
             return outputs(motor(prm), x, u, x[4])
@@ -219,7 +237,7 @@ def induction_motor(
         return control.nlsys(
             updfcn,
             outfcn,
-            inputs=list(MOTOR_INPUTS),
+            inputs=[*MOTOR_INPUTS, *thermal],
             outputs=list(MOTOR_OUTPUTS),
             states=list(MOTOR_STATES),
             params={"motor": params},
@@ -227,7 +245,8 @@ def induction_motor(
         )
 
     def updfcn_e(t, x, u, prm):
-        return _motor_rhs(motor(prm), x, u, u[3], False)
+        m = motor(prm)
+        return _motor_rhs(m, x, u, u[3], False, *resistances(m, u))
 
     def outfcn_e(t, x, u, prm):
         return outputs(motor(prm), x, u, u[3])
@@ -235,7 +254,7 @@ def induction_motor(
     return control.nlsys(
         updfcn_e,
         outfcn_e,
-        inputs=["v_sd", "v_sq", "w_frame", "omega_m"],
+        inputs=["v_sd", "v_sq", "w_frame", "omega_m", *thermal],
         outputs=list(MOTOR_OUTPUTS),
         states=list(MOTOR_STATES[:4]),
         params={"motor": params},

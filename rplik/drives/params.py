@@ -26,7 +26,7 @@ from typing import Any
 from rplik._validation import check_choice, check_in_interval, check_int, check_positive
 from rplik.exceptions import ParameterError
 
-__all__ = ["InductionMotorParams", "RatedData", "list_motors", "load_motor"]
+__all__ = ["InductionMotorParams", "RatedData", "list_motors", "load_motor", "resistances_at"]
 
 _OWNER = "InductionMotorParams"
 
@@ -225,16 +225,51 @@ class InductionMotorParams:
         1.294
         """
         t = check_in_interval(temperature_C, "temperature_C", -60.0, 250.0, _OWNER)
-        if self.resistance_temperature_C is None or self.rated is None:
-            raise ParameterError(
-                f"Motor {self.name!r} does not state its resistance temperature or temperature "
-                "coefficients; it cannot be moved to another temperature."
-            )
-        a_s, a_r = self.rated.alpha20_stator_per_K, self.rated.alpha20_rotor_per_K
-        t0 = self.resistance_temperature_C
-        rs = self.Rs * (1 + a_s * (t - 20.0)) / (1 + a_s * (t0 - 20.0))
-        rr = self.Rr * (1 + a_r * (t - 20.0)) / (1 + a_r * (t0 - 20.0))
+        rs, rr = resistances_at(self, t)
         return dataclasses.replace(self, Rs=rs, Rr=rr, resistance_temperature_C=t)
+
+
+def resistances_at(params: InductionMotorParams, temperature_C: float) -> tuple[float, float]:
+    """Stator and rotor resistances at winding temperature ``temperature_C``, ohm (unchecked).
+
+    The one place of the law ``R(T) = R(Tref) (1 + α20 (T - 20)) / (1 + α20 (Tref - 20))``:
+    :meth:`InductionMotorParams.at_temperature` and the thermal input of
+    :func:`rplik.drives.induction_motor` both use it.
+
+    Parameters
+    ----------
+    params : InductionMotorParams
+        A record with a resistance temperature and temperature coefficients.
+    temperature_C : float
+        Winding temperature, degC (not range-checked: the inner loops call this).
+
+    Returns
+    -------
+    Rs, Rr : float
+        Resistances at ``temperature_C``, ohm.
+
+    Raises
+    ------
+    ParameterError
+        If the record has no reference temperature or no temperature coefficients.
+
+    Examples
+    --------
+    >>> m = load_motor("Imc112M04")
+    >>> rs, rr = resistances_at(m, 95.0)
+    >>> round(rs / m.Rs, 4), round(rr / m.Rr, 4)
+    (1.294, 1.3)
+    """
+    if params.resistance_temperature_C is None or params.rated is None:
+        raise ParameterError(
+            f"Motor {params.name!r} does not state its resistance temperature or temperature "
+            "coefficients; it cannot be moved to another temperature."
+        )
+    a_s, a_r = params.rated.alpha20_stator_per_K, params.rated.alpha20_rotor_per_K
+    t, t0 = temperature_C, params.resistance_temperature_C
+    rs = params.Rs * (1 + a_s * (t - 20.0)) / (1 + a_s * (t0 - 20.0))
+    rr = params.Rr * (1 + a_r * (t - 20.0)) / (1 + a_r * (t0 - 20.0))
+    return rs, rr
 
 
 @lru_cache(maxsize=1)

@@ -93,12 +93,20 @@ class HyperParameters:
 
     @classmethod
     def _param_names(cls) -> tuple[str, ...]:
-        """Names of the declared hyper-parameters, base classes' first, in declaration order."""
+        """Names of the declared hyper-parameters, base classes' first, in declaration order.
+
+        Computed once per class (every ``set_params`` asks, and a forgetting profile calls
+        ``set_params`` once per sample).
+        """
+        cached = cls.__dict__.get("_param_names_cache")
+        if cached is not None:
+            return cached
         names: list[str] = []
         for klass in reversed(cls.__mro__):
             for key, value in vars(klass).items():
                 if isinstance(value, HyperParameter) and key not in names:
                     names.append(key)
+        type.__setattr__(cls, "_param_names_cache", tuple(names))
         return tuple(names)
 
     def _init_params(self, **params: Any) -> None:

@@ -125,6 +125,8 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
     #: Hyper-parameters whose change resets the filter (the state belongs to the old prior or
     #: layout); the others (``lam``, ``max_trace``) apply from the next step on.
     _RESETTING = frozenset({"dim_x", "dim_z", "shared_regressor", "P0", "x0"})
+    #: Hyper-parameters that only retune the running filter.
+    _GAINS = frozenset({"lam", "max_trace"})
 
     def __init__(
         self,
@@ -151,6 +153,11 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
     # -- set-up ---------------------------------------------------------------------------------
     def _apply_params(self, changed: frozenset[str]) -> None:
         """Validate the hyper-parameters, rebuild the derived state, reset when needed."""
+        if changed <= self._GAINS and hasattr(self, "_layout"):
+            # a running loop retuned (a forgetting profile changes lam every sample): only the
+            # two gains are checked and replaced, not the layout, the prior or the workspaces
+            self._lam, self._max_trace = self._checked_gains(type(self).__name__)
+            return
         self._configure()
         if changed & self._RESETTING or not hasattr(self, "x"):
             self.reset()
@@ -166,9 +173,8 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
         """The initial covariance the filter starts from (the user's ``P0`` here)."""
         return self.P0
 
-    def _configure(self) -> None:
-        owner = type(self).__name__
-        layout = Layout(self.dim_x, self.dim_z, self.shared_regressor, owner)
+    def _checked_gains(self, owner: str) -> tuple[float, float]:
+        """``(lam, max_trace)`` validated (``max_trace`` 0 when off)."""
         lam_in = self._run_lam()
         if isinstance(lam_in, (str, bytes)):  # float("0.9") would accept it silently
             raise ParameterError(
@@ -178,6 +184,12 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
         max_trace = (
             0.0 if self.max_trace is None else check_positive(self.max_trace, "max_trace", owner)
         )
+        return lam, max_trace
+
+    def _configure(self) -> None:
+        owner = type(self).__name__
+        layout = Layout(self.dim_x, self.dim_z, self.shared_regressor, owner)
+        lam, max_trace = self._checked_gains(owner)
         M = layout.M
         P0 = covariance_from(self._run_P0(), M, owner)
         if self.x0 is None:
