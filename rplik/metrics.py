@@ -1,4 +1,4 @@
-"""Goodness of fit (R², RMSE) and per-sample operation counts of the estimators (Table 5).
+"""Goodness of fit (R², RMSE, NRMSE fit) and per-sample operation counts of the estimators (Table 5).
 
 Examples
 --------
@@ -18,11 +18,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rplik._reduce import sum_of_squares
 from rplik._validation import as_finite_array, check_choice, check_int
 from rplik.exceptions import ParameterError, ShapeError
 
 __all__ = [
     "OperationCount",
+    "nrmse_fit",
     "operation_counts",
     "paper_operation_counts",
     "r2_score",
@@ -118,6 +120,52 @@ def rmse(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64]:
     a, b = _pair(y_true, y_pred, "rmse")
     e = np.sqrt(np.mean((a - b) ** 2, axis=0))
     return float(e) if a.ndim == 1 else e
+
+
+def nrmse_fit(y_true: ArrayLike, y_pred: ArrayLike) -> float | NDArray[np.float64]:
+    """Normalised-RMSE fit per output, in percent: MATLAB ``compare``'s "fit".
+
+    ``fit = 100 (1 - ‖y - ŷ‖ / ‖y - ȳ‖)``, computed per column: 100 for a perfect prediction,
+    0 for predicting the mean, negative (without bound) for worse. The sums of squares are
+    correctly rounded (:mod:`rplik._reduce`), so the value does not move with the thread count.
+
+    Parameters
+    ----------
+    y_true : array_like, shape (n,) or (n, n_outputs)
+        Observed values, any unit.
+    y_pred : array_like, same shape
+        Predicted or simulated values, same unit.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Percent; a float for 1-D input, an array ``(n_outputs,)`` otherwise.
+
+    Raises
+    ------
+    ShapeError, NonFiniteError
+        On mismatched shapes or NaN/inf.
+    ParameterError
+        If an output of ``y_true`` is constant (the fit is undefined).
+
+    Examples
+    --------
+    >>> from rplik.metrics import nrmse_fit
+    >>> nrmse_fit([1.0, -1.0, 1.0, -1.0], [0.5, -0.5, 0.5, -0.5])
+    50.0
+    """
+    a, b = _pair(y_true, y_pred, "nrmse_fit")
+    a2 = a.reshape(a.shape[0], -1)
+    b2 = b.reshape(a2.shape)
+    out = np.empty(a2.shape[1])
+    for j in range(a2.shape[1]):
+        spread = sum_of_squares(a2[:, j] - a2[:, j].mean())
+        if spread <= 0.0:
+            raise ParameterError(
+                "nrmse_fit: an output of 'y_true' is constant, so the fit is undefined."
+            )
+        out[j] = 100.0 * (1.0 - np.sqrt(sum_of_squares(a2[:, j] - b2[:, j]) / spread))
+    return float(out[0]) if a.ndim == 1 else out
 
 
 @dataclass(frozen=True)

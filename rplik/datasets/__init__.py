@@ -8,13 +8,15 @@ block or a ``<stem>.meta.yaml`` / ``.meta.json`` sidecar (:mod:`rplik.datasets.m
   malformed file listed in one :class:`~rplik.exceptions.DataFormatError`; atomic writes that
   never overwrite unless asked; :class:`ReadLimits` caps what the loader accepts;
 * :class:`ColumnMap` -- read foreign logs (other names, other units) without editing them;
-* :func:`list_datasets` / :func:`load_dataset` -- the logs shipped with rplik, checksum-verified.
+* :func:`list_datasets` / :func:`load_dataset` -- the logs shipped with rplik, checksum-verified;
+* :func:`read_daisy` -- the whitespace tables of the DaISy identification benchmark.
 """
 
 from __future__ import annotations
 
 from rplik.datasets._csvread import ReadLimits
 from rplik.datasets.columnmap import ColumnMap
+from rplik.datasets.daisy import read_daisy
 from rplik.datasets.loader import load_encoder_log
 from rplik.datasets.registry import dataset_path, list_datasets, load_dataset
 from rplik.datasets.schema import TIME_COLUMN, ColumnSpec, column_name, parse_column
@@ -33,5 +35,6 @@ __all__ = [
     "load_dataset",
     "load_encoder_log",
     "parse_column",
+    "read_daisy",
     "save_encoder_log",
 ]

@@ -1,0 +1,218 @@
+"""The recursive estimator as dependency-free C99 for a controller: ``rplik export-c``.
+
+:func:`export_c` writes a header, a source and an example ``main.c`` for either
+
+- ``method="rls"``: :class:`rplik.filters.RecursiveLeastSquares` with ``M = dim`` parameters
+  (``z = hᵀx + e``, one regressor row per sample), or
+- ``method="arx"``: :class:`rplik.polynomial.RecursiveARX` with orders ``na, nb, nk`` and the
+  ``"rls"`` method (the lagged regressor built inside, from ``y`` and ``u``),
+
+with the forgetting factor ``lam``, the anti-windup bound ``max_trace`` and the initial
+covariance ``P0 I`` of the Python estimator compiled in as defaults. The C has fixed sizes
+(``#define``), one state struct, no allocation and no library call, and performs the
+operations of :func:`rplik.filters._kernels.step.step_r1` in the same order, so that built
+without floating-point contraction it reproduces the Python estimator to the last bits
+(``tests/polynomial/test_export_c.py`` compiles it with the system compiler and compares
+10⁵ samples; ``benchmarks/bench_polynomial.py`` times it beside ``update()``).
+
+The templates are package data in ``rplik/polynomial/c/``; the step is written once
+(``step.c.in``) and included in both sources.
+"""
+
+from __future__ import annotations
+
+import re
+from importlib import resources
+from pathlib import Path
+
+from rplik._atomic import atomic_write, check_output_dir, output_set
+from rplik._validation import check_choice
+from rplik.exceptions import ParameterError
+
+__all__ = ["C_METHODS", "export_c"]
+
+#: What :func:`export_c` can write.
+C_METHODS: tuple[str, ...] = ("rls", "arx")
+
+_IDENTIFIER = re.compile(r"^[a-z_][a-z0-9_]{0,40}$")
+
+
+def _template(name: str) -> str:
+    return resources.files("rplik.polynomial").joinpath("c", name).read_text(encoding="utf-8")
+
+
+def _c_double(value: float) -> str:
+    """A C double literal that parses to exactly ``value`` (Python's shortest round trip)."""
+    text = repr(float(value))
+    return text if any(c in text for c in ".eE") else text + ".0"
+
+
+def export_c(
+    method: str,
+    out: str | Path,
+    *,
+    dim: int | None = None,
+    na: int | None = None,
+    nb: int | None = None,
+    nk: int = 1,
+    lam: float = 1.0,
+    P0: float = 1000.0,
+    max_trace: float | None = None,
+    prefix: str | None = None,
+    overwrite: bool = False,
+    command: str = "",
+    overwrite_flag: str = "",
+) -> list[Path]:
+    """Write the C99 estimator ``method`` into folder ``out`` (see the module).
+
+    Parameters
+    ----------
+    method : {"rls", "arx"}
+        Plain RLS on given regressors, or the recursive ARX model.
+    out : str or Path
+        Output folder (created if missing).
+    dim : int, optional
+        Number of parameters ``M`` (``"rls"``: required; ``"arx"``: optional, must equal
+        ``na + nb``).
+    na, nb, nk : int, optional
+        ARX orders (``"arx"`` only; ``nk`` default 1).
+    lam : float, default 1.0
+        Forgetting factor in (0, 1].
+    P0 : float, default 1000.0
+        Initial covariance ``P0 I``, (units of x / units of z)².
+    max_trace : float, optional
+        Anti-windup bound on ``trace(P)`` (None: off).
+    prefix : str, optional
+        C identifier prefix (default ``rplik_rls`` / ``rplik_arx``): the files are
+        ``PREFIX.h``, ``PREFIX.c`` and ``main.c``.
+    overwrite : bool, default False
+        Replace existing files of these names.
+    command : str, optional
+        The command line recorded in the files' header comment.
+    overwrite_flag : str, optional
+        How the caller allows overwriting, for the message (the CLI's ``"--force"``).
+
+    Returns
+    -------
+    list of Path
+        The files written: header, source, example main.
+
+    Raises
+    ------
+    ParameterError
+        If a setting is invalid (checked by building the Python estimator it mirrors), or a
+        setting of the other method is given.
+    OutputExistsError, OutputError
+        If a file exists (and not ``overwrite``) or the folder cannot be written; nothing is
+        written then.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> paths = export_c("arx", tempfile.mkdtemp(), na=2, nb=2, lam=0.99)
+    >>> [p.name for p in paths]
+    ['rplik_arx.h', 'rplik_arx.c', 'main.c']
+    >>> "#define RPLIK_ARX_LAM 0.99" in paths[0].read_text()
+    True
+    """
+    check_choice(method, "method", C_METHODS, "export_c")
+    prefix = prefix if prefix is not None else f"rplik_{method}"
+    if not isinstance(prefix, str) or not _IDENTIFIER.match(prefix):
+        raise ParameterError(
+            "The 'prefix' parameter of export_c must be a lower-case C identifier of at most "
+            f"41 characters (letters, digits, '_'). Got {prefix!r} instead."
+        )
+    subs = _settings(method, dim=dim, na=na, nb=nb, nk=nk, lam=lam, P0=P0, max_trace=max_trace)
+    subs["UPDATE"] = subs["UPDATE"].replace("@P@", prefix)
+    subs["P"], subs["PU"] = prefix, prefix.upper()
+    subs["GENERATED"] = "Generated by rplik" + (
+        f": {command}" if command else "; regenerate rather than edit."
+    )
+    step = _fill(_template("step.c.in"), subs)
+    files = {
+        f"{prefix}.h": _align(_fill(_template(f"{method}.h.in"), subs)),
+        f"{prefix}.c": _fill(_template(f"{method}.c.in"), {**subs, "STEP": step}),
+        "main.c": _fill(_template("main.c.in"), subs),
+    }
+    folder = check_output_dir(out, tuple(files), overwrite=overwrite, flag=overwrite_flag)
+    folder.mkdir(parents=True, exist_ok=True)
+    with output_set(folder):  # the header, the source and the example together, or none
+        return [atomic_write(folder / n, text, overwrite=overwrite) for n, text in files.items()]
+
+
+def _align(text: str) -> str:
+    """The comments of the ``#define`` lines in one column (the values have any width)."""
+    lines = text.splitlines()
+    defines = [i for i, line in enumerate(lines) if line.startswith("#define") and "/*" in line]
+    width = max((len(lines[i].split("/*")[0].rstrip()) for i in defines), default=0) + 2
+    for i in defines:
+        head, _, comment = lines[i].partition("/*")
+        lines[i] = f"{head.rstrip():<{width}}/*{comment}"
+    return "\n".join(lines) + "\n"
+
+
+def _fill(text: str, subs: dict[str, str]) -> str:
+    for key, value in subs.items():
+        text = text.replace(f"@{key}@", value)
+    left = re.findall(r"@[A-Z_]+@", text)
+    if left:  # a template names a setting that is not filled: a bug in rplik
+        raise RuntimeError(f"unfilled placeholders in a C template: {sorted(set(left))}")
+    return text
+
+
+def _settings(
+    method: str,
+    *,
+    dim: int | None,
+    na: int | None,
+    nb: int | None,
+    nk: int,
+    lam: float,
+    P0: float,
+    max_trace: float | None,
+) -> dict[str, str]:
+    """The template's values, validated by the Python estimator the C mirrors."""
+    if isinstance(P0, str) or (hasattr(P0, "__len__")):
+        raise ParameterError(
+            f"The 'P0' parameter of export_c must be one positive float (P0 I). Got {P0!r} instead."
+        )
+    common = {"lam": lam, "P0": P0, "max_trace": max_trace}
+    if method == "rls":
+        if dim is None:
+            raise ParameterError("export_c('rls') needs 'dim', the number of parameters M.")
+        for name, value in (("na", na), ("nb", nb)):
+            if value is not None:
+                raise ParameterError(f"export_c('rls') does not use the {name!r} order (ARX only).")
+        from rplik.filters import RecursiveLeastSquares
+
+        est = RecursiveLeastSquares(dim, **common)
+        M = int(est.dim_x)
+        values = {"DIM": str(M), "WIDTH": str(M + 1), "THETA": "x",
+                  "UPDATE": "@P@_update(est, row + 1, row[0])",
+                  "LINE": f"z h1 ... h{M}"}  # fmt: skip
+    else:
+        if na is None or nb is None:
+            raise ParameterError("export_c('arx') needs the orders 'na' and 'nb' (and 'nk').")
+        from rplik.polynomial.families import RecursiveARX
+
+        model = RecursiveARX(na, nb, nk, method="rls", **common)
+        o = model.orders
+        M = o.n_params
+        if dim is not None and dim != M:
+            raise ParameterError(
+                f"The 'dim' parameter of export_c must equal na + nb = {M} for "
+                f"{o.describe()}. Got {dim!r} instead."
+            )
+        values = {"DIM": str(M), "NA": str(o.na), "NB": str(o.nb), "NK": str(o.nk),
+                  "NU": str(max(1, o.nk + o.nb - 1)), "NY": str(max(1, o.na)),
+                  "WIDTH": "2", "THETA": "theta", "UPDATE": "@P@_update(est, row[0], row[1])",
+                  "LINE": "y u"}  # fmt: skip
+    values.update(
+        LAM=_c_double(lam),
+        P0=_c_double(P0),
+        MAX_TRACE=_c_double(0.0 if max_trace is None else max_trace),
+        LAM_PY=repr(float(lam)),
+        P0_PY=repr(float(P0)),
+        MAX_TRACE_PY=repr(None if max_trace is None else float(max_trace)),
+    )
+    return values
