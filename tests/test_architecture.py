@@ -23,6 +23,8 @@ LAYERS: dict[str, int] = {
     "rplik._validation": 1,
     "rplik._atomic": 1,
     "rplik._jit": 1,
+    "rplik._reduce": 1,
+    "rplik._strict": 1,
     # foundations: each stands on the two above alone
     "rplik.filters": 2,
     "rplik.metrics": 2,
@@ -35,7 +37,10 @@ LAYERS: dict[str, int] = {
     "rplik.regressors": 3,
     "rplik.trajectory": 3,
     "rplik.ctrl": 3,
+    "rplik.calibration": 3,  # geometric calibration of any serial robot (on rplik.robots)
+    "rplik.polynomial": 3,  # recursive and batch polynomial models on the estimators
     "rplik.preprocess": 4,
+    "rplik.commissioning": 4,  # motor commissioning tests and their identification
     # what joins them
     "rplik.simulate": 5,
     "rplik.identification": 5,

@@ -63,12 +63,12 @@ def _user_env(venv: Path) -> dict[str, str]:
 
 
 def _package_files() -> dict[str, Path]:
-    """Wheel name -> checkout file of every module, shipped dataset file and motor data file."""
+    """Wheel name -> checkout file of every module, shipped dataset, motor data and C template."""
     ignore = ("__pycache__",)
     files = {
         p.relative_to(REPO).as_posix(): p
         for p in (REPO / "rplik").rglob("*")
-        if p.is_file() and not set(p.parts) & set(ignore) and p.suffix in (".py", ".json")
+        if p.is_file() and not set(p.parts) & set(ignore) and p.suffix in (".py", ".json", ".in")
     }
     for name in list_datasets():
         for p in (REPO / "datasets" / name).iterdir():

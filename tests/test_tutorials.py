@@ -28,8 +28,10 @@ from _strip import has_outputs  # noqa: E402
 sys.path.remove(str(TUTORIALS))
 
 
-def test_the_eight_tutorials_are_there() -> None:
-    assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04", "05", "06", "07", "08"]
+def test_the_tutorials_are_there() -> None:
+    assert [p.name[:2] for p in NOTEBOOKS] == [
+        "01", "02", "03", "04", "05", "06", "07", "08", "09", "10", "11"
+    ]  # fmt: skip
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

@@ -19,7 +19,14 @@ from rplik.exceptions import RplikError
 __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``rplik --help`` lists them.
-SUBCOMMANDS: tuple[str, ...] = ("reproduce", "simulate", "identify")
+SUBCOMMANDS: tuple[str, ...] = (
+    "reproduce",
+    "simulate",
+    "identify",
+    "calibrate",
+    "motor",
+    "export-c",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -32,7 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help=DEBUG_HELP)
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in SUBCOMMANDS:
-        importlib.import_module(f"rplik.cli.{name}").register(subparsers)
+        importlib.import_module(f"rplik.cli.{name.replace('-', '_')}").register(subparsers)
     for sub in subparsers.choices.values():  # also accepted after the subcommand
         sub.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=DEBUG_HELP)
     return parser
