@@ -15,6 +15,7 @@ __all__ = [
     "ConvergenceError",
     "DataFormatError",
     "DataFormatWarning",
+    "DownloadError",
     "NonFiniteError",
     "OutputError",
     "OutputExistsError",
@@ -159,6 +160,18 @@ class OutputError(RplikError, OSError):
     Examples
     --------
     >>> issubclass(OutputError, OSError)
+    True
+    """
+
+
+class DownloadError(RplikError, OSError):
+    """A remote file could not be downloaded (no network, an HTTP error, a wrong mirror).
+
+    Nothing is left in the cache: a download is kept only once complete and verified.
+
+    Examples
+    --------
+    >>> issubclass(DownloadError, OSError)
     True
     """
 
