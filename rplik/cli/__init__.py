@@ -26,6 +26,7 @@ SUBCOMMANDS: tuple[str, ...] = (
     "calibrate",
     "motor",
     "export-c",
+    "datasets",
 )
 
 
