@@ -2,13 +2,18 @@
 
 Each notebook is executed with nbclient in a fresh kernel, with ``tutorials/`` as the working
 directory and the checkout first on ``PYTHONPATH`` (so the notebooks import this rplik, installed
-or not). Notebooks that read ``../shared/realdata`` find it through ``RPLIK_SHARED``, set here to
-the folder the ``realdata`` fixture uses; without it they print a message and go on.
+or not). Notebooks that use real recorded logs get them with ``rplik.datasets.fetch``: here
+``RPLIK_DATA_URL`` points at a local HTTP server that serves the shared copy of the logs laid out
+as upstream (``tests/dataserver.py``), and ``RPLIK_DATA_DIR`` at an empty cache, so the fetch,
+its hash checks and its conversions run as a user's would. Without the shared copy, the URL
+points at a closed port: the fetch fails, and the notebooks print a message and go on.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import socket
 import sys
 from pathlib import Path
 
@@ -17,7 +22,8 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 
-from tests.conftest import REPO_ROOT, SHARED  # noqa: E402
+from tests.conftest import REALDATA, REPO_ROOT, SHARED  # noqa: E402
+from tests.dataserver import serve_realdata  # noqa: E402
 
 TUTORIALS = REPO_ROOT / "tutorials"
 NOTEBOOKS = sorted(TUTORIALS.glob("[0-9][0-9]_*.ipynb"))
@@ -43,7 +49,27 @@ def test_notebook_is_committed_without_outputs(path: Path) -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_runs_top_to_bottom(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_notebook_runs_top_to_bottom(
+    path: Path, monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    with contextlib.ExitStack() as stack:
+        if REALDATA.is_dir():
+            url = stack.enter_context(serve_realdata(REALDATA, tmp_path / "server")).url
+        else:
+            url = f"http://127.0.0.1:{_closed_port()}"
+        monkeypatch.setenv("RPLIK_DATA_URL", url)
+        monkeypatch.setenv("RPLIK_DATA_DIR", str(tmp_path / "cache"))
+        _run(path, monkeypatch)
+
+
+def _closed_port() -> int:
+    """A local port nothing listens on (bound, then released)."""
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _run(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     nb = nbformat.read(path, as_version=4)
     pythonpath = os.pathsep.join([str(REPO_ROOT), os.environ.get("PYTHONPATH", "")]).rstrip(
         os.pathsep

@@ -51,6 +51,30 @@ def check_physical(robot: Any, theta: NDArray[np.float64], tol: float = 1e-9) ->
 
     Each entry names the link or the parameter, e.g. ``"link 7 (panda_joint7): pseudo-inertia
     eigenvalue -0.0012 < 0"`` or ``"FV1 = -0.2 < 0"``.
+
+    Parameters
+    ----------
+    robot : SerialManipulator
+        The model (``n_joints``, ``joint_names``, ``parameter_names`` are read).
+    theta : ndarray, shape (n_params,)
+        Standard parameters in the order of ``robot.parameter_names``: per link ``XX, XY, XZ,
+        YY, YZ, ZZ`` [kg m^2], ``MX, MY, MZ`` [kg m], ``M`` [kg], then friction and the rest.
+    tol : float, default 1e-9
+        Tolerance below zero (relative to the mass for the pseudo-inertia eigenvalues).
+
+    Returns
+    -------
+    list of str
+        One message per problem; empty when the parameters are physical.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> arm = SimpleNamespace(n_joints=1, joint_names=["j1"],
+    ...                       parameter_names=["XX1", "XY1", "XZ1", "YY1", "YZ1", "ZZ1",
+    ...                                        "MX1", "MY1", "MZ1", "M1", "FV1"])
+    >>> check_physical(arm, np.array([0.1, 0, 0, 0.1, 0, 0.1, 0, 0, 0, 1.0, -0.2]))
+    ['FV1 = -0.2 < 0']
     """
     problems = []
     nj = robot.n_joints

@@ -229,10 +229,23 @@ def log_from_frame(
         The model's joint types (:attr:`SerialManipulator.joint_kinds`): a revolute joint reads
         ``q{j}_rad``, a prismatic one ``q{j}_m``, and a column in the other unit is refused.
 
+    Returns
+    -------
+    RobotLog
+        Time [s], positions, torques (and velocities when logged), time-first arrays.
+
     Raises
     ------
     DataFormatError
         If a column is missing, or in the unit of the other joint type; the message names it.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> df = pd.DataFrame({"q1_rad": [0.0, 0.1, 0.2], "tau1_Nm": [1.0, 1.5, 2.0]},
+    ...                   index=pd.Index([0.0, 0.01, 0.02], name="t_s"))
+    >>> log_from_frame(df, 1).q.shape
+    (3, 1)
     """
     src = source or str(df.attrs.get("rplik", {}).get("path", "<frame>"))
     cols = set(df.columns)

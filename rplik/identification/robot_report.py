@@ -21,6 +21,11 @@ def error_table(joints: Sequence[str], rows: Mapping[str, Sequence[float]], titl
     title : str
         First line.
 
+    Returns
+    -------
+    str
+        The table, one line per model, the errors with 3 decimals.
+
     Examples
     --------
     >>> print(error_table(["j1", "j2"], {"ls": [0.1, 0.3]}))
