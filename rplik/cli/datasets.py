@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from rplik.cli._types import HelpFormatter
@@ -74,6 +75,11 @@ def run_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress(name: str, url: str) -> None:
+    """One line on stderr per file downloaded (files found in the cache print nothing)."""
+    print(f"downloading {name} from {url}", file=sys.stderr, flush=True)
+
+
 def run_fetch(args: argparse.Namespace) -> int:
     """Fetch one dataset; print its files, licence and citation; copy its logs to ``--out``."""
     from rplik._atomic import atomic_write, check_output_dir, output_set
@@ -84,7 +90,7 @@ def run_fetch(args: argparse.Namespace) -> int:
 
         if args.name in list_remote_datasets():  # unknown names get fetch's message below
             check_output_dir(args.out, overwrite=args.force, flag="--force")
-    ds = fetch(args.name, data_dir=args.data_dir, base_url=args.url)
+    ds = fetch(args.name, data_dir=args.data_dir, base_url=args.url, progress=_progress)
     src = ds.source
     print(f"{ds.name}: {src.title}" if src else ds.name)
     if src:

@@ -9,6 +9,11 @@ cached in ``<data_dir>/<name>/``; a second call finds them there and downloads n
 * the server -- the ``base_url`` argument, else ``$RPLIK_DATA_URL``, else GitHub's raw-file
   server; a mirror lays the files out as ``{base}/{owner}/{repo}/{commit}/{path}``.
 
+Nothing is printed: pooch's own "Downloading data from ..." lines are held back, and each
+download is logged at INFO on ``rplik.datasets.download``. Pass ``progress`` (a function of the
+file's name and URL) to report each download yourself; ``rplik datasets fetch`` prints one line
+per file this way.
+
 The cache folder then holds the downloads (under the names of the catalogue), the tables the
 column maps read (``panda_exciting_traj1.csv``, ``kr300_traj_A.csv``, ...) and, under
 ``rplik/``, the same logs in rplik's schema, which ``rplik identify`` reads with no column map.
@@ -16,10 +21,12 @@ column maps read (``panda_exciting_traj1.csv``, ``kr300_traj_A.csv``, ...) and, 
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import logging
 import os
 import re
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -169,21 +176,43 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
-def _download(f: RemoteFile, folder: Path, base: str) -> Path:
+@contextlib.contextmanager
+def _pooch_quiet() -> Iterator[None]:
+    """Hold back pooch's INFO lines ("Downloading data from ...") for the block, then restore."""
+    import pooch
+
+    logger = pooch.get_logger()
+    level = logger.level
+    logger.setLevel(logging.WARNING)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
+def _download(
+    f: RemoteFile, folder: Path, base: str, progress: Callable[[str, str], None] | None
+) -> Path:
     """``f`` in ``folder``: kept if present with the right hash, else downloaded and verified."""
     import pooch
     import requests
 
     target = folder / f.local
+    if target.is_file() and _sha256(target) == f.sha256:
+        return target  # cached: nothing to report, nothing asked of the server
     url = f.url(base)
+    _log.info("Downloading %s from %s", f.local, url)
+    if progress is not None:
+        progress(f.local, url)
     try:
-        pooch.retrieve(
-            url,
-            known_hash=f"sha256:{f.sha256}",
-            fname=target.name,
-            path=target.parent,
-            progressbar=False,
-        )
+        with _pooch_quiet():
+            pooch.retrieve(
+                url,
+                known_hash=f"sha256:{f.sha256}",
+                fname=target.name,
+                path=target.parent,
+                progressbar=False,
+            )
     except ValueError as exc:  # pooch: the hash differs; the download was deleted
         got = re.search(r"but got ([0-9a-fA-F]{64})", str(exc))
         raise DataFormatError(
@@ -240,7 +269,11 @@ def _logs(ds: RemoteDataset, folder: Path) -> dict[str, Path]:
 
 
 def fetch(
-    name: str, *, data_dir: str | Path | None = None, base_url: str | None = None
+    name: str,
+    *,
+    data_dir: str | Path | None = None,
+    base_url: str | None = None,
+    progress: Callable[[str, str], None] | None = None,
 ) -> FetchedDataset:
     """Download (once), verify, cache and convert the public real-robot log ``name``.
 
@@ -255,6 +288,11 @@ def fetch(
     base_url : str, optional
         Server or mirror (default ``$RPLIK_DATA_URL``, else ``https://raw.githubusercontent.com``);
         files are read from ``{base_url}/{owner}/{repo}/{commit}/{path}``.
+    progress : callable, optional
+        ``progress(name, url)``, called before each file is downloaded (not for a file already
+        in the cache) with its catalogue name and its URL. Default: nothing is printed (pooch's
+        own messages are held back; each download is logged at INFO on
+        ``rplik.datasets.download``).
 
     Returns
     -------
@@ -277,6 +315,8 @@ def fetch(
     >>> ds = fetch("franka_panda_gaz2019")  # doctest: +SKIP
     >>> df = ds.load()  # doctest: +SKIP
     >>> print(ds.citation)  # doctest: +SKIP
+    >>> arm = fetch("daisy_robot_arm", progress=lambda name, url: print("get", name))  # doctest: +SKIP
+    get robot_arm.dat
     """
     if name not in REMOTE_DATASETS:
         raise ParameterError(
@@ -286,7 +326,7 @@ def fetch(
     ds = REMOTE_DATASETS[name]
     folder = cache_dir(data_dir) / name
     base = _base_url(base_url)
-    files = {f.local: _download(f, folder, base) for f in ds.files}
+    files = {f.local: _download(f, folder, base, progress) for f in ds.files}
     return FetchedDataset(
         name=name,
         folder=folder,

@@ -100,6 +100,33 @@ def test_the_environment_names_the_server_and_the_cache(server, tmp_path, monkey
     ]
 
 
+def test_the_library_prints_nothing_unless_given_progress(server, tmp_path, capfd) -> None:  # type: ignore[no-untyped-def]
+    seen: list[tuple[str, str]] = []
+    fetch("kuka_kr300_weigand2021", data_dir=tmp_path / "quiet", base_url=server.url)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""  # pooch's "Downloading data from ..." held back too
+    ds = REMOTE_DATASETS["kuka_kr300_weigand2021"]
+    fetch(ds.name, data_dir=tmp_path / "told", base_url=server.url,
+          progress=lambda name, url: seen.append((name, url)))  # fmt: skip
+    assert seen == [(f.local, f.url(server.url)) for f in ds.files]
+    seen.clear()
+    fetch(ds.name, data_dir=tmp_path / "told", base_url=server.url,
+          progress=lambda name, url: seen.append((name, url)))  # fmt: skip
+    assert seen == []  # all cached: nothing downloaded, nothing reported
+    assert capfd.readouterr() == ("", "")
+
+
+def test_the_cli_prints_one_line_per_download_in_its_own_format(server, tmp_path, capfd) -> None:  # type: ignore[no-untyped-def]
+    args = ["datasets", "fetch", "figaroh_tiago_tx40", "--data-dir", str(tmp_path), "--url",
+            server.url]  # fmt: skip
+    assert main(args) == 0
+    err = capfd.readouterr().err.splitlines()
+    files = REMOTE_DATASETS["figaroh_tiago_tx40"].files
+    assert err == [f"downloading {f.local} from {f.url(server.url)}" for f in files]
+    assert main(args) == 0
+    assert capfd.readouterr().err == ""  # the second run downloads nothing
+
+
 def test_a_corrupted_download_is_refused_and_not_kept(server, tmp_path) -> None:  # type: ignore[no-untyped-def]
     f = REMOTE_DATASETS["daisy_robot_arm"].files[0]
     served = server.root / f.repository / f.commit / f.path
