@@ -19,9 +19,10 @@ validate them:
    ``y`` and ``u`` as regressors and an MA(nc) error: the same model class), on the same
    samples, and scored the same way.
 
-Run: ``python docs/scripts/daisy_arm.py [--json FILE]`` (reads
-``$RPLIK_SHARED/realdata/daisy_robot_arm/robot_arm.dat``, default ``../shared`` beside the
-checkout). ``tests/polynomial/test_daisy.py`` runs :func:`study` and checks its figures;
+Run: ``python docs/scripts/daisy_arm.py [--record FILE] [--json FILE]``. ``--record`` is the
+``robot_arm.dat`` that ``rplik datasets fetch daisy_robot_arm`` prints; without it the script
+reads the shared development copy, ``$RPLIK_SHARED/realdata/daisy_robot_arm/robot_arm.dat``
+(default ``../shared`` beside the checkout), as the tests do. ``tests/polynomial/test_daisy.py`` runs :func:`study` and checks its figures;
 ``docs/polynomial-models.md`` quotes its table.
 """
 
@@ -186,10 +187,16 @@ def table(result: dict[str, Any]) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument(
+        "--record",
+        type=Path,
+        help="robot_arm.dat, e.g. as 'rplik datasets fetch daisy_robot_arm' prints it "
+        "(default: the shared development copy)",
+    )
     parser.add_argument("--json", type=Path, help="also write the result as JSON")
     parser.add_argument("--no-sarimax", action="store_true", help="skip statsmodels' SARIMAX")
     args = parser.parse_args()
-    result = study(with_sarimax=not args.no_sarimax)
+    result = study(args.record, with_sarimax=not args.no_sarimax)
     print(table(result))
     if "armax_sarimax" in result:
         b, s = (
