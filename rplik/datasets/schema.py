@@ -140,6 +140,17 @@ class SchemaProblem(DataFormatError):
     """A column name that does not follow the schema (the loader collects these into one error)."""
 
 
+class NotASchemaName(SchemaProblem):
+    """A column name of no schema quantity at all: a foreign column (a ColumnMap maps it)."""
+
+
+#: The form of a schema column name, and what to do with a foreign one (in messages).
+NAME_FORM = (
+    f"<quantity>[<joint>][_<tag>]_<unit> (quantities: {', '.join(QUANTITIES)}); "
+    "map foreign columns with a ColumnMap"
+)
+
+
 @dataclass(frozen=True)
 class ColumnSpec:
     """One parsed column name.
@@ -208,10 +219,7 @@ def parse_column(name: str) -> ColumnSpec:
     """
     match = _NAME_RE.match(name)
     if match is None:
-        raise SchemaProblem(
-            "not a schema column name <quantity>[<joint>][_<tag>]_<unit> "
-            f"(quantities: {', '.join(QUANTITIES)}); map foreign columns with a ColumnMap"
-        )
+        raise NotASchemaName(f"not a schema column name {NAME_FORM}")
     quantity = match["quantity"]
     units, has_joint, what = QUANTITIES[quantity]
     unit = match["unit"]

@@ -7,6 +7,7 @@ Recoverable oddities (irregular sampling, gaps) are returned as warning texts in
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -14,7 +15,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rplik.datasets._csvread import Problems
-from rplik.datasets.schema import TIME_COLUMN, ColumnSpec, SchemaProblem, parse_column
+from rplik.datasets.schema import (
+    NAME_FORM,
+    TIME_COLUMN,
+    ColumnSpec,
+    NotASchemaName,
+    SchemaProblem,
+    parse_column,
+)
 from rplik.datasets.units import EncoderResolution
 
 __all__ = [
@@ -49,6 +57,8 @@ def check_columns(
     """
     specs: list[ColumnSpec | None] = []
     seen: dict[str, int] = {}
+    foreign: list[tuple[int, str]] = []  # one problem for all of them: a foreign log
+    first = ""
     for j, name in enumerate(names, start=1):
         if name in seen:
             problems.add(
@@ -59,10 +69,23 @@ def check_columns(
         seen[name] = j
         try:
             specs.append(parse_column(name))
+        except NotASchemaName as exc:
+            if name:  # an empty name has its own problem already
+                foreign.append((j, name))
+                first = first or str(exc)
+            specs.append(None)
         except SchemaProblem as exc:
             if name:
                 problems.add(str(exc), header_line, (j, name))
             specs.append(None)
+    if len(foreign) == 1:
+        problems.add(first, header_line, foreign[0])
+    elif foreign:
+        problems.add(
+            f"{len(foreign)} columns are not schema column names: {compact_names(foreign)}; "
+            f"a schema name is {NAME_FORM}",
+            header_line,
+        )
     for name in [TIME_COLUMN, *required]:
         if name not in seen:
             problems.add(f"missing column '{name}'", header_line)
@@ -84,6 +107,42 @@ def check_columns(
             kinds.setdefault(spec.joint, (spec.joint_type, spec.name))
     return specs
 
+
+def compact_names(columns: Sequence[tuple[int, str]], most: int = 12) -> str:
+    """Column names for a message, numbered runs shortened: ``'q1'..'q7' (columns 2-8)``.
+
+    ``columns`` holds ``(column number, name)`` pairs in header order; runs of three or more
+    names that differ only by a joint number counting up by one are shown by their ends. At
+    most ``most`` entries are listed, then a count of the rest.
+
+    Examples
+    --------
+    >>> compact_names([(1, "t"), (2, "q1"), (3, "q2"), (4, "q3"), (5, "x")])
+    "'t', 'q1'..'q3', 'x' (columns 1-5)"
+    """
+    runs: list[list[str]] = []
+    last: tuple[str, int, str] | None = None
+    for _, name in columns:
+        m = _NUMBERED.fullmatch(name)
+        key = (m[1], int(m[2]), m[3]) if m else None
+        if key and last and key[0::2] == last[0::2] and key[1] == last[1] + 1:
+            runs[-1].append(name)
+        else:
+            runs.append([name])
+        last = key
+    shown = [
+        f"'{r[0]}'..'{r[-1]}'" if len(r) >= 3 else ", ".join(f"'{n}'" for n in r)
+        for r in runs[:most]
+    ]
+    rest = sum(len(r) for r in runs[most:])
+    more = f" and {rest} more" if rest else ""
+    numbers = [j for j, _ in columns]
+    span = numbers[-1] - numbers[0] + 1 == len(numbers)
+    where = f"columns {numbers[0]}-{numbers[-1]}" if span else f"{len(numbers)} columns"
+    return f"{', '.join(shown)}{more} ({where})"
+
+
+_NUMBERED = re.compile(r"(.*?)(\d+)(\D*)")
 
 #: The largest magnitude a value of a robot log may have in its unit (rad, deg, m, mm, s, N·m,
 #: N, A, ...): 1e15 is beyond any robot's position, speed, effort or current in any of them, and
