@@ -197,3 +197,162 @@ def _with_func(parser, command, func):
     sub = next(a for a in parser._actions if a.dest == "command").choices[command]
     sub.set_defaults(func=func)
     return parser
+
+
+# --- Hints that speak command line (issue 28): the flag to type, not the Python API ---------
+
+
+def _panda_header_log(d: Path) -> Path:
+    """A short log with the Franka Panda log's own header (from the ``panda`` column map)."""
+    from rplik.datasets.maps import PANDA_GAZ2019
+
+    names = list(PANDA_GAZ2019.columns)
+    rows = [",".join(f"{0.001 * i + 0.01 * k:.4f}" for k in range(len(names))) for i in range(20)]
+    path = d / "panda.csv"
+    path.write_text("\n".join([",".join(names), *rows]) + "\n")
+    return path
+
+
+def _seven_joint_log(d: Path) -> Path:
+    """A 7-joint log in rplik's own columns (what ``--column-map panda`` makes of the Panda's)."""
+    n, t = 7, np.arange(200) * 0.01
+    cols = {"t_s": t}
+    for j in range(1, n + 1):
+        cols[f"q{j}_rad"] = 0.3 * np.sin((0.5 + 0.1 * j) * t)
+    for j in range(1, n + 1):
+        cols[f"tau{j}_Nm"] = np.cos((0.5 + 0.1 * j) * t)
+    path = d / "seven.csv"
+    lines = [
+        ",".join(cols),
+        *(",".join(repr(float(c[i])) for c in cols.values()) for i in range(t.size)),
+    ]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def _needs_panda_urdf() -> None:
+    pytest.importorskip("pinocchio")
+    from rplik.robots.build import example_robot_urdf
+
+    try:
+        example_robot_urdf("panda")
+    except Exception as exc:  # not installed, or no Panda in it
+        pytest.skip(f"needs example-robot-data's Panda: {exc}")
+
+
+LOCK = "--model 'urdf:panda?lock=panda_finger_joint1,panda_finger_joint2'"
+
+# (id, argv builder(tmp folder), needs, words the message must hold, most lines of stderr)
+HINTS = [
+    (
+        "identify_panda_header_without_column_map",
+        lambda d: ["identify", str(_panda_header_log(d)), "--out", str(d / "out")],
+        None,
+        [
+            "22 columns are not schema column names: 't', 'q1'..'q7', 'dq1'..'dq7', "
+            "'tau1'..'tau7' (columns 1-22)",
+            "try --column-map panda",
+        ],
+        4,
+    ),
+    (
+        "identify_panda_urdf_without_lock",
+        lambda d: ["identify", str(_seven_joint_log(d)), "--model", "urdf:panda", "--out", "out"],
+        _needs_panda_urdf,
+        [
+            "its joints 8-9 (panda_finger_joint1, panda_finger_joint2) have no columns",
+            f"Lock them at 0 with {LOCK}",
+        ],
+        1,
+    ),
+    (
+        "identify_lock_added_to_other_options",
+        lambda d: [
+            "identify",
+            str(_seven_joint_log(d)),
+            "--model",
+            "urdf:panda?inertia=warn&lock=panda_finger_joint1",
+            "--out",
+            "out",
+        ],
+        _needs_panda_urdf,
+        [
+            "its joint 8 (panda_finger_joint2) has no columns",
+            "--model 'urdf:panda?inertia=warn&lock=panda_finger_joint1,panda_finger_joint2'",
+        ],
+        1,
+    ),
+]
+
+
+@pytest.mark.parametrize(
+    ("argv", "needs", "words", "most"), [h[1:] for h in HINTS], ids=[h[0] for h in HINTS]
+)
+def test_a_hint_names_the_flag(tmp_path, capsys, monkeypatch, argv, needs, words, most):
+    if needs is not None:
+        needs()
+    monkeypatch.chdir(tmp_path)
+    args = argv(tmp_path)
+    code = main(args)
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.startswith(f"rplik {args[0]}: error: ") and "Traceback" not in err
+    for w in words:
+        assert w in err
+    assert len(err.strip().splitlines()) <= most, err
+    assert not (tmp_path / "out").exists()  # nothing written
+
+
+def test_the_lock_hint_is_a_model_that_loads():
+    _needs_panda_urdf()
+    import shlex
+
+    from rplik.robots.spec import load_model_spec
+
+    spec = shlex.split(LOCK)[1]
+    assert load_model_spec(spec).n_joints == 7
+
+
+def _gappy_log(d: Path) -> Path:
+    """An RPP log with rows 100-104 cut out: the loader warns of a gap."""
+    path = _log(d)
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join(lines[:100] + lines[105:]) + "\n")
+    return path
+
+
+def test_every_warning_is_one_line_and_python_s_format_comes_back(tmp_path, capsys):
+    import warnings
+
+    before = warnings.showwarning
+    assert main(["identify", str(_gappy_log(tmp_path))]) == 0
+    captured = capsys.readouterr()
+    shown = [line for line in captured.err.splitlines() if line]
+    assert shown and all(line.startswith("warning: ") for line in shown), captured.err
+    assert any("gap(s) longer than 2 median steps" in line for line in shown)
+    assert ".py:" not in captured.err and "Warning:" not in captured.err
+    assert "warning:" not in captured.out  # stdout keeps the results alone
+    assert warnings.showwarning is before  # library users get Python's format back
+
+
+def test_a_warning_from_any_subcommand_is_one_line(tmp_path, capsys, monkeypatch):
+    import warnings
+
+    import rplik.cli.simulate as sim
+    from rplik.cli import build_parser
+    from rplik.exceptions import RplikWarning
+
+    def warn(args):
+        warnings.warn("Physically impossible estimate: FV6 = -0.004 < 0", RplikWarning, 2)
+        warnings.warn("a second\nline", UserWarning, 2)
+        return 0
+
+    monkeypatch.setattr(sim, "run", warn)
+    monkeypatch.setattr(
+        "rplik.cli.build_parser", lambda: _with_func(build_parser(), "simulate", warn)
+    )
+    assert main(["simulate", "--out", "x.csv"]) == 0
+    err = capsys.readouterr().err
+    assert (
+        err == "warning: Physically impossible estimate: FV6 = -0.004 < 0\nwarning: a second line\n"
+    )

@@ -14,6 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from rplik import __version__
+from rplik.cli._warnings import cli_warnings
 from rplik.exceptions import RplikError
 
 __all__ = ["build_parser", "main"]
@@ -64,13 +65,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     folder, input values that break the numerics), with a one-paragraph message on stderr and
     no traceback; 1 for anything else (a bug in rplik, or a computation that did not
     converge), with one line and a hint to rerun with ``--debug`` for the traceback; 130 on
-    Ctrl-C.
+    Ctrl-C. Every warning is one ``warning: <message>`` line on stderr while the command
+    runs (:func:`rplik.cli._warnings.cli_warnings`); Python's format is restored afterwards.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
     name = f"rplik {args.command}"
     try:
-        return int(args.func(args) or 0)
+        with cli_warnings():
+            return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print(f"{name}: interrupted", file=sys.stderr)
         return 130

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from rplik._atomic import atomic_open, atomic_write, check_output_dir, output_set
+from rplik.cli._hints import column_map_hint, lock_hint
 from rplik.cli._types import HelpFormatter, nonneg_float, positive_float
 from rplik.filters.factory import METHODS
 
@@ -160,13 +161,10 @@ def _robot(df: Any, args: argparse.Namespace) -> int:
     import numpy as np
 
     from rplik.identification.robot import identify_robot, validate_robot
-    from rplik.identification.robot_log import log_from_frame
     from rplik.robots.spec import load_model_spec
 
     robot = load_model_spec(args.model)
-    log = log_from_frame(
-        df, robot.n_joints, source=", ".join(map(str, args.log)), joint_kinds=robot.joint_kinds
-    )
+    log = _robot_log(df, robot, args.model, args.log)
     res = identify_robot(
         robot,
         log,
@@ -181,13 +179,7 @@ def _robot(df: Any, args: argparse.Namespace) -> int:
     )
     val, tv = None, None
     if args.validate:
-        vdf = _load(args.validate, args.column_map)
-        vlog = log_from_frame(
-            vdf,
-            robot.n_joints,
-            source=", ".join(map(str, args.validate)),
-            joint_kinds=robot.joint_kinds,
-        )
+        vlog = _robot_log(_load(args.validate, args.column_map), robot, args.model, args.validate)
         val = validate_robot(res, vlog)
         tv = vlog.t[0] + res.settings["dt_grid_s"] * res.settings["decimate"] * np.arange(
             len(val.tau)
@@ -206,20 +198,39 @@ def _robot(df: Any, args: argparse.Namespace) -> int:
     return 0
 
 
+def _robot_log(df: Any, robot: Any, spec: str, paths: list[Path]) -> Any:
+    """The :class:`RobotLog` of ``df`` for ``robot``; a missing joint gets the ``?lock=`` hint."""
+    from rplik.exceptions import DataFormatError
+    from rplik.identification.robot_log import log_from_frame
+
+    try:
+        return log_from_frame(
+            df, robot.n_joints, source=", ".join(map(str, paths)), joint_kinds=robot.joint_kinds
+        )
+    except DataFormatError as exc:
+        hint = lock_hint(spec, robot, list(df.columns))
+        if hint is None:
+            raise
+        raise DataFormatError(f"{exc} {hint}") from exc
+
+
 def _load(paths: list[Path], column_map: str | None) -> Any:
     import warnings
 
     from rplik.datasets import load_encoder_log
     from rplik.datasets import maps as known
-    from rplik.exceptions import DataFormatWarning
+    from rplik.exceptions import DataFormatError, DataFormatWarning
 
     cmap = getattr(known, COLUMN_MAPS[column_map]) if column_map else None
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", DataFormatWarning)
-        df = load_encoder_log(paths if len(paths) > 1 else paths[0], column_map=cmap)
-    for w in caught:
-        print(f"warning: {w.message}")
-    return df
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", DataFormatWarning)  # each log's own, even if alike
+        try:
+            return load_encoder_log(paths if len(paths) > 1 else paths[0], column_map=cmap)
+        except DataFormatError as exc:
+            hint = None if cmap else column_map_hint(paths, COLUMN_MAPS)
+            if hint is None:
+                raise
+            raise DataFormatError(f"{exc}\n{hint}") from exc
 
 
 def _signals(df: Any, args: argparse.Namespace) -> tuple[Any, ...]:
