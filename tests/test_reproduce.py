@@ -136,3 +136,41 @@ def test_helix_options_need_a_generated_trajectory(capsys: pytest.CaptureFixture
     code = main(["reproduce", "--out", "x", "--trajectory", "shipped", "--radius", "0.1"])
     assert code == 2
     assert "--trajectory generated" in capsys.readouterr().err
+
+
+#: The repository's own folders: a report reference that starts with one of them, or names a
+#: Markdown page other than the report itself, points into the repository.
+REPO = Path(__file__).resolve().parents[1]
+REPO_FOLDERS = ("docs/", "rplik/", "tests/", "tutorials/", "datasets/", "benchmarks/", "tools/")
+
+
+def repository_references(text: str) -> list[str]:
+    """The paths of ``text``'s code spans and Markdown links that point into the repository."""
+    import re
+
+    targets = re.findall(r"`([^`\s]+)`", text) + re.findall(r"\]\(([^)\s]+)\)", text)
+    return [
+        t.split("#")[0]
+        for t in targets
+        if "://" not in t
+        and t != "report.md"
+        and (t.startswith(REPO_FOLDERS) or t.split("#")[0].endswith(".md"))
+    ]
+
+
+@pytest.mark.slow
+def test_every_repository_link_of_the_report_resolves(quick_run: Path) -> None:
+    refs = repository_references((quick_run / "report.md").read_text())
+    assert "docs/paper-errata.md" in refs  # the deviations cite the errata
+    missing = [r for r in refs if not (REPO / r).is_file()]
+    assert not missing, f"report.md points at files the repository lacks: {missing}"
+
+
+def test_the_errata_are_the_reference_document_verbatim() -> None:
+    page = (REPO / "docs/paper-errata.md").read_text(encoding="utf-8")
+    header, _, body = page.partition("\n")
+    assert header.startswith("<!--") and "shared/reference/paper-errata.md" in header
+    reference = REPO.parent / "shared/reference/paper-errata.md"
+    if not reference.is_file():
+        pytest.skip("the project's shared reference folder is not beside this checkout")
+    assert body == reference.read_text(encoding="utf-8")

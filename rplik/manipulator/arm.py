@@ -464,7 +464,7 @@ class CylindricalManipulator:
         Kept only so that the reproduction can show them beside the correct
         :meth:`inverse_dynamics`. They depend on ``theta1``, are dimensionally
         inconsistent and imply a mass matrix that is not positive definite
-        (``paper-errata.md``). Never use them for control.
+        (``docs/paper-errata.md``). Never use them for control.
 
         Parameters
         ----------

@@ -2,7 +2,7 @@ r"""Rigid-body dynamics of the RPP arm in closed form, linear in the inertial pa
 
 Derived with the Lagrangian of three rigid links with arbitrary centres of mass
 and inertia tensors (not the paper's Appendix A, which is wrong: see
-``paper-errata.md``). With ``r = d3 + b`` and the standard parameters of
+``docs/paper-errata.md``). With ``r = d3 + b`` and the standard parameters of
 :data:`PARAMETER_NAMES` (link frame = standard-DH frame):
 
 .. math::

@@ -11,7 +11,7 @@ link a_i    alpha_i   d_i          theta_i
 ==== ====== ========= ============ ========
 
 with base height ``h = 0.245`` m and two geometries from the paper
-(see ``paper-errata.md``):
+(see ``docs/paper-errata.md``):
 
 * ``"paper"`` (Eq. 4-5): ``a2 = 0``, offset ``b = 0.35`` m on joint 3;
 * ``"table2"`` (Table 2 as printed): ``a2 = 0.11`` m, ``b = 0``.

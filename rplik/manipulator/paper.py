@@ -2,7 +2,7 @@
 
 .. warning::
    These equations cannot come from any Lagrangian of this arm (see
-   ``paper-errata.md``): they depend on ``theta1``, mix units, and give a mass
+   ``docs/paper-errata.md``): they depend on ``theta1``, mix units, and give a mass
    matrix that is neither symmetric nor positive definite. Never use them for
    control or identification. Use :meth:`rplik.CylindricalManipulator.inverse_dynamics`.
 """

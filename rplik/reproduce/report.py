@@ -365,7 +365,7 @@ def write_report(
         "## What differs from the paper, and why",
         "",
         "1. **Dynamics.** The paper's Eq. 17-19 cannot come from a Lagrangian of this arm "
-        "(`paper-errata.md`); rplik computes torques with the correct model. The figures show the "
+        "(`docs/paper-errata.md`); rplik computes torques with the correct model. The figures show the "
         "published equations' torques beside them (dotted), and the table above gives their error.",
         "2. **Kinematics.** The paper's Eq. 6 returns -theta1 and its Jacobian column 3 has the "
         "wrong sign; rplik uses the corrected forms (`docs/model.md`).",
