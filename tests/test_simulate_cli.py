@@ -98,3 +98,21 @@ def test_sampled_controller_option(tmp_path, capsys):
     assert load_encoder_log(out).attrs["controller_rate_Hz"] == 100.0
     assert main([*argv, "--controller-rate", "100", "--drive", "foc", "--force"]) == 2
     assert "drive='reduced'" in capsys.readouterr().err
+
+
+def test_friction_and_effort_offsets_reach_the_log(tmp_path, capsys):
+    """The plant's friction and the efforts' bias are what identify then finds (README)."""
+    from rplik.cli import main
+
+    base = ["simulate", "--trajectory", "excitation", "--duration", "2", "--rate", "200"]
+    assert main([*base, "--out", str(tmp_path / "plain.csv")]) == 0
+    plant = ["--friction-viscous", "0.5,20,15", "--friction-coulomb", "0.3,8,5"]
+    argv = [*base, *plant, "--effort-offset", "0.1,3,-2", "--out", str(tmp_path / "f.csv")]
+    assert main(argv) == 0
+    plain, fric = load_encoder_log(tmp_path / "plain.csv"), load_encoder_log(tmp_path / "f.csv")
+    qd2, diff = fric["qd2_m_s"].to_numpy(), (fric["f2_N"] - plain["f2_N"]).to_numpy()
+    moving = np.abs(qd2) > 0.02
+    expected = 20 * qd2 + 8 * np.sign(qd2) + 3  # viscous, Coulomb, offset of joint 2
+    assert np.median(np.abs(diff - expected)[moving]) < 0.05  # N; the start-up transient aside
+    assert main([*base, *plant, "--adapt", "rls", "--out", str(tmp_path / "a.csv")]) == 2
+    assert "not available with --adapt" in capsys.readouterr().err

@@ -55,3 +55,23 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
     return value
+
+
+def three_floats(text: str, *, nonneg: bool = False) -> tuple[float, float, float]:
+    """Three comma-separated finite numbers, one per joint of the RPP arm (``>= 0`` if asked)."""
+    parts = text.split(",")
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected three numbers J1,J2,J3, got {text!r}")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected three numbers J1,J2,J3, got {text!r}") from None
+    if not all(math.isfinite(v) and (v >= 0 or not nonneg) for v in values):
+        kind = "finite non-negative" if nonneg else "finite"
+        raise argparse.ArgumentTypeError(f"expected three {kind} numbers, got {text!r}")
+    return values  # type: ignore[return-value]
+
+
+def three_nonneg_floats(text: str) -> tuple[float, float, float]:
+    """Three comma-separated finite numbers ``>= 0``."""
+    return three_floats(text, nonneg=True)

@@ -6,7 +6,14 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from rplik.cli._types import HelpFormatter, nonneg_float, positive_float, positive_int
+from rplik.cli._types import (
+    HelpFormatter,
+    nonneg_float,
+    positive_float,
+    positive_int,
+    three_floats,
+    three_nonneg_floats,
+)
 
 __all__ = ["register"]
 
@@ -99,6 +106,30 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             metavar="STD",
             help=f"sensor noise standard deviation, {unit}",
         )
+    arm = parser.add_argument_group(
+        "the simulated arm",
+        "friction of its joints and a constant bias of its logged efforts: what rplik identify "
+        "estimates as FV, FC and OFF (default: none of them; not with --adapt)",
+    )
+    arm.add_argument(
+        "--friction-viscous",
+        type=three_nonneg_floats,
+        metavar="FV1,FV2,FV3",
+        help="viscous friction of joints 1-3, N m s/rad, N s/m, N s/m",
+    )
+    arm.add_argument(
+        "--friction-coulomb",
+        type=three_nonneg_floats,
+        metavar="FC1,FC2,FC3",
+        help="Coulomb friction of joints 1-3, N m, N, N",
+    )
+    arm.add_argument(
+        "--effort-offset",
+        type=three_floats,
+        metavar="OFF1,OFF2,OFF3",
+        help="constant added to the logged efforts tau1_Nm, f2_N, f3_N (a torque sensor's "
+        "bias), N m, N, N",
+    )
     adaptive = parser.add_argument_group(
         "adaptive computed torque",
         "with --adapt, the feedforward uses online estimates of the base parameters in a "
@@ -227,14 +258,29 @@ def run(args: argparse.Namespace) -> int:
         torque=args.noise_torque,
         current=args.noise_current,
     )
+    plant = (args.friction_viscous, args.friction_coulomb, args.effort_offset)
     if args.adapt is not None:
+        if any(p is not None for p in plant):
+            from rplik.exceptions import ParameterError
+
+            raise ParameterError(
+                "--friction-viscous, --friction-coulomb and --effort-offset are not available "
+                "with --adapt (its scenarios set the plant)."
+            )
         return _run_adaptive(args, (t, q, qd, qdd), noise, source)
+    from rplik.manipulator import CylindricalManipulator
+
+    arm = CylindricalManipulator(
+        viscous_friction=args.friction_viscous or (0.0, 0.0, 0.0),
+        coulomb_friction=args.friction_coulomb or (0.0, 0.0, 0.0),
+    )
     with working(f"simulating {t[-1] - t[0]:g} s of motion ({args.drive} drive)"):
         res = simulate(
             t,
             q,
             qd,
             qdd,
+            arm=arm,
             drives=default_drives(args.motor),
             controller=args.controller,
             bandwidth=2.0 * math.pi * args.bandwidth_hz,
@@ -246,7 +292,9 @@ def run(args: argparse.Namespace) -> int:
             extra_metadata={"trajectory": source},
         )
     with output_set(Path(args.out).parent, lock_name=file_lock_name(args.out)):
-        path = save_encoder_log(res.to_frame(), args.out, overwrite=args.force)
+        path = save_encoder_log(
+            _with_offset(res.to_frame(), args.effort_offset), args.out, overwrite=args.force
+        )
     rms = res.rms_error()
     print(
         f"wrote {path} ({t.size} samples); RMS tracking error "
@@ -254,6 +302,17 @@ def run(args: argparse.Namespace) -> int:
         f"peak motor torques {np.abs(res.T_e).max(axis=0).round(3).tolist()} N m"
     )
     return 0
+
+
+def _with_offset(frame: Any, offset: tuple[float, float, float] | None) -> Any:
+    """``frame`` with ``offset`` (N m, N, N) added to its efforts tau1_Nm, f2_N, f3_N."""
+    if offset is None:
+        return frame
+    frame = frame.copy()
+    for column, value in zip(("tau1_Nm", "f2_N", "f3_N"), offset, strict=True):
+        frame[column] = frame[column] + value
+    frame.attrs["effort_offset"] = list(offset)
+    return frame
 
 
 def _run_adaptive(args: argparse.Namespace, ref: tuple, noise: Any, source: str) -> int:
