@@ -29,6 +29,45 @@ DOCUMENTS = [
     *sorted((ROOT / "docs/howto").glob("*.md")),
 ]
 FENCE = re.compile(r"^```bash\n(.*?)^```", re.S | re.M)
+#: A ```text block holds lines a command of the same document prints (its numbers included).
+OUTPUT = re.compile(r"^```text\n(.*?)^```", re.S | re.M)
+NUMBER = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
+def output_blocks(path: Path) -> list[list[str]]:
+    """The non-blank lines of each ```text block of the document."""
+    return [
+        [line for line in block.splitlines() if line.strip()]
+        for block in OUTPUT.findall(path.read_text(encoding="utf-8"))
+    ]
+
+
+def same_line(shown: str, printed: str) -> bool:
+    """Equal words, and equal numbers up to the last digit shown (rounding, another BLAS)."""
+    a, b = shown.split(), printed.split()
+    if len(a) != len(b):
+        return False
+    for x, y in zip(a, b, strict=True):
+        if NUMBER.match(x) and NUMBER.match(y):
+            digits = len(x.split(".")[1].split("e")[0]) if "." in x else 0
+            if abs(float(x) - float(y)) > max(1.5 * 10.0**-digits, 1e-4 * abs(float(x))):
+                return False
+        elif x != y:
+            return False
+    return True
+
+
+def shows_output_of(block: list[str], stdout: str) -> bool:
+    """Every line of ``block`` is a line of ``stdout``, in the same order."""
+    printed = stdout.splitlines()
+    i = 0
+    for line in block:
+        while i < len(printed) and not same_line(line, printed[i]):
+            i += 1
+        if i == len(printed):
+            return False
+        i += 1
+    return True
 
 
 def bash_lines(path: Path) -> list[list[str]]:
@@ -68,6 +107,16 @@ def _without_out(command: list[str]) -> tuple[str, ...]:
 def test_the_documents_have_commands() -> None:
     assert len(rplik_commands(ROOT / "README.md")) >= 5
     assert rplik_commands(ROOT / "docs/howto/identify-a-log.md")
+    assert output_blocks(ROOT / "README.md")  # the identify example shows its numbers
+
+
+def test_an_output_line_matches_up_to_its_digits() -> None:
+    line = "FV2        N s/m             19.9984      0.01233     0.0617"
+    assert same_line(line, "FV2 N s/m 19.99841 0.01233 0.0617")
+    assert not same_line(line, "FV2 N s/m 19.9884 0.01233 0.0617")
+    assert not same_line(line, "FV3 N s/m 19.9984 0.01233 0.0617")
+    assert shows_output_of(["a 1.0", "c 3"], "a 1.0\nb 2\nc 3\n")
+    assert not shows_output_of(["c 3", "a 1.0"], "a 1.0\nb 2\nc 3\n")
 
 
 def test_install_and_test_lines_are_what_ci_and_pyproject_support() -> None:
@@ -156,6 +205,7 @@ def test_every_rplik_command_runs(
     commands = rplik_commands(path)
     if not commands:
         pytest.skip(f"{path.name} has no rplik command")
+    printed: list[str] = []
     for command in commands:
         key = _without_out(command)
         reproduce = key[:1] == ("reproduce",)
@@ -165,6 +215,7 @@ def test_every_rplik_command_runs(
             proc = _run(command, tmp_path)
             returncode, stdout, stderr = proc.returncode, proc.stdout, proc.stderr
         assert returncode == 0, f"{' '.join(command)}\n{stdout}\n{stderr}"
+        printed.append(stdout)
         out = tmp_path / (command[command.index("--out") + 1] if "--out" in command else "results")
         if "--out" in command or reproduce:
             assert out.exists(), f"{' '.join(command)} wrote nothing to {out}"
@@ -174,3 +225,7 @@ def test_every_rplik_command_runs(
             assert len(list((out / "figures").glob("*.png"))) >= 33
         if key[:1] == ("identify",):
             assert "relative effort error" in stdout
+    for block in output_blocks(path):  # every number the document shows, as the code prints it
+        assert any(shows_output_of(block, out) for out in printed), (
+            f"{path.name}: no command prints these lines:\n" + "\n".join(block)
+        )
