@@ -240,6 +240,24 @@ def _needs_panda_urdf() -> None:
         pytest.skip(f"needs example-robot-data's Panda: {exc}")
 
 
+def _planar_urdf(d: Path) -> Path:
+    """A two-joint URDF whose second joint is planar (not one degree of freedom)."""
+    inertial = (
+        '<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" '
+        'izz="0.01"/></inertial>'
+    )
+    links = "".join(f'<link name="l{k}">{inertial if k else ""}</link>' for k in range(3))
+    joints = (
+        '<joint name="j1" type="revolute"><parent link="l0"/><child link="l1"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        '<joint name="slide" type="planar"><parent link="l1"/><child link="l2"/>'
+        '<axis xyz="0 0 1"/></joint>'
+    )
+    path = d / "planar.urdf"
+    path.write_text(f'<robot name="p">{links}{joints}</robot>')
+    return path
+
+
 LOCK = "--model 'urdf:panda?lock=panda_finger_joint1,panda_finger_joint2'"
 
 # (id, argv builder(tmp folder), needs, words the message must hold, most lines of stderr)
@@ -283,6 +301,24 @@ HINTS = [
         1,
     ),
 ]
+
+
+HINTS.append(
+    (
+        "identify_urdf_with_a_planar_joint",
+        lambda d: [
+            "identify",
+            str(_seven_joint_log(d)),
+            "--model",
+            f"urdf:{_planar_urdf(d)}",
+            "--out",
+            "out",
+        ],
+        lambda: pytest.importorskip("pinocchio"),
+        ["is a JointModelPlanar", "Lock it with --model 'urdf:", "planar.urdf?lock=slide'"],
+        1,
+    )
+)
 
 
 @pytest.mark.parametrize(

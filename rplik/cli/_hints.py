@@ -13,7 +13,14 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-__all__ = ["column_map_hint", "header_columns", "lock_hint", "log_joints", "with_lock"]
+__all__ = [
+    "column_map_hint",
+    "header_columns",
+    "load_model",
+    "lock_hint",
+    "log_joints",
+    "with_lock",
+]
 
 #: Bytes read from the start of a log to find its column header line.
 HEADER_BYTES = 1 << 20
@@ -136,3 +143,25 @@ def lock_hint(spec: str, robot: Any, columns: Sequence[str]) -> str | None:
         f"{verb} no columns. Lock {'it' if len(extra) == 1 else 'them'} at 0 with "
         f"--model '{with_lock(spec, extra)}'"
     )
+
+
+def load_model(spec: str, **kwargs: Any) -> Any:
+    """:func:`rplik.robots.spec.load_model_spec`, its ``locked_joints=`` advice as ``?lock=``.
+
+    A URDF joint rplik cannot handle (floating, planar, ...) is refused with the Python
+    advice ``Freeze it with locked_joints={'name': 0.0}``; on the command line that is the
+    model's ``?lock=name`` option, spelled out in full.
+    """
+    import re
+
+    from rplik.exceptions import ParameterError
+    from rplik.robots.spec import load_model_spec
+
+    try:
+        return load_model_spec(spec, **kwargs)
+    except ParameterError as exc:
+        match = re.search(r"Freeze it with locked_joints=\{'([^']+)': 0\.0\}\.", str(exc))
+        if match is None or not spec.startswith("urdf:"):
+            raise
+        text = str(exc)[: match.start()] + f"Lock it with --model '{with_lock(spec, [match[1]])}'."
+        raise ParameterError(text) from exc

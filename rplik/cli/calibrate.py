@@ -202,15 +202,15 @@ def run(args: argparse.Namespace) -> int:
     from rplik.calibration.maps import COLUMN_MAPS as MAPS
     from rplik.calibration.solve import calibrate, frame_unknowns
     from rplik.calibration.validation import cross_validate
+    from rplik.cli._hints import load_model
     from rplik.exceptions import ParameterError
-    from rplik.robots.spec import load_model_spec
 
     if args.folds == 1 or args.folds < 0:
         raise ParameterError(f"--folds must be 0 (none) or at least 2. Got {args.folds}.")
     if args.out:
         check_output_dir(args.out, OUT_FILES, overwrite=args.force, flag="--force")
     # geometric calibration never uses the nominal inertials: an impossible one only warns
-    robot = load_model_spec(args.model, inertia="warn")
+    robot = load_model(args.model, inertia="warn")
     cmap = MAPS[args.column_map] if args.column_map else None
     meas = load_measurements(args.measurements, robot, columns=cmap, measure=args.measure)
     unknowns = (

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from rplik._atomic import atomic_open, atomic_write, check_output_dir, output_set
-from rplik.cli._hints import column_map_hint, lock_hint
+from rplik.cli._hints import column_map_hint, load_model, lock_hint
 from rplik.cli._types import HelpFormatter, nonneg_float, positive_float
 from rplik.filters.factory import METHODS
 
@@ -161,9 +161,8 @@ def _robot(df: Any, args: argparse.Namespace) -> int:
     import numpy as np
 
     from rplik.identification.robot import identify_robot, validate_robot
-    from rplik.robots.spec import load_model_spec
 
-    robot = load_model_spec(args.model)
+    robot = load_model(args.model)
     log = _robot_log(df, robot, args.model, args.log)
     res = identify_robot(
         robot,
