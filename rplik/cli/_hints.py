@@ -9,6 +9,8 @@ has nothing better to say than the error itself.
 from __future__ import annotations
 
 import csv
+import os
+import stat
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -29,14 +31,22 @@ HEADER_BYTES = 1 << 20
 def header_columns(path: Path) -> list[str]:
     """The column names on the header line of a CSV log (after its ``#`` lines).
 
-    Reads at most :data:`HEADER_BYTES` bytes; returns ``[]`` where the file cannot be read or
-    has no header line there (the loader's own error says why).
+    Reads at most :data:`HEADER_BYTES` bytes of a regular file (a FIFO or a device is not
+    opened for reading); returns ``[]`` where the file cannot be read or has no header line
+    there (the loader's own error says why).
     """
-    try:
-        with open(path, "rb") as fh:
-            data = fh.read(HEADER_BYTES)
+    try:  # never block on a FIFO or a device: only a regular file is read
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except OSError:
         return []
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            return []
+        data = os.read(fd, HEADER_BYTES)
+    except OSError:
+        return []
+    finally:
+        os.close(fd)
     for raw in data.removeprefix(b"\xef\xbb\xbf").splitlines():
         if raw.startswith(b"#"):
             continue
