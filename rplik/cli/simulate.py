@@ -115,20 +115,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--friction-viscous",
         type=three_nonneg_floats,
         metavar="FV1,FV2,FV3",
-        help="viscous friction of joints 1-3, N m s/rad, N s/m, N s/m",
+        help="viscous friction of joints 1-3, N m s/rad, N s/m, N s/m (default: 0,0,0)",
     )
     arm.add_argument(
         "--friction-coulomb",
         type=three_nonneg_floats,
         metavar="FC1,FC2,FC3",
-        help="Coulomb friction of joints 1-3, N m, N, N",
+        help="Coulomb friction of joints 1-3, N m, N, N (default: 0,0,0)",
     )
     arm.add_argument(
         "--effort-offset",
         type=three_floats,
         metavar="OFF1,OFF2,OFF3",
         help="constant added to the logged efforts tau1_Nm, f2_N, f3_N (a torque sensor's "
-        "bias), N m, N, N",
+        "bias), N m, N, N (default: 0,0,0)",
     )
     adaptive = parser.add_argument_group(
         "adaptive computed torque",
