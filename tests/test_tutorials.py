@@ -4,6 +4,10 @@ Each notebook is executed with nbclient in a fresh kernel, with ``tutorials/`` a
 directory and the checkout first on ``PYTHONPATH`` (so the notebooks import this rplik, installed
 or not). Notebooks that read ``../shared/realdata`` find it through ``RPLIK_SHARED``, set here to
 the folder the ``realdata`` fixture uses; without it they print a message and go on.
+
+Each notebook that runs and shows a figure is written, with its outputs, to
+``docs/_build/executed/`` (git-ignored): the docs build (``docs/conf.py``) renders those copies,
+so the site shows the outputs without executing the notebooks a second time.
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ from tests.conftest import REPO_ROOT, SHARED  # noqa: E402
 
 TUTORIALS = REPO_ROOT / "tutorials"
 NOTEBOOKS = sorted(TUTORIALS.glob("[0-9][0-9]_*.ipynb"))
+#: Where the executed copies go; docs/conf.py reads them from there (EXECUTED_DIR).
+EXECUTED = REPO_ROOT / "docs" / "_build" / "executed"
 
 sys.path.insert(0, str(TUTORIALS))
 from _strip import has_outputs  # noqa: E402
@@ -66,3 +72,8 @@ def test_notebook_runs_top_to_bottom(path: Path, monkeypatch: pytest.MonkeyPatch
         if "image/png" in out.get("data", {})
     ]
     assert images, f"{path.name} shows no figure"
+    # Written to a temporary name and renamed, so a docs build never reads half a notebook.
+    EXECUTED.mkdir(parents=True, exist_ok=True)
+    partial = EXECUTED / f".{path.name}.{os.getpid()}.partial"
+    nbformat.write(nb, partial)
+    partial.replace(EXECUTED / path.name)
