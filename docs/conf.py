@@ -5,10 +5,20 @@ Build (warnings are errors, as in CI)::
     python -m sphinx -W --keep-going -b html docs docs/_build/html
 
 The tutorials (``tutorials/*.ipynb``, reached through the ``docs/tutorials`` symlink) are
-committed without outputs and executed by ``tests/test_tutorials.py``, not here: myst-nb's
-``nb_execution_mode`` is ``"off"`` so that the site builds in seconds. Set
-``RPLIK_DOCS_EXECUTE=1`` to execute them during the build (``"cache"`` mode, about a minute each
-at most) and get their figures on the pages.
+committed without outputs and executed once, by ``tests/test_tutorials.py``, which writes each
+executed copy to ``docs/_build/executed/`` (``EXECUTED_DIR``). A tutorial page is rendered from
+its executed copy when that copy is newer than the notebook and has the same cells (the hook
+``use_executed_copy`` below); otherwise from the notebook itself, without outputs: myst-nb's
+``nb_execution_mode`` is ``"off"``, so the site never executes a notebook a second time. Set
+``RPLIK_DOCS_EXECUTE=1`` to execute the tutorials that have no up-to-date executed copy during
+the build (``"cache"`` mode, at most 120 s a notebook).
+
+Build times, measured on 2 shared cores (a CI run beside it) from an empty ``docs/_build/html``
+with ``time python -m sphinx -W --keep-going -q -b html docs docs/_build/html``: 42 s without
+executed copies, 40 s with the 11 executed copies (rendering the outputs costs nothing
+measurable), 132 s with ``RPLIK_DOCS_EXECUTE=1`` and no executed copies; the tests that
+execute the 11 notebooks and keep the copies (``python -m pytest tests/test_tutorials.py``)
+took 207 s.
 """
 
 from __future__ import annotations
@@ -16,11 +26,17 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
+from typing import Any
+
+import nbformat
+from sphinx.util import logging
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))  # rplik is imported from the checkout (no install needed)
 
 import rplik  # noqa: E402
+
+logger = logging.getLogger(__name__)
 
 project = "rplik"
 author = "rplik developers"
@@ -42,7 +58,8 @@ exclude_patterns = ["_build", "scripts", "tutorials/README.md", "**/.ipynb_check
 # -- myst / myst-nb ----------------------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 3
-# "off": notebooks are executed by the test suite (nbclient), never by the site build.
+# "off": notebooks are executed by the test suite (nbclient), which writes the executed copies
+# that use_executed_copy renders; "cache" (RPLIK_DOCS_EXECUTE=1) executes those without one.
 nb_execution_mode = "cache" if os.environ.get("RPLIK_DOCS_EXECUTE") == "1" else "off"
 if nb_execution_mode != "off":  # the kernels import this checkout's rplik, installed or not
     os.environ["PYTHONPATH"] = os.pathsep.join(
@@ -59,6 +76,44 @@ numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 numpydoc_xref_param_type = False
 numpydoc_validation_checks: set[str] = set()
+
+#: Where tests/test_tutorials.py writes each executed notebook (its EXECUTED); git-ignored.
+EXECUTED_DIR = ROOT / "docs" / "_build" / "executed"
+
+
+def _cells(nb: nbformat.NotebookNode) -> list[tuple[str, str]]:
+    return [(cell.cell_type, cell.source) for cell in nb.cells]
+
+
+def use_executed_copy(app: Any, docname: str, source: list[str]) -> None:
+    """Render ``tutorials/NAME`` from ``EXECUTED_DIR/NAME.ipynb`` when that copy is up to date.
+
+    Up to date: written after the notebook was last changed, with the same cells (types and
+    sources). The copy is rendered as it is (``execution_mode`` ``"off"`` in its metadata, so
+    ``RPLIK_DOCS_EXECUTE=1`` does not run it again) and becomes a dependency of the page, so an
+    incremental build re-reads the page when the tests write a new copy.
+    """
+    if not docname.startswith("tutorials/"):
+        return
+    notebook = Path(app.env.doc2path(docname))
+    executed = EXECUTED_DIR / notebook.name
+    if notebook.suffix != ".ipynb" or not executed.is_file():
+        return
+    app.env.note_dependency(str(executed))
+    if executed.stat().st_mtime < notebook.stat().st_mtime:
+        logger.info("%s: the executed copy is older than the notebook, not used", docname)
+        return
+    copy = nbformat.read(executed, as_version=4)
+    if _cells(copy) != _cells(nbformat.reads(source[0], as_version=4)):
+        logger.info("%s: the executed copy has other cells than the notebook, not used", docname)
+        return
+    copy.metadata["mystnb"] = {"execution_mode": "off"}
+    source[0] = nbformat.writes(copy)
+
+
+def setup(app: Any) -> None:
+    app.connect("source-read", use_executed_copy)
+
 
 # -- HTML --------------------------------------------------------------------------------------
 html_theme = "sphinx_rtd_theme"
