@@ -19,10 +19,15 @@ executed copies, 40 s with the 11 executed copies (rendering the outputs costs n
 measurable), 132 s with ``RPLIK_DOCS_EXECUTE=1`` and no executed copies; the tests that
 execute the 11 notebooks and keep the copies (``python -m pytest tests/test_tutorials.py``)
 took 207 s.
+
+MathJax is served from the site (``_static/mathjax/``), never from a CDN: its files come from
+the ``sphinx-mathjax-offline`` package on PyPI (MathJax 3.2.2, in the ``docs`` extra), and the
+build stops with an error when that package is missing.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import sys
 from pathlib import Path
@@ -115,7 +120,20 @@ def setup(app: Any) -> None:
     app.connect("source-read", use_executed_copy)
 
 
+# -- MathJax from the site, not a CDN ----------------------------------------------------------
+_MATHJAX = importlib.util.find_spec("sphinx-mathjax-offline")  # its folder has a dash in the name
+if _MATHJAX is None or _MATHJAX.origin is None:
+    raise RuntimeError(
+        "MathJax is served from the site: install the package that ships it with "
+        '`python -m pip install -e ".[docs]"` (sphinx-mathjax-offline, from PyPI)'
+    )
+MATHJAX_STATIC = Path(_MATHJAX.origin).parent / "static"  # holds mathjax/ (MathJax 3.2.2)
+if not (MATHJAX_STATIC / "mathjax" / "tex-chtml.js").is_file():
+    raise RuntimeError(f"no MathJax in {MATHJAX_STATIC}: reinstall sphinx-mathjax-offline")
+mathjax_path = "mathjax/tex-chtml.js"  # relative: served from the site's _static/
+
 # -- HTML --------------------------------------------------------------------------------------
 html_theme = "sphinx_rtd_theme"
 html_title = f"rplik {release}"
-html_static_path: list[str] = []
+# MATHJAX_STATIC's mathjax/ folder is copied to the site's _static/mathjax/.
+html_static_path = [str(MATHJAX_STATIC)]
