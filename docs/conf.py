@@ -135,5 +135,7 @@ mathjax_path = "mathjax/tex-chtml.js"  # relative: served from the site's _stati
 # -- HTML --------------------------------------------------------------------------------------
 html_theme = "sphinx_rtd_theme"
 html_title = f"rplik {release}"
-# MATHJAX_STATIC's mathjax/ folder is copied to the site's _static/mathjax/.
-html_static_path = [str(MATHJAX_STATIC)]
+# _static: rplik.css (code lines wrap instead of running out of their box); MATHJAX_STATIC's
+# mathjax/ folder is copied to the site's _static/mathjax/.
+html_static_path = ["_static", str(MATHJAX_STATIC)]
+html_css_files = ["rplik.css"]
