@@ -14,11 +14,11 @@ its executed copy when that copy is newer than the notebook and has the same cel
 the build (``"cache"`` mode, at most 120 s a notebook).
 
 Build times, measured on 2 shared cores (a CI run beside it) from an empty ``docs/_build/html``
-with ``time python -m sphinx -W --keep-going -q -b html docs docs/_build/html``: 42 s without
-executed copies, 40 s with the 11 executed copies (rendering the outputs costs nothing
-measurable), 132 s with ``RPLIK_DOCS_EXECUTE=1`` and no executed copies; the tests that
-execute the 11 notebooks and keep the copies (``python -m pytest tests/test_tutorials.py``)
-took 207 s.
+with ``time python -m sphinx -W --keep-going -q -b html docs docs/_build/html``: 42 s and 31 s
+(two runs) without executed copies, 40 s and 29 s with the 11 executed copies (rendering the
+outputs costs nothing measurable), 132 s with ``RPLIK_DOCS_EXECUTE=1`` and no executed
+copies; the tests that execute the 11 notebooks and keep the copies (``python -m pytest
+tests/test_tutorials.py``) took 207 s. docs/howto/build-the-docs.md has the same table.
 
 MathJax is served from the site (``_static/mathjax/``), never from a CDN: its files come from
 the ``sphinx-mathjax-offline`` package on PyPI (MathJax 3.2.2, in the ``docs`` extra), and the
