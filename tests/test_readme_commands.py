@@ -5,7 +5,7 @@ cannot drift from the code: each ``rplik ...`` / ``python -m rplik ...`` runs in
 folder shared by one document's commands (a later command reads what an earlier one wrote);
 a ``reproduce`` or ``simulate`` command that several documents show runs once per session.
 Installation and test lines are not run here (CI runs them); they are checked against what
-``.ci/run`` and ``pyproject.toml`` provide.
+``.ci/run`` and ``pyproject.toml`` provide (an ``apt-get install`` against the one in ``.ci/run``).
 """
 
 from __future__ import annotations
@@ -87,6 +87,11 @@ def test_install_and_test_lines_are_what_ci_and_pyproject_support() -> None:
                 assert match, f"{path.name}: installs {target!r}, not this checkout"
                 for extra in (match.group(1) or "").split(","):
                     assert not extra or extra in extras, f"{path.name}: no extra {extra!r}"
+            elif [w for w in command if w != "sudo"][:2] == ["apt-get", "install"]:
+                # a Debian package a document asks for is one that .ci/run installs too
+                for package in command[command.index("install") + 1 :]:
+                    if not package.startswith("-"):
+                        assert re.search(rf"apt-get install [^\n]*\b{package}\b", ci), text
             elif command[:3] == ["python", "-m", "pytest"]:
                 for arg in command[3:]:
                     assert arg.startswith("-") or arg.isdigit() or (ROOT / arg).exists(), text
