@@ -7,6 +7,10 @@ or not). Notebooks that use real recorded logs get them with ``rplik.datasets.fe
 as upstream (``tests/dataserver.py``), and ``RPLIK_DATA_DIR`` at an empty cache, so the fetch,
 its hash checks and its conversions run as a user's would. Without the shared copy, the URL
 points at a closed port: the fetch fails, and the notebooks print a message and go on.
+
+Each notebook that runs and shows a figure is written, with its outputs, to
+``docs/_build/executed/`` (git-ignored): the docs build (``docs/conf.py``) renders those copies,
+so the site shows the outputs without executing the notebooks a second time.
 """
 
 from __future__ import annotations
@@ -27,6 +31,8 @@ from tests.dataserver import serve_realdata  # noqa: E402
 
 TUTORIALS = REPO_ROOT / "tutorials"
 NOTEBOOKS = sorted(TUTORIALS.glob("[0-9][0-9]_*.ipynb"))
+#: Where the executed copies go; docs/conf.py reads them from there (EXECUTED_DIR).
+EXECUTED = REPO_ROOT / "docs" / "_build" / "executed"
 
 sys.path.insert(0, str(TUTORIALS))
 from _strip import has_outputs  # noqa: E402
@@ -92,3 +98,8 @@ def _run(path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
         if "image/png" in out.get("data", {})
     ]
     assert images, f"{path.name} shows no figure"
+    # Written to a temporary name and renamed, so a docs build never reads half a notebook.
+    EXECUTED.mkdir(parents=True, exist_ok=True)
+    partial = EXECUTED / f".{path.name}.{os.getpid()}.partial"
+    nbformat.write(nb, partial)
+    partial.replace(EXECUTED / path.name)
