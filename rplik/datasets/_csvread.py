@@ -381,7 +381,12 @@ def _read_body(body: _Body, table: RawTable, problems: Problems, skip: frozenset
     keys = [f"c{j}" for j in range(n_cols)]
     ends_with_newline = body.ends_with_newline
 
-    def parse(threads: bool, types: pa.DataType):
+    # Single-threaded: pyarrow's multi-threaded reader gains under 10 % on a 10^6-row log here
+    # (0.83-0.93 s against 0.92-0.98 s for the whole load_encoder_log), and its CPU thread pool
+    # can still be alive when the interpreter exits, which aborts the process ("terminate called
+    # without an active exception", exit 134; apache/arrow#34314): 1 exit in 20 to 60 after a
+    # load, without it 0 in 60. A serial read also numbers the rejected rows.
+    def parse(types: pa.DataType):
         invalid: list[tuple[int | None, int, str]] = []
 
         def handler(row: Any) -> str:
@@ -393,7 +398,7 @@ def _read_body(body: _Body, table: RawTable, problems: Problems, skip: frozenset
         with body.open() as fh:
             tab = pacsv.read_csv(
                 fh,
-                read_options=pacsv.ReadOptions(use_threads=threads, column_names=keys),
+                read_options=pacsv.ReadOptions(use_threads=False, column_names=keys),
                 parse_options=pacsv.ParseOptions(
                     invalid_row_handler=handler, ignore_empty_lines=False
                 ),
@@ -410,14 +415,12 @@ def _read_body(body: _Body, table: RawTable, problems: Problems, skip: frozenset
         return tab, invalid
 
     try:
-        tab, invalid = parse(True, pa.float64())
+        tab, invalid = parse(pa.float64())
         typed = True
-        if invalid:  # row numbers are only known single-threaded
-            tab, invalid = parse(False, pa.float64())
     except pa.ArrowInvalid:
         typed = False
         try:
-            tab, invalid = parse(False, pa.string())
+            tab, invalid = parse(pa.string())
         except pa.ArrowInvalid as exc:  # e.g. an unterminated quote
             problems.add(f"cannot be parsed as CSV: {exc}")
             return
