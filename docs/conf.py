@@ -20,6 +20,12 @@ outputs costs nothing measurable), 132 s with ``RPLIK_DOCS_EXECUTE=1`` and no ex
 copies; the tests that execute the 11 notebooks and keep the copies (``python -m pytest
 tests/test_tutorials.py``) took 207 s. docs/howto/build-the-docs.md has the same table.
 
+The topic guides' figures (``{figure}`` directives on ``_generated/NAME.png``) are drawn by
+``docs/scripts/guide_figures.py``, which runs the commands the guides show, into the
+git-ignored ``docs/_generated/``; the hook ``make_guide_figures`` below runs it when a figure
+is missing or older than rplik's sources (about 25 s; ``RPLIK_DOCS_FIGURES=0`` skips it, and a
+figure still missing is then a warning, so ``-W`` stops the build).
+
 MathJax is served from the site (``_static/mathjax/``), never from a CDN: its files come from
 the ``sphinx-mathjax-offline`` package on PyPI (MathJax 3.2.2, in the ``docs`` extra), and the
 build stops with an error when that package is missing.
@@ -29,6 +35,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -58,7 +65,13 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
 root_doc = "index"
-exclude_patterns = ["_build", "scripts", "tutorials/README.md", "**/.ipynb_checkpoints"]
+exclude_patterns = [
+    "_build",
+    "_generated",
+    "scripts",
+    "tutorials/README.md",
+    "**/.ipynb_checkpoints",
+]
 
 # -- myst / myst-nb ----------------------------------------------------------------------------
 myst_enable_extensions = ["dollarmath", "colon_fence"]
@@ -116,7 +129,64 @@ def use_executed_copy(app: Any, docname: str, source: list[str]) -> None:
     source[0] = nbformat.writes(copy)
 
 
+# -- the guides' figures ------------------------------------------------------------------------
+#: docs/scripts/guide_figures.py writes the figures the topic guides show here (git-ignored).
+FIGURES_SCRIPT = ROOT / "docs" / "scripts" / "guide_figures.py"
+GENERATED_DIR = ROOT / "docs" / "_generated"
+
+
+def _figures_module() -> Any:
+    spec = importlib.util.spec_from_file_location("guide_figures", FIGURES_SCRIPT)
+    assert spec is not None and spec.loader is not None  # the script is part of the checkout
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclass looks its module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def make_guide_figures(app: Any) -> None:
+    """Run docs/scripts/guide_figures.py when a figure is missing or older than the sources.
+
+    Older: than the newest file under ``rplik/`` or the script itself (its ``stale``).
+    ``RPLIK_DOCS_FIGURES=0`` skips it. A figure that is still missing afterwards (the script
+    failed, e.g. offline without the calibration data, or was skipped) is a warning that names
+    it, so a ``-W`` build fails there instead of publishing a page with a broken image.
+    """
+    figures = _figures_module()
+    todo = figures.stale(GENERATED_DIR)
+    if not todo:
+        return
+    if os.environ.get("RPLIK_DOCS_FIGURES") == "0":
+        logger.info("RPLIK_DOCS_FIGURES=0: guide figures not redrawn (%s)", ", ".join(todo))
+    else:
+        logger.info("drawing the guides' figures (%s stale or missing)", ", ".join(todo))
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH")) if p)
+        done = subprocess.run(
+            [sys.executable, str(FIGURES_SCRIPT), "--out", str(GENERATED_DIR)],
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        for line in done.stdout.splitlines():  # one line a job, then the total
+            logger.info(line)
+        if done.returncode != 0:
+            logger.warning(
+                "docs/scripts/guide_figures.py failed (exit %d):\n%s",
+                done.returncode,
+                done.stderr.strip()[-2000:],
+            )
+    missing = [name for name in figures.FIGURES if not (GENERATED_DIR / name).is_file()]
+    if missing:
+        logger.warning(
+            "guide figures missing from docs/_generated/: %s; make them with "
+            "`python docs/scripts/guide_figures.py` (docs/howto/build-the-docs.md)",
+            ", ".join(missing),
+        )
+
+
 def setup(app: Any) -> None:
+    app.connect("builder-inited", make_guide_figures)
     app.connect("source-read", use_executed_copy)
 
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import io
 import os
 import shutil
 import sys
@@ -195,8 +196,14 @@ def run(out: Path) -> list[str]:
     start = time.perf_counter()
     for key, job in JOBS.items():
         t0 = time.perf_counter()
+        said = io.StringIO()  # what the commands print: shown only when the job fails
         try:
-            with tempfile.TemporaryDirectory(prefix=f"rplik-{key}-") as tmp, _inside(Path(tmp)):
+            with (
+                tempfile.TemporaryDirectory(prefix=f"rplik-{key}-") as tmp,
+                _inside(Path(tmp)),
+                contextlib.redirect_stdout(said),
+                contextlib.redirect_stderr(said),
+            ):
                 job.run()
                 for name, written in job.figures.items():
                     part = out / f".{name}.part"
@@ -204,7 +211,8 @@ def run(out: Path) -> list[str]:
                     os.replace(part, out / name)
         except Exception as exc:  # reported, and the other jobs still run
             failed.append(key)
-            print(f"{key}: FAILED ({type(exc).__name__}: {exc})", file=sys.stderr, flush=True)
+            tail = said.getvalue()[-1500:]
+            print(f"{key}: FAILED ({type(exc).__name__}: {exc})\n{tail}", file=sys.stderr)
             continue
         names = ", ".join(job.figures)
         print(f"{key}: {names} ({time.perf_counter() - t0:.1f} s)", flush=True)
