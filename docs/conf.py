@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -144,6 +145,18 @@ def _figures_module() -> Any:
     return module
 
 
+#: Figures whose data could not be fetched (the script's unavailable.txt): their {figure}
+#: blocks are taken out of the page (drop_unavailable_figures), so it builds without them.
+UNAVAILABLE_FIGURES: set[str] = set()
+
+
+def drop_unavailable_figures(app: Any, docname: str, source: list[str]) -> None:
+    """Take out of a page the ``{figure}`` block of each figure in UNAVAILABLE_FIGURES."""
+    for name in UNAVAILABLE_FIGURES:
+        block = re.compile(r"```\{figure\} _generated/" + re.escape(name) + r"\n.*?\n```\n", re.S)
+        source[0] = block.sub("", source[0])
+
+
 def make_guide_figures(app: Any) -> None:
     """Run docs/scripts/guide_figures.py when a figure is missing or older than the sources.
 
@@ -176,7 +189,16 @@ def make_guide_figures(app: Any) -> None:
                 done.returncode,
                 done.stderr.strip()[-2000:],
             )
-    missing = [name for name in figures.FIGURES if not (GENERATED_DIR / name).is_file()]
+    listed = GENERATED_DIR / figures.UNAVAILABLE_LIST
+    if listed.is_file():
+        UNAVAILABLE_FIGURES.update(n for n in listed.read_text().split() if n in figures.FIGURES)
+    for name in sorted(UNAVAILABLE_FIGURES):
+        logger.info("guide figure %s not shown: its data could not be fetched", name)
+    missing = [
+        name
+        for name in figures.FIGURES
+        if not (GENERATED_DIR / name).is_file() and name not in UNAVAILABLE_FIGURES
+    ]
     if missing:
         logger.warning(
             "guide figures missing from docs/_generated/: %s; make them with "
@@ -187,6 +209,7 @@ def make_guide_figures(app: Any) -> None:
 
 def setup(app: Any) -> None:
     app.connect("builder-inited", make_guide_figures)
+    app.connect("source-read", drop_unavailable_figures)
     app.connect("source-read", use_executed_copy)
 
 

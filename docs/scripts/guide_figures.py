@@ -11,8 +11,11 @@ command that draws it are in ``JOBS``; ``FIGURES`` lists every file written.
 
 The calibration job needs the FIGAROH examples' files: it fetches them with
 :func:`rplik.datasets.fetch` (``$RPLIK_DATA_DIR`` or the per-user cache, downloaded once;
-``$RPLIK_DATA_URL`` for a mirror). A job that fails is reported and the others still run;
-the exit code is then 1.
+``$RPLIK_DATA_URL`` for a mirror). Where they cannot be fetched (offline, or a CI machine that
+reaches only the package registries) the job says so and draws nothing, its figure is listed in
+``--out``'s ``unavailable.txt``, and the guide is built without it (``docs/conf.py``); that is
+not a failure. A job that fails otherwise is reported, the others still run, and the exit code
+is then 1.
 
 ``docs/conf.py`` runs this script at ``builder-inited`` when a figure in ``--out`` is missing
 or older than the newest file under ``rplik/`` (``__pycache__`` aside) or than this script
@@ -51,6 +54,9 @@ class Job:
     command: str
     figures: dict[str, str]  # name in --out -> path the command writes (relative to its folder)
     run: Callable[[], None]
+    #: The dataset (:func:`rplik.datasets.fetch`) the job reads; a job whose data cannot be
+    #: fetched is "unavailable", not failed.
+    needs: str | None = None
 
 
 @contextlib.contextmanager
@@ -151,6 +157,7 @@ JOBS: dict[str, Job] = {
         "rplik datasets fetch figaroh_tiago_tx40 && rplik " + CALIBRATE.format(csv="CSV"),
         {"residuals.png": "ur10/residuals.png"},
         _calibration,
+        needs="figaroh_tiago_tx40",
     ),
     "fleet": Job(
         "docs/fleet.md",
@@ -162,6 +169,9 @@ JOBS: dict[str, Job] = {
         "docs/estimators.md", "plot_cusum(stats, 'cusum.png')", {"cusum.png": "cusum.png"}, _cusum
     ),
 }
+
+#: The file in --out that lists, a name a line, the figures whose data could not be fetched.
+UNAVAILABLE_LIST = "unavailable.txt"
 
 #: Every file this script writes to --out.
 FIGURES: tuple[str, ...] = tuple(name for job in JOBS.values() for name in job.figures)
@@ -191,8 +201,11 @@ def stale(out: Path = DEFAULT_OUT) -> list[str]:
 
 def run(out: Path) -> list[str]:
     """Run every job, copy its figures to ``out``; return the names of the failed jobs."""
+    from rplik.exceptions import DownloadError
+
     out.mkdir(parents=True, exist_ok=True)
     failed = []
+    unavailable: list[str] = []
     start = time.perf_counter()
     for key, job in JOBS.items():
         t0 = time.perf_counter()
@@ -209,6 +222,12 @@ def run(out: Path) -> list[str]:
                     part = out / f".{name}.part"
                     shutil.copyfile(written, part)
                     os.replace(part, out / name)
+        except DownloadError as exc:
+            if job.needs is None:
+                raise
+            unavailable.extend(job.figures)
+            print(f"{key}: not drawn, {job.needs} could not be fetched ({exc})", flush=True)
+            continue
         except Exception as exc:  # reported, and the other jobs still run
             failed.append(key)
             tail = said.getvalue()[-1500:]
@@ -216,8 +235,12 @@ def run(out: Path) -> list[str]:
             continue
         names = ", ".join(job.figures)
         print(f"{key}: {names} ({time.perf_counter() - t0:.1f} s)", flush=True)
+    listed = out / UNAVAILABLE_LIST
+    part = out / f".{UNAVAILABLE_LIST}.part"
+    part.write_text("".join(f"{name}\n" for name in unavailable))
+    os.replace(part, listed)
     print(
-        f"guide figures: {len(JOBS) - len(failed)} of {len(JOBS)} jobs to {out} "
+        f"guide figures: {len(JOBS) - len(failed) - len(unavailable)} of {len(JOBS)} jobs to {out} "
         f"in {time.perf_counter() - start:.1f} s",
         flush=True,
     )
