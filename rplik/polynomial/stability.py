@@ -8,7 +8,10 @@ that without computing roots, by the Schur–Cohn (Levinson step-down) recursion
     f_i^(m-1) = (f_i^(m) - k_m f_(m-i)^(m)) / (1 - k_m²),   i = 1 .. m-1
 
 the polynomial is stable if and only if ``|k_m| < 1`` for every ``m`` (O(n²) operations, the
-test a recursive estimator runs after every sample). :func:`project_stable` maps an unstable
+test a recursive estimator runs after every sample). Near the unit circle the floating-point
+recursion can lose the digits it needs; :func:`is_stable` then repeats it in exact rational
+arithmetic (orders up to :data:`EXACT_MAX_ORDER`; above, the companion matrix's eigenvalues
+decide). :func:`project_stable` maps an unstable
 polynomial back: each root outside (or on) the unit circle is reflected to ``1 / conj(r)``
 (which keeps the magnitude of the frequency response up to a constant gain) and pulled inside
 ``max_radius``.
@@ -61,7 +64,56 @@ def is_stable(poly: ArrayLike) -> bool:
     False
     """
     arr = _monic(poly, "is_stable")
-    return bool(schur_cohn(arr, 1, arr.size - 1, np.empty(max(1, arr.size - 1))))
+    if _recursion_decides(arr):
+        return bool(schur_cohn(arr, 1, arr.size - 1, np.empty(max(1, arr.size - 1))))
+    if arr.size - 1 <= EXACT_MAX_ORDER:
+        return _exact_schur_cohn(arr)
+    return root_radius(arr) < 1.0
+
+
+#: Up to this order an undecided test is repeated in exact rational arithmetic; the rationals'
+#: size doubles with each order, so above it the companion matrix's eigenvalues decide.
+EXACT_MAX_ORDER = 12
+
+
+def _recursion_decides(arr: NDArray[np.float64]) -> bool:
+    """Whether the floating-point step-down decides reliably for these coefficients.
+
+    Each step divides by ``1 - k²``, which multiplies the rounding error carried so far; near
+    the unit circle (roots at 1 - 1e-5 give ``1 - |k|`` of 5e-11) the last reflection
+    coefficients are then known to fewer digits than their distance from ±1, and the
+    floating-point answer is rounding (hypothesis found such a polynomial, stable in exact
+    arithmetic, that the recursion called unstable). This runs the same recursion and says
+    whether every ``|k|`` is farther from 1 than a bound on its error.
+    """
+    n = arr.size - 1
+    work = arr[1:].astype(np.float64).copy()
+    growth = 1.0
+    eps = np.finfo(np.float64).eps
+    for m in range(n, 0, -1):
+        k = work[m - 1]
+        if abs(1.0 - abs(k)) <= 64.0 * n * eps * growth:
+            return False
+        if not -1.0 < k < 1.0:
+            return True  # clearly outside: unstable whatever the rounding
+        scale = 1.0 / (1.0 - k * k)
+        growth *= scale * (1.0 + abs(k))
+        work[: m - 1] = (work[: m - 1] - k * work[m - 2 :: -1][: m - 1]) * scale
+    return True
+
+
+def _exact_schur_cohn(arr: NDArray[np.float64]) -> bool:
+    """The step-down recursion on the coefficients as exact rationals (each float is one)."""
+    from fractions import Fraction
+
+    work = [Fraction(float(c)) for c in arr[1:]]
+    for m in range(len(work), 0, -1):
+        k = work[m - 1]
+        if not -1 < k < 1:
+            return False
+        scale = 1 / (1 - k * k)
+        work = [(work[i] - k * work[m - 2 - i]) * scale for i in range(m - 1)]
+    return True
 
 
 def root_radius(poly: ArrayLike) -> float:

@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 
 from rplik.exceptions import ParameterError, ShapeError
 from rplik.polynomial import FAMILIES, PolynomialOrders, is_stable, project_stable
-from rplik.polynomial.stability import root_radius
+from rplik.polynomial._kernels import schur_cohn
+from rplik.polynomial.stability import _exact_schur_cohn, _recursion_decides, root_radius
 
 
 def test_parameter_names_follow_the_powers_of_q():
@@ -85,7 +86,29 @@ def test_schur_cohn_agrees_with_the_roots(pairs):
     poly, radius = _poly(pairs)
     if np.any(np.abs(radius - 1.0) < 1e-6):  # on the circle: rounding decides
         return
-    assert is_stable(poly) == bool(np.all(radius < 1.0))
+    inside = bool(np.all(radius < 1.0))
+    if (root_radius(poly) < 1.0) != inside:
+        return  # rounding the coefficients moved a root of a cluster across the circle
+    assert is_stable(poly) == inside
+
+
+def test_a_stable_cluster_at_the_circle_is_stable():
+    """Found by hypothesis: roots 0.99609375 and 0.99999 (twice), stable in exact arithmetic;
+    the floating-point step-down ended with k = -1.0 (exactly, 1 - |k| = 5e-11) and said
+    unstable. The undecided recursion is now repeated in exact arithmetic."""
+    poly = np.real(np.poly([0.99609375, 0.99999, 0.99999]))
+    assert not _recursion_decides(poly)
+    assert is_stable(poly) and _exact_schur_cohn(poly)
+    assert not schur_cohn(poly, 1, 3, np.empty(3))  # what the floating-point recursion says
+
+
+@settings(max_examples=200, deadline=None)
+@given(roots_strategy)
+def test_the_floating_point_recursion_decides_only_when_exact_arithmetic_agrees(pairs):
+    poly, _ = _poly(pairs)
+    if _recursion_decides(poly):
+        n = poly.size - 1
+        assert bool(schur_cohn(poly, 1, n, np.empty(max(1, n)))) == _exact_schur_cohn(poly)
 
 
 @settings(max_examples=100, deadline=None)
