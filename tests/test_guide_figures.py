@@ -14,6 +14,7 @@ import importlib.util
 import os
 import re
 import shlex
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -111,9 +112,38 @@ def test_the_script_writes_every_figure(tmp_path: Path) -> None:
             timeout=600,
         )
     assert done.returncode == 0, done.stdout + done.stderr
-    assert sorted(p.name for p in out.iterdir()) == sorted(figures.FIGURES)
+    listed = figures.UNAVAILABLE_LIST
+    assert sorted(p.name for p in out.iterdir()) == sorted([*figures.FIGURES, listed])
+    assert (out / listed).read_text() == "", "every figure's data was served"
     for name in figures.FIGURES:
         png = out / name
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
         assert image.imread(png).std() > 0, f"{name} is blank"
     assert figures.stale(out) == []
+
+
+@pytest.mark.slow
+def test_without_the_data_the_calibration_figure_is_listed_unavailable(tmp_path: Path) -> None:
+    """Offline (a closed port, an empty cache) the script still exits 0: the calibration figure
+    is listed in unavailable.txt, which docs/conf.py reads to leave its block out."""
+    out = tmp_path / "out"
+    with socket.socket() as sock:  # a port nothing listens on
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    env = dict(
+        os.environ, RPLIK_DATA_URL=f"http://127.0.0.1:{port}", RPLIK_DATA_DIR=str(tmp_path / "c")
+    )
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(REPO_ROOT), env.get("PYTHONPATH")) if p)
+    done = subprocess.run(
+        [sys.executable, str(SCRIPT), "--out", str(out)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    calibration = set(figures.JOBS["calibration"].figures)
+    assert set((out / figures.UNAVAILABLE_LIST).read_text().split()) == calibration
+    drawn = {p.name for p in out.glob("*.png")}
+    assert drawn == set(figures.FIGURES) - calibration
+    assert "calibration: not drawn" in done.stdout
