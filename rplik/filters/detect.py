@@ -25,7 +25,6 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import brentq
 
 from rplik._validation import check_int, check_positive
 from rplik.exceptions import NonFiniteError, ParameterError, ShapeError
@@ -137,6 +136,8 @@ class CusumDetector:
         )
         if self.threshold is None:
             target = math.log(self.arl0)
+            from scipy.optimize import brentq  # here: scipy.optimize costs ~0.3 s to import
+
             self.threshold_ = brentq(
                 lambda h: math.log(self._arl(0.0, h)) - target, 0.0, 60.0 / self.drift
             )

@@ -145,9 +145,8 @@ class PredictionCost:
             Z2, H2, flat = self.Zs.reshape(-1, q), self.Hs.reshape(-1, M), out.reshape(B, q)
 
             def run(b0: int, b1: int) -> None:
-                work = (np.empty((M, q)), np.empty((M, M)), np.empty((2, M)), np.empty((1, q)))
                 _kernels.rls_bank_sse_r1(
-                    P, lam, self.X0, Z2, H2, self.max_trace, k0, b0, b1, flat, work, self._dims
+                    P, lam, self.X0, Z2, H2, self.max_trace, k0, b0, b1, flat, self._dims
                 )
         else:
 

@@ -28,7 +28,13 @@ def test_every_kernel_is_nogil_and_cached():
 
 
 def test_the_update_is_written_once():
-    """Only step.py updates P: every other kernel calls step_r1 or step_rows."""
-    for module in (run, bank):
-        source = inspect.getsource(module)
-        assert "inv_lam - " not in source and "ki * G[1" not in source, module.__name__
+    """Only step.py updates P, but for the bank's lock-step form of it.
+
+    Every kernel of run.py and the multi-row bank call step_r1 or step_rows; the one-row bank
+    runs its filters side by side (SIMD over the filters) and writes the same operations over
+    the filter index, held bit for bit to step_r1 by tests/filters/test_bank_lockstep.py.
+    """
+    for source in (inspect.getsource(run), inspect.getsource(bank.rls_bank_sse_rows.py_func)):
+        assert "inv_lam - " not in source and "ki * G[1" not in source
+        assert "inv_lam[w] - " not in source
+    assert "inv_lam[w] - " in inspect.getsource(bank.rls_bank_sse_r1.py_func)
