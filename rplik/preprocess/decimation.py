@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
 
 from rplik._validation import as_finite_array
 from rplik.datasets.schema import TIME_COLUMN
@@ -61,6 +60,8 @@ def decimate_array(x: ArrayLike, factor: int, ftype: str = "iir") -> NDArray[np.
         raise ParameterError(
             f"decimate_array needs more than {minimum} samples, got {arr.shape[0]}."
         )
+    from scipy import signal  # here, not at import: scipy.signal costs ~0.5 s to import
+
     return signal.decimate(arr, factor, ftype=ftype, axis=0, zero_phase=True)
 
 

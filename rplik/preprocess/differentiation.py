@@ -17,7 +17,6 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
 
 from rplik._validation import as_finite_array, check_positive
 from rplik.datasets.schema import TIME_COLUMN, SchemaProblem, column_name, parse_column
@@ -102,6 +101,8 @@ def lowpass(
         raise ParameterError(
             f"The 'edges' parameter of {owner} must be 'odd' or 'extrapolate'. Got {edges!r}."
         )
+    from scipy import signal  # here, not at import: scipy.signal costs ~0.5 s to import
+
     sos = signal.butter(int(order), fc, btype="low", fs=1.0 / dt, output="sos")
     padlen = 3 * (2 * len(sos) + 1)
     if arr.shape[0] <= padlen:
@@ -125,6 +126,8 @@ def _lowpass_extrapolated(
     head = poly.polyval(-dt * np.arange(n_pad, 0, -1), poly.polyfit(tau, arr[:n_fit], 3))
     tail = poly.polyval(tau[-1] + dt * np.arange(1, n_pad + 1), poly.polyfit(tau, arr[-n_fit:], 3))
     padded = np.concatenate([head.T, arr, tail.T]) if arr.ndim == 2 else np.r_[head, arr, tail]
+    from scipy import signal
+
     return signal.sosfiltfilt(sos, padded, axis=0, padtype=None)[n_pad : n_pad + n]
 
 
@@ -227,6 +230,8 @@ def savgol_derivatives(
     if arr.shape[0] < window:
         raise ParameterError(f"{owner} needs at least window={window} samples.")
     w, p = int(window), int(polyorder)
+    from scipy import signal
+
     out = [
         signal.savgol_filter(arr, w, p, deriv=d, delta=dt, axis=0, mode="interp") for d in range(3)
     ]

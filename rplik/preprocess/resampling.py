@@ -7,7 +7,6 @@ import logging
 import numpy as np
 import pandas as pd
 from numpy.typing import NDArray
-from scipy.interpolate import make_interp_spline
 
 from rplik._validation import check_positive
 from rplik.datasets.schema import TIME_COLUMN, SchemaProblem, parse_column
@@ -122,6 +121,8 @@ def resample(df: pd.DataFrame, dt_s: float | None = None, *, method: str = "cubi
         (dropped if counts else keep).append(c)
     values = df[keep].to_numpy(dtype=np.float64)
     if method == "cubic":
+        from scipy.interpolate import make_interp_spline  # ~0.3 s to import: only when used
+
         out = make_interp_spline(t, values, k=3, axis=0)(grid)
     else:
         out = np.column_stack([np.interp(grid, t, values[:, j]) for j in range(values.shape[1])])
