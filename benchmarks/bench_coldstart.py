@@ -1,7 +1,8 @@
 """Cold start: fresh processes with an empty numba cache, to the first estimator call.
 
     python benchmarks/bench_coldstart.py [--repo PATH] [--out benchmarks/results/coldstart.json]
-                                         [--skip-reproduce] [--skip-specialisation]
+                                         [--baseline PATH] [--skip-reproduce]
+                                         [--skip-specialisation]
 
 Each row runs in a new interpreter (a subprocess) with ``NUMBA_CACHE_DIR`` pointed at a new
 empty directory, so every kernel it calls is compiled; the same snippet is then run again on
@@ -9,12 +10,14 @@ that now-filled cache ("warm"). ``import`` is the time of ``import rplik.filters
 call`` the time of the first call (numba compilation included), ``process`` the wall time of
 the whole subprocess (interpreter start-up included); each also as CPU seconds of that process
 (``process_time`` inside it, ``getrusage`` of the child for the whole process), which a loaded
-machine inflates far less than wall-clock time. The last row times
-``python -m rplik reproduce --quick --out DIR`` as a whole. A last table weighs the per-shape
+machine inflates far less than wall-clock time. The last rows time whole
+commands (:data:`COMMANDS`): ``python -m rplik reproduce --quick --out DIR`` and the first
+``rplik identify`` of the shipped 20,001-sample closed-loop log. A last table weighs the per-shape
 compilation of the batch kernel with several rows per sample: CPU seconds of its first call on
 an empty cache against CPU nanoseconds per sample, with sizes fixed at compile time or not.
-``--repo`` runs the snippets against another checkout (e.g. an older commit, for a before/after
-table in one run; add ``--skip-specialisation`` there).
+``--repo`` runs the snippets against another checkout; ``--baseline PATH`` measures a second
+checkout (e.g. the previous release, ``git worktree add /tmp/prev v0.1.0``) in the same run and
+prints the ratios.
 """
 
 from __future__ import annotations
@@ -161,13 +164,37 @@ def run_snippet(repo: Path, code: str, cache: str) -> dict[str, float]:
     return out
 
 
-def run_reproduce(repo: Path, cache: str) -> dict[str, float]:
-    """Wall and CPU time of ``python -m rplik reproduce --quick`` in a fresh interpreter."""
+#: Whole commands timed as a user runs them, in a fresh interpreter: name -> (what, argv).
+#: ``{repo}`` is the checkout under test (its shipped logs).
+COMMANDS: dict[str, tuple[str, list[str]]] = {
+    "rplik reproduce --quick": (
+        "python -m rplik reproduce --quick --out DIR, whole command",
+        ["reproduce", "--quick", "--out", "{out}"],
+    ),
+    "rplik identify (20k rows)": (
+        "python -m rplik identify datasets/excitation_closed_loop/excitation_closed_loop.csv "
+        "--model rpp --out DIR (default method, LS), whole command",
+        [
+            "identify",
+            "{repo}/datasets/excitation_closed_loop/excitation_closed_loop.csv",
+            "--model",
+            "rpp",
+            "--out",
+            "{out}",
+        ],
+    ),
+}
+
+
+def run_command(repo: Path, cache: str, argv: list[str]) -> dict[str, float]:
+    """Wall and CPU time of ``python -m rplik ARGV`` in a fresh interpreter."""
     cpu0 = _children_cpu()
-    with tempfile.TemporaryDirectory() as out:
+    with tempfile.TemporaryDirectory() as tmp:
+        out = str(Path(tmp) / "out")
+        args = [a.format(repo=repo, out=out) for a in argv]
         t0 = time.perf_counter()
         proc = subprocess.run(
-            [sys.executable, "-m", "rplik", "reproduce", "--quick", "--out", out],
+            [sys.executable, "-m", "rplik", *args],
             env=_env(repo, cache),
             cwd=tempfile.gettempdir(),
             capture_output=True,
@@ -176,35 +203,46 @@ def run_reproduce(repo: Path, cache: str) -> dict[str, float]:
         )
         wall = time.perf_counter() - t0
     if proc.returncode != 0:
-        raise RuntimeError(f"rplik reproduce failed:\n{proc.stderr}")
+        raise RuntimeError(f"rplik {' '.join(args)} failed:\n{proc.stderr}")
     return {"process_s": wall, "process_cpu_s": _children_cpu() - cpu0}
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repo", default=str(ROOT), help="checkout to import rplik from")
-    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "coldstart.json"))
-    ap.add_argument("--skip-reproduce", action="store_true", help="only the estimator calls")
-    ap.add_argument(
-        "--skip-specialisation", action="store_true", help="skip the rows-kernel variants"
-    )
-    args = ap.parse_args(argv)
-    repo = Path(args.repo).resolve()
+def measure(repo: Path, skip_commands: bool) -> dict[str, dict[str, object]]:
+    """Every snippet and command of ``repo``, cold (empty numba cache) then warm."""
     rows: dict[str, dict[str, object]] = {}
     for name, (what, code) in SNIPPETS.items():
         with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
             cold = run_snippet(repo, code, cache)
             warm = run_snippet(repo, code, cache)
         rows[name] = {"what": what, "cold": cold, "warm": warm}
-    if not args.skip_reproduce:
-        with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
-            cold = run_reproduce(repo, cache)
-            warm = run_reproduce(repo, cache)
-        rows["rplik reproduce --quick"] = {
-            "what": "python -m rplik reproduce --quick --out DIR, whole command",
-            "cold": cold,
-            "warm": warm,
-        }
+    if not skip_commands:
+        for name, (what, argv) in COMMANDS.items():
+            with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
+                cold = run_command(repo, cache, argv)
+                warm = run_command(repo, cache, argv)
+            rows[name] = {"what": what, "cold": cold, "warm": warm}
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repo", default=str(ROOT), help="checkout to import rplik from")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "coldstart.json"))
+    ap.add_argument(
+        "--baseline",
+        help="a second checkout (e.g. the previous release) measured in the same run",
+    )
+    ap.add_argument(
+        "--skip-reproduce", action="store_true", help="only the estimator calls, no commands"
+    )
+    ap.add_argument(
+        "--skip-specialisation", action="store_true", help="skip the rows-kernel variants"
+    )
+    args = ap.parse_args(argv)
+    repo = Path(args.repo).resolve()
+    baseline = Path(args.baseline).resolve() if args.baseline else None
+    rows = measure(repo, args.skip_reproduce)
+    base_rows = measure(baseline, args.skip_reproduce) if baseline else {}
     spec = {} if args.skip_specialisation else specialisation(repo)
     result = {
         "specialisation_rows_kernel": spec,
@@ -216,11 +254,13 @@ def main(argv: list[str] | None = None) -> int:
         },
         "repo": str(repo),
         "rows": rows,
+        "baseline": str(baseline) if baseline else None,
+        "baseline_rows": base_rows,
     }
     print(f"rplik from {repo}; empty numba cache (cold) and filled (warm), seconds")
     print("wall-clock (CPU of the process in brackets):")
-    print(f"  {'':24s} {'import':>13s} {'1st call':>13s} {'process':>13s}   {'process':>13s}")
-    print(f"  {'':24s} {'cold':>13s} {'cold':>13s} {'cold':>13s}   {'warm':>13s}")
+    print(f"  {'':26s} {'import':>13s} {'1st call':>13s} {'process':>13s}   {'process':>13s}")
+    print(f"  {'':26s} {'cold':>13s} {'cold':>13s} {'cold':>13s}   {'warm':>13s}")
 
     def cell(d: dict, key: str) -> str:
         if key + "_s" not in d:
@@ -230,9 +270,18 @@ def main(argv: list[str] | None = None) -> int:
     for name, row in rows.items():
         c, w = row["cold"], row["warm"]
         print(
-            f"  {name:24s} {cell(c, 'import')} {cell(c, 'first_call')} {cell(c, 'process')}   "
+            f"  {name:26s} {cell(c, 'import')} {cell(c, 'first_call')} {cell(c, 'process')}   "
             f"{cell(w, 'process')}"
         )
+    if base_rows:
+        print(f"\nbaseline {baseline}, same run; ratio = baseline / this checkout (wall)")
+        for name, row in base_rows.items():
+            c, w = row["cold"], row["warm"]
+            ratio = c["process_s"] / rows[name]["cold"]["process_s"]  # type: ignore[index]
+            print(
+                f"  {name:26s} {cell(c, 'import')} {cell(c, 'first_call')} {cell(c, 'process')}"
+                f"   {cell(w, 'process')}   cold x{ratio:.2f}"
+            )
     if spec:
         print("\nbatch kernel with r rows per sample: which sizes are compile-time constants")
         print(f"  {'':38s} {'compile, CPU s':>15s} {'ns/sample':>10s}")

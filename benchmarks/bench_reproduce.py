@@ -1,11 +1,13 @@
 """Time ``rplik reproduce`` as a user runs it: the whole command's wall time and its phases.
 
-Run: ``python benchmarks/bench_reproduce.py [--quick-only] [--repeat N]``. Each run is a fresh
-``python -m rplik reproduce`` process (interpreter start-up, imports, numba's cached kernels,
+Run: ``python benchmarks/bench_reproduce.py [--quick-only] [--repeat N] [--baseline PATH]``.
+Each run is a fresh ``python -m rplik reproduce`` process (interpreter start-up, imports, numba's cached kernels,
 figures and report included), timed from outside; the phases are those the command itself
 reports (``timing.json``). Prints a table beside the paper's 252 s (its costs of Tables 3 and
 4 added up) and writes JSON to ``benchmarks/results/reproduce.json``. State the machine's
-load with the figures: on a loaded machine the wall times mean little.
+load with the figures: on a loaded machine the wall times mean little. ``--baseline PATH``
+runs a second checkout (e.g. the previous release: ``git worktree add /tmp/prev v0.1.0``)
+alternately with this one and prints its times beside, as a ratio.
 """
 
 from __future__ import annotations
@@ -26,18 +28,19 @@ sys.path.insert(0, str(ROOT))  # run from a checkout
 from rplik.reproduce.report import PAPER_TOTAL_COST_S  # noqa: E402
 
 
-def run_once(extra: list[str]) -> dict:
-    """One ``rplik reproduce`` process: outside wall time, CPU time and the reported phases."""
+def run_once(extra: list[str], repo: Path = ROOT) -> dict:
+    """One ``rplik reproduce`` process of ``repo``: outside wall and CPU time, reported phases."""
     with tempfile.TemporaryDirectory(prefix="rplik-bench-") as tmp:
         env = {
             **os.environ,
-            "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
+            "PYTHONPATH": os.pathsep.join([str(repo), os.environ.get("PYTHONPATH", "")]),
         }
         before = os.times()
         start = time.perf_counter()
         proc = subprocess.run(
             [sys.executable, "-m", "rplik", "reproduce", "--out", tmp, *extra],
             env=env,
+            cwd=tempfile.gettempdir(),  # not a checkout: PYTHONPATH alone picks the rplik
             capture_output=True,
             text=True,
             check=True,
@@ -55,6 +58,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick-only", action="store_true", help="time only --quick")
     parser.add_argument("--repeat", type=int, default=1, help="runs per command (best kept)")
+    parser.add_argument(
+        "--baseline",
+        help="a second checkout (e.g. the previous release) run alternately in the same run",
+    )
     args = parser.parse_args()
     commands = {"rplik reproduce --quick": ["--quick"]}
     if not args.quick_only:
@@ -69,14 +76,30 @@ def main() -> None:
         "paper_total_cost_s": PAPER_TOTAL_COST_S,
         "commands": {},
     }
+    baseline = Path(args.baseline).resolve() if args.baseline else None
     for name, extra in commands.items():
-        runs = [run_once(extra) for _ in range(args.repeat)]
+        runs, base_runs = [], []
+        for _ in range(args.repeat):  # alternately, so that both see the same machine
+            runs.append(run_once(extra))
+            if baseline is not None:
+                base_runs.append(run_once(extra, baseline))
         best = min(runs, key=lambda r: r["wall_s"])
         record["commands"][name] = {"runs": [r["wall_s"] for r in runs], **best}
         print(f"\n{name}: {best['wall_s']:.1f} s wall (outside), {best['cpu_s']:.1f} s CPU")
         print(f"  reported by the command: {best['reported']['total_s']:.1f} s")
+        base = min(base_runs, key=lambda r: r["wall_s"]) if base_runs else None
+        if base is not None:
+            record["commands"][name]["baseline"] = {
+                "runs": [r["wall_s"] for r in base_runs],
+                **base,
+            }
+            print(
+                f"  baseline {baseline}: {base['wall_s']:.1f} s wall, {base['cpu_s']:.1f} s CPU "
+                f"(x{base['wall_s'] / best['wall_s']:.2f} this checkout's wall)"
+            )
         for phase, seconds in best["reported"]["phases_s"].items():
-            print(f"    {phase:<44} {seconds:6.2f} s")
+            was = f"   (baseline {base['reported']['phases_s'].get(phase, float('nan')):6.2f} s)"
+            print(f"    {phase:<44} {seconds:6.2f} s{was if base is not None else ''}")
     if "rplik reproduce" in record["commands"]:
         full = record["commands"]["rplik reproduce"]["wall_s"]
         print(
