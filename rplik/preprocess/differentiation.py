@@ -1,18 +1,21 @@
 """Velocities and accelerations from sampled positions, as identification practice does it.
 
-Two recipes, both built on :mod:`scipy.signal`:
+Two recipes:
 
 * IDIM-LS (Gautier): a zero-phase Butterworth low-pass (``butter`` + ``sosfiltfilt``, so no
   delay) on the positions, then central differences (``numpy.gradient``, second-order accurate
   also at the ends) for ``qd`` and, once more, for ``qdd``. The cut-off is usually chosen well
   above the bandwidth of the motion (e.g. 5-10x) and well below the noise.
-* Savitzky-Golay: local least-squares polynomial fits (``savgol_filter`` with ``deriv=0, 1, 2``).
+* Savitzky-Golay: local least-squares polynomial fits (the numbers of ``scipy.signal``'s
+  ``savgol_filter`` with ``deriv=0, 1, 2`` and ``mode="interp"``, by FFT convolution).
 
 Both need uniform sampling; resample irregular logs first
 (:func:`~rplik.preprocess.resample`).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pandas as pd
@@ -194,7 +197,15 @@ def butterworth_derivatives(
 def savgol_derivatives(
     q: ArrayLike, dt_s: float, window: int, polyorder: int = 3
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
-    """Savitzky-Golay smoothing and derivatives (``scipy.signal.savgol_filter``).
+    """Savitzky-Golay smoothing and derivatives, as ``scipy.signal.savgol_filter`` (``"interp"``).
+
+    Each sample away from the ends is the value (or derivative) at its centre of the
+    least-squares polynomial of degree ``polyorder`` over the ``window`` samples around it; the
+    first and last ``window // 2`` samples take the polynomial fitted to the first or last
+    window. The same numbers as ``savgol_filter(..., mode="interp")`` to rounding
+    (``tests/test_preprocess.py`` holds them to it), computed by one FFT convolution per
+    derivative instead of a direct one: the cost no longer grows with the window, and
+    :mod:`scipy.signal` (slow to import) is not needed.
 
     Parameters
     ----------
@@ -210,7 +221,8 @@ def savgol_derivatives(
     Returns
     -------
     q_f, qd, qdd : numpy.ndarray
-        Smoothed positions and their first and second derivatives.
+        Smoothed positions and their first and second derivatives (units of ``q`` per s and
+        per s²).
 
     Examples
     --------
@@ -229,12 +241,32 @@ def savgol_derivatives(
         )
     if arr.shape[0] < window:
         raise ParameterError(f"{owner} needs at least window={window} samples.")
+    x = arr.reshape(arr.shape[0], -1)
     w, p = int(window), int(polyorder)
-    from scipy import signal
-
-    out = [
-        signal.savgol_filter(arr, w, p, deriv=d, delta=dt, axis=0, mode="interp") for d in range(3)
-    ]
+    half = w // 2
+    n = x.shape[0]
+    # least-squares fit on the window's positions u = -1 .. 1 (well conditioned): the row d of
+    # the pseudo-inverse gives the d-th coefficient, d! / (half dt)^d times it the derivative
+    u = np.arange(-half, half + 1) / half
+    fit = np.linalg.pinv(np.vander(u, p + 1, increasing=True))  # (p + 1, w)
+    size = 1 << (n + w - 2).bit_length()  # a power of two >= the full convolution's length
+    spectrum = np.fft.rfft(x, size, axis=0)
+    # the polynomials of the first and last windows, in the same local coordinate
+    ends = (fit @ x[:w], fit @ x[n - w :])
+    u_head, u_tail = u[:half], u[half + 1 :]
+    out = []
+    for d in range(3):
+        scale = math.factorial(d) / (half * dt) ** d
+        kernel = fit[d, ::-1] * scale  # correlation with fit[d] is convolution with it reversed
+        full = np.fft.irfft(spectrum * np.fft.rfft(kernel, size)[:, None], size, axis=0)
+        y = full[half : half + n].copy()
+        for coef, where, rows in (
+            (ends[0], u_head, slice(0, half)),
+            (ends[1], u_tail, slice(n - half, n)),
+        ):
+            deriv = np.polynomial.polynomial.polyder(coef, d, axis=0) if d else coef
+            y[rows] = np.polynomial.polynomial.polyval(where, deriv).T / (half * dt) ** d
+        out.append(y.reshape(arr.shape))
     return out[0], out[1], out[2]
 
 
