@@ -21,9 +21,14 @@ stability projection (OE, BJ).
 
 from __future__ import annotations
 
+import inspect
+from collections.abc import Callable
+from typing import Any, TypeVar
+
 from numpy.typing import ArrayLike
 
 from rplik.filters._params import HyperParameter
+from rplik.polynomial.orders import FAMILIES
 from rplik.polynomial.recursive import RecursivePolynomialModel
 
 __all__ = [
@@ -72,12 +77,93 @@ _ATTRIBUTES_DOC = """
 """
 
 
+#: The one-line ``help()`` of each order's hyper-parameter.
+_ORDER_DOCS = {
+    "na": "Coefficients of A.",
+    "nb": "Coefficients of B.",
+    "nc": "Coefficients of C.",
+    "nd": "Coefficients of D.",
+    "nf": "Coefficients of F.",
+    "nk": "Input delay, samples.",
+}
+
+_Model = TypeVar("_Model", bound=type[RecursivePolynomialModel])
+
+
+def _settings(
+    *,
+    method: str = "rls",
+    lam: float = 1.0,
+    P0: ArrayLike | str = 1000.0,
+    x0: ArrayLike | None = None,
+    max_trace: float | None = None,
+    options: dict | None = None,
+    lam_profile: tuple[float, float] | None = None,
+    dt: float | bool = True,
+) -> None:
+    """The keyword-only estimator settings every family's constructor takes (its signature only)."""
+
+
+def _constructor(family: str) -> Callable[..., None]:
+    """``__init__(self, <the family's orders>, *, <the settings of _settings>)``.
+
+    The orders are positional or keyword, in MATLAB's order (:data:`FAMILIES`); ``nk`` defaults
+    to 1. The function carries that signature (``inspect.signature``, ``help()``) and passes
+    every argument by name to :class:`RecursivePolynomialModel`, which validates them.
+    """
+    orders = [
+        inspect.Parameter(
+            name,
+            inspect.Parameter.POSITIONAL_OR_KEYWORD,
+            default=1 if name == "nk" else inspect.Parameter.empty,
+            annotation="int",
+        )
+        for name in FAMILIES[family]
+    ]
+    signature = inspect.Signature(
+        [
+            inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD),
+            *orders,
+            *inspect.signature(_settings).parameters.values(),
+        ],
+        return_annotation="None",
+    )
+
+    def __init__(self: RecursivePolynomialModel, *args: Any, **kwargs: Any) -> None:
+        bound = signature.bind(self, *args, **kwargs)
+        bound.apply_defaults()
+        del bound.arguments["self"]
+        RecursivePolynomialModel.__init__(self, **bound.arguments)
+
+    __init__.__signature__ = signature  # type: ignore[attr-defined]
+    return __init__
+
+
+def _family(family: str) -> Callable[[_Model], _Model]:
+    """Class decorator: the family's name, its orders as hyper-parameters and its constructor."""
+
+    def build(cls: _Model) -> _Model:
+        cls.family = family
+        for name in FAMILIES[family]:
+            order = HyperParameter(_ORDER_DOCS[name])
+            order.__set_name__(cls, name)
+            setattr(cls, name, order)
+        init = _constructor(family)
+        init.__qualname__ = f"{cls.__qualname__}.__init__"
+        init.__module__ = cls.__module__
+        cls.__init__ = init  # type: ignore[misc]
+        return cls
+
+    return build
+
+
 def _doc(text: str) -> str:
     return text.replace("{common}", _COMMON_DOC.strip("\n")).replace(
         "{attributes}", _ATTRIBUTES_DOC.strip("\n")
     )
 
 
+@_family("arx")
 class RecursiveARX(RecursivePolynomialModel):
     __doc__ = _doc(
         """Recursive ARX ``A(q) y = B(q) u + e``: least squares on the lagged data (MATLAB's ``recursiveARX``).
@@ -108,32 +194,9 @@ class RecursiveARX(RecursivePolynomialModel):
     True
     """
     )
-    family = "arx"
-    na = HyperParameter("Coefficients of A.")
-    nb = HyperParameter("Coefficients of B.")
-    nk = HyperParameter("Input delay, samples.")
-
-    def __init__(
-        self,
-        na: int,
-        nb: int,
-        nk: int = 1,
-        *,
-        method: str = "rls",
-        lam: float = 1.0,
-        P0: ArrayLike | str = 1000.0,
-        x0: ArrayLike | None = None,
-        max_trace: float | None = None,
-        options: dict | None = None,
-        lam_profile: tuple[float, float] | None = None,
-        dt: float | bool = True,
-    ) -> None:
-        super().__init__(
-            na=na, nb=nb, nk=nk, method=method, lam=lam, P0=P0, x0=x0, max_trace=max_trace,
-            options=options, lam_profile=lam_profile, dt=dt,
-        )  # fmt: skip
 
 
+@_family("ar")
 class RecursiveAR(RecursivePolynomialModel):
     __doc__ = _doc(
         """Recursive AR ``A(q) y = e``: least squares on the lagged output (MATLAB's ``recursiveAR``).
@@ -157,28 +220,9 @@ class RecursiveAR(RecursivePolynomialModel):
     -0.9
     """
     )
-    family = "ar"
-    na = HyperParameter("Coefficients of A.")
-
-    def __init__(
-        self,
-        na: int,
-        *,
-        method: str = "rls",
-        lam: float = 1.0,
-        P0: ArrayLike | str = 1000.0,
-        x0: ArrayLike | None = None,
-        max_trace: float | None = None,
-        options: dict | None = None,
-        lam_profile: tuple[float, float] | None = None,
-        dt: float | bool = True,
-    ) -> None:
-        super().__init__(
-            na=na, method=method, lam=lam, P0=P0, x0=x0, max_trace=max_trace, options=options,
-            lam_profile=lam_profile, dt=dt,
-        )  # fmt: skip
 
 
+@_family("armax")
 class RecursiveARMAX(RecursivePolynomialModel):
     __doc__ = _doc(
         """Recursive ARMAX ``A y = B u + C e``: extended least squares (MATLAB's ``recursiveARMAX``).
@@ -209,34 +253,9 @@ class RecursiveARMAX(RecursivePolynomialModel):
     [-0.8, 1.0, 0.5]
     """
     )
-    family = "armax"
-    na = HyperParameter("Coefficients of A.")
-    nb = HyperParameter("Coefficients of B.")
-    nc = HyperParameter("Coefficients of C.")
-    nk = HyperParameter("Input delay, samples.")
-
-    def __init__(
-        self,
-        na: int,
-        nb: int,
-        nc: int,
-        nk: int = 1,
-        *,
-        method: str = "rls",
-        lam: float = 1.0,
-        P0: ArrayLike | str = 1000.0,
-        x0: ArrayLike | None = None,
-        max_trace: float | None = None,
-        options: dict | None = None,
-        lam_profile: tuple[float, float] | None = None,
-        dt: float | bool = True,
-    ) -> None:
-        super().__init__(
-            na=na, nb=nb, nc=nc, nk=nk, method=method, lam=lam, P0=P0, x0=x0,
-            max_trace=max_trace, options=options, lam_profile=lam_profile, dt=dt,
-        )  # fmt: skip
 
 
+@_family("arma")
 class RecursiveARMA(RecursivePolynomialModel):
     __doc__ = _doc(
         """Recursive ARMA ``A y = C e``: extended least squares (MATLAB's ``recursiveARMA``).
@@ -260,30 +279,9 @@ class RecursiveARMA(RecursivePolynomialModel):
     [-0.6, 0.4]
     """
     )
-    family = "arma"
-    na = HyperParameter("Coefficients of A.")
-    nc = HyperParameter("Coefficients of C.")
-
-    def __init__(
-        self,
-        na: int,
-        nc: int,
-        *,
-        method: str = "rls",
-        lam: float = 1.0,
-        P0: ArrayLike | str = 1000.0,
-        x0: ArrayLike | None = None,
-        max_trace: float | None = None,
-        options: dict | None = None,
-        lam_profile: tuple[float, float] | None = None,
-        dt: float | bool = True,
-    ) -> None:
-        super().__init__(
-            na=na, nc=nc, method=method, lam=lam, P0=P0, x0=x0, max_trace=max_trace,
-            options=options, lam_profile=lam_profile, dt=dt,
-        )  # fmt: skip
 
 
+@_family("oe")
 class RecursiveOE(RecursivePolynomialModel):
     __doc__ = _doc(
         """Recursive output-error ``y = B/F u + e``: recursive prediction error (MATLAB's ``recursiveOE``).
@@ -314,32 +312,9 @@ class RecursiveOE(RecursivePolynomialModel):
     [0.5, -0.9]
     """
     )
-    family = "oe"
-    nb = HyperParameter("Coefficients of B.")
-    nf = HyperParameter("Coefficients of F.")
-    nk = HyperParameter("Input delay, samples.")
-
-    def __init__(
-        self,
-        nb: int,
-        nf: int,
-        nk: int = 1,
-        *,
-        method: str = "rls",
-        lam: float = 1.0,
-        P0: ArrayLike | str = 1000.0,
-        x0: ArrayLike | None = None,
-        max_trace: float | None = None,
-        options: dict | None = None,
-        lam_profile: tuple[float, float] | None = None,
-        dt: float | bool = True,
-    ) -> None:
-        super().__init__(
-            nb=nb, nf=nf, nk=nk, method=method, lam=lam, P0=P0, x0=x0, max_trace=max_trace,
-            options=options, lam_profile=lam_profile, dt=dt,
-        )  # fmt: skip
 
 
+@_family("bj")
 class RecursiveBJ(RecursivePolynomialModel):
     __doc__ = _doc(
         """Recursive Box-Jenkins ``y = B/F u + C/D e``: recursive prediction error (MATLAB's ``recursiveBJ``).
@@ -367,31 +342,3 @@ class RecursiveBJ(RecursivePolynomialModel):
     [1.0, -0.9, -0.7]
     """
     )
-    family = "bj"
-    nb = HyperParameter("Coefficients of B.")
-    nc = HyperParameter("Coefficients of C.")
-    nd = HyperParameter("Coefficients of D.")
-    nf = HyperParameter("Coefficients of F.")
-    nk = HyperParameter("Input delay, samples.")
-
-    def __init__(
-        self,
-        nb: int,
-        nc: int,
-        nd: int,
-        nf: int,
-        nk: int = 1,
-        *,
-        method: str = "rls",
-        lam: float = 1.0,
-        P0: ArrayLike | str = 1000.0,
-        x0: ArrayLike | None = None,
-        max_trace: float | None = None,
-        options: dict | None = None,
-        lam_profile: tuple[float, float] | None = None,
-        dt: float | bool = True,
-    ) -> None:
-        super().__init__(
-            nb=nb, nc=nc, nd=nd, nf=nf, nk=nk, method=method, lam=lam, P0=P0, x0=x0,
-            max_trace=max_trace, options=options, lam_profile=lam_profile, dt=dt,
-        )  # fmt: skip
