@@ -20,15 +20,16 @@ divided by the median score, ``s = (score / loss_scale)²``, its weight ``ρ'(s)
 definitions of ρ); a pose whose final weight is below 0.5 -- the loss gives it less than half
 an inlier's say -- is flagged as an outlier.
 
-The standard deviations are ``sqrt(diag(s² (JᵀWJ)⁻¹))`` at the solution with
-``s² = rᵀWr / (N - p)`` (``scale_covariance=True``) or ``s² = 1`` (the sigmas are known).
+The result is a :class:`~rplik.calibration.result.CalibrationResult`. The standard deviations
+are ``sqrt(diag(s² (JᵀWJ)⁻¹))`` at the solution with ``s² = rᵀWr / (N - p)``
+(``scale_covariance=True``) or ``s² = 1`` (the sigmas are known).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -45,8 +46,9 @@ from rplik.calibration.identifiability import (
 )
 from rplik.calibration.measurements import Measurements
 from rplik.calibration.model import CalibrationModel
-from rplik.calibration.objective import check_sigma, pose_errors, residuals
+from rplik.calibration.objective import check_sigma, residuals
 from rplik.calibration.register import Frames, register_frames
+from rplik.calibration.result import CalibrationResult
 from rplik.exceptions import ConvergenceError, DataFormatError, ParameterError
 
 __all__ = ["LOSSES", "METHODS", "CalibrationResult", "calibrate", "frame_unknowns"]
@@ -59,129 +61,6 @@ LOSSES: tuple[str, ...] = ("linear", "huber", "soft_l1", "cauchy")
 
 #: A pose whose robust weight ends below this is flagged as an outlier.
 OUTLIER_WEIGHT = 0.5
-
-
-@dataclass(frozen=True, eq=False)
-class CalibrationResult:
-    """A calibration: the estimated errors, their standard deviations, and how.
-
-    Attributes
-    ----------
-    model : CalibrationModel
-        The model the errors are relative to (nominal joints, the registered frames).
-    delta : numpy.ndarray, shape (p,)
-        Estimated errors of every parameter (0 for those not estimated).
-    std : numpy.ndarray, shape (p,)
-        Their standard deviations (NaN for those not estimated).
-    covariance : numpy.ndarray, shape (k, k)
-        Covariance of the ``k`` estimated errors (in the order of ``identifiability.kept``).
-    identifiability : Identifiability
-        Which parameters were estimated and why the others were not.
-    measurements : Measurements
-        The data it was fitted to.
-    pose_weights : numpy.ndarray, shape (n,)
-        Robust weight of each pose (ones for ``loss="linear"``).
-    outliers : tuple of int
-        Rows (in ``measurements.source``) of the poses the robust loss flagged.
-    variance_factor : float
-        ``s²`` of the covariance.
-    settings : dict
-        Method, loss, sigmas, iterations, cost and the other settings.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from rplik.robots import SerialManipulator
-    >>> from rplik.calibration import calibrate, simulate_measurements, CalibrationModel
-    >>> ur10 = SerialManipulator.from_urdf("ur10")
-    >>> model = CalibrationModel(ur10)
-    >>> truth = np.zeros(len(model.names)); truth[model.index("elbow_joint.offset")] = 0.01
-    >>> q = np.random.default_rng(1).uniform(-2, 2, (20, 6))
-    >>> meas = simulate_measurements(model, truth, q, "pose")
-    >>> res = calibrate(ur10, meas)
-    >>> round(float(res.value("elbow_joint.offset")), 9)
-    0.01
-    """
-
-    model: CalibrationModel
-    delta: NDArray[np.float64]
-    std: NDArray[np.float64]
-    covariance: NDArray[np.float64]
-    identifiability: Identifiability
-    measurements: Measurements
-    pose_weights: NDArray[np.float64]
-    outliers: tuple[int, ...]
-    variance_factor: float
-    settings: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        """The model's parameter names."""
-        return self.model.names
-
-    @property
-    def values(self) -> NDArray[np.float64]:
-        """Calibrated values ``nominal + delta`` of every parameter."""
-        return self.model.nominal + self.delta
-
-    def value(self, name: str) -> float:
-        """The estimated error of one parameter (its unit)."""
-        return float(self.delta[self.model.index(name)])
-
-    def errors(
-        self, meas: Measurements | None = None
-    ) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None]:
-        """Per-pose position (m) and orientation (rad) errors on ``meas`` (default: the fit's).
-
-        See :func:`rplik.calibration.pose_errors`.
-        """
-        return pose_errors(self.model, self.measurements if meas is None else meas, self.delta)
-
-    def table(self) -> list[dict[str, Any]]:
-        """One row per parameter: name, group, unit, nominal, error, value, std, status."""
-        ident = self.identifiability
-        out = []
-        for i, p in enumerate(self.model.parameters):
-            if p.name in ident.kept:
-                status = "estimated"
-            elif p.name in ident.dropped:
-                status = ident.dropped[p.name]
-            else:
-                status = "fixed (not asked for)"
-            out.append(
-                {
-                    "name": p.name,
-                    "group": p.group,
-                    "unit": p.unit,
-                    "nominal": p.nominal,
-                    "error": float(self.delta[i]),
-                    "value": float(p.nominal + self.delta[i]),
-                    "std": float(self.std[i]),
-                    "status": status,
-                }
-            )
-        return out
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form: parameters with std, identifiability, frames, outliers, settings."""
-        placements = self.model.placements(self.delta)
-        return {
-            "parameters": [
-                {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()}
-                for r in self.table()
-                if r["status"] == "estimated"
-            ],
-            "identifiability": self.identifiability.to_dict(),
-            "frames": {
-                "base": placements["base"].tolist(),
-                "tool": placements["tool"].tolist(),
-                "markers": placements["markers"].tolist(),
-            },
-            "outlier_rows": list(self.outliers),
-            "pose_weights": self.pose_weights.tolist(),
-            "variance_factor": self.variance_factor,
-            "settings": self.settings,
-        }
 
 
 def frame_unknowns(unknowns: Sequence[str]) -> tuple[str, ...]:
@@ -381,20 +260,10 @@ def calibrate(
     weights = np.ones(meas.n_poses)
     delta = np.zeros(p)
     info: dict[str, Any] = {}
+    solver = _Linearised(method, max_iterations, seed, P0, pso)
     for _round in range(max_iterations if loss != "linear" else 1):
         delta, info = _solve(
-            model,
-            meas,
-            s,
-            kept,
-            delta,
-            weights,
-            method,
-            max_iterations,
-            seed,
-            P0,
-            pso,
-            info.get("P0_tuned"),
+            _Problem(model, meas, s, kept, weights), delta, solver, info.get("P0_tuned")
         )
         if loss == "linear":
             break
@@ -403,12 +272,9 @@ def calibrate(
             weights = new
             break
         weights = new
-    res = residuals(model, meas, delta, s)
-    assert res.J is not None
-    rw = np.sqrt(weights[res.pose])
-    Jw = res.J[:, kept] * rw[:, None]
-    dof = res.r.size - kept.size
-    s2 = sum_of_squares(res.r * rw) / dof if (scale_covariance and dof > 0) else 1.0
+    rw_r, Jw = _Problem(model, meas, s, kept, weights).weighted(delta)
+    dof = rw_r.size - kept.size
+    s2 = sum_of_squares(rw_r) / dof if (scale_covariance and dof > 0) else 1.0
     gram = weighted_gram(Jw, np.ones(Jw.shape[0]))
     try:
         cov = s2 * np.linalg.inv(gram)
@@ -427,8 +293,8 @@ def calibrate(
         "register": register and frames is None,
         "tolerance": tolerance,
         "scale_covariance": scale_covariance,
-        "cost": 0.5 * sum_of_squares(res.r * rw),
-        "n_residuals": int(res.r.size),
+        "cost": 0.5 * sum_of_squares(rw_r),
+        "n_residuals": int(rw_r.size),
         "n_poses": meas.n_poses,
         "source": meas.source,
         **{k: v for k, v in info.items() if k != "P0_tuned"},
@@ -472,37 +338,54 @@ def _pose_weights(
     return 1.0 / (1.0 + z)
 
 
+@dataclass(frozen=True)
+class _Problem:
+    """One weighted least-squares round: the residuals of ``meas`` in the kept unknowns."""
+
+    model: CalibrationModel
+    meas: Measurements
+    s: dict[str, float]
+    kept: NDArray[np.intp]
+    weights: NDArray[np.float64]
+
+    def weighted(
+        self, delta: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The residuals and their Jacobian in the kept unknowns, each row times ``√w`` of its pose."""
+        res = residuals(self.model, self.meas, delta, self.s)
+        assert res.J is not None
+        rw = np.sqrt(self.weights[res.pose])
+        return res.r * rw, res.J[:, self.kept] * rw[:, None]
+
+
+@dataclass(frozen=True)
+class _Linearised:
+    """The settings of the Gauss-Newton iterations on the linearised problem."""
+
+    method: str
+    max_iterations: int
+    seed: int
+    P0: float
+    pso: dict[str, Any] | None
+
+
 def _solve(
-    model: CalibrationModel,
-    meas: Measurements,
-    s: dict[str, float],
-    kept: NDArray[np.intp],
+    problem: _Problem,
     delta0: NDArray[np.float64],
-    weights: NDArray[np.float64],
-    method: str,
-    max_iterations: int,
-    seed: int,
-    P0: float,
-    pso: dict[str, Any] | None,
+    solver: _Linearised,
     P0_tuned: NDArray[np.float64] | None,
 ) -> tuple[NDArray[np.float64], dict[str, Any]]:
-    if method == "lm":
-        return _levenberg_marquardt(model, meas, s, kept, delta0, weights)
-    return _gauss_newton(
-        model, meas, s, kept, delta0, weights, method, max_iterations, seed, P0, pso, P0_tuned
-    )
+    if solver.method == "lm":
+        return _levenberg_marquardt(problem, delta0)
+    return _gauss_newton(problem, delta0, solver, P0_tuned)
 
 
 def _levenberg_marquardt(
-    model: CalibrationModel,
-    meas: Measurements,
-    s: dict[str, float],
-    kept: NDArray[np.intp],
-    delta0: NDArray[np.float64],
-    weights: NDArray[np.float64],
+    problem: _Problem, delta0: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], dict[str, Any]]:
     from scipy.optimize import least_squares
 
+    kept = problem.kept
     cache: dict[str, Any] = {}
 
     def full(x: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -513,10 +396,8 @@ def _levenberg_marquardt(
     def evaluate(x: NDArray[np.float64]) -> Any:
         key = x.tobytes()
         if cache.get("key") != key:
-            res = residuals(model, meas, full(x), s)
-            rw = np.sqrt(weights[res.pose])
-            assert res.J is not None
-            cache.update(key=key, r=res.r * rw, J=res.J[:, kept] * rw[:, None])
+            r, J = problem.weighted(full(x))
+            cache.update(key=key, r=r, J=J)
         return cache
 
     sol = least_squares(
@@ -536,39 +417,30 @@ def _levenberg_marquardt(
 
 
 def _gauss_newton(
-    model: CalibrationModel,
-    meas: Measurements,
-    s: dict[str, float],
-    kept: NDArray[np.intp],
+    problem: _Problem,
     delta0: NDArray[np.float64],
-    weights: NDArray[np.float64],
-    method: str,
-    max_iterations: int,
-    seed: int,
-    P0: float,
-    pso: dict[str, Any] | None,
+    solver: _Linearised,
     P0_tuned: NDArray[np.float64] | None,
 ) -> tuple[NDArray[np.float64], dict[str, Any]]:
     from rplik.filters import make_estimator
 
+    kept = problem.kept
+    method, P0 = solver.method, solver.P0
     delta = delta0.copy()
     tuned = P0_tuned
     info: dict[str, Any] = {}
     iterations = 0
-    for _ in range(max_iterations):
+    for _ in range(solver.max_iterations):
         iterations += 1
-        res = residuals(model, meas, delta, s)
-        assert res.J is not None
-        rw = np.sqrt(weights[res.pose])
-        H = res.J[:, kept] * rw[:, None]
-        z = -res.r * rw
+        r, H = problem.weighted(delta)
+        z = -r
         scale = np.linalg.norm(H, axis=0)
         scale[scale == 0] = 1.0
         Hs = H / scale
         if method == "ls":
             est = make_estimator("ls", kept.size).fit(z, Hs)
         elif method == "rlspso" and tuned is None:
-            est = make_estimator("rlspso", kept.size, P0=P0, pso=pso, seed=seed)
+            est = make_estimator("rlspso", kept.size, P0=P0, pso=solver.pso, seed=solver.seed)
             tuning = est.tune(z, Hs)
             tuned = np.asarray(tuning.P0_diag, dtype=float)
             info["P0_diag"] = tuned.tolist()
@@ -585,7 +457,7 @@ def _gauss_newton(
             break
     else:
         raise ConvergenceError(
-            f"The linearised {method} iterations did not converge in {max_iterations} steps."
+            f"The linearised {method} iterations did not converge in {solver.max_iterations} steps."
         )
     info.update(iterations=iterations, P0_tuned=tuned)
     return delta, info
