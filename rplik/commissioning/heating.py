@@ -34,6 +34,7 @@ from scipy.optimize import fsolve
 
 from rplik._validation import check_in_interval, check_positive
 from rplik.commissioning.nameplate import nameplate_of
+from rplik.commissioning.rotating import MOTOR_FOC_CONNECTIONS
 from rplik.ctrl.rotor_time_constant import rotor_time_constant_block
 from rplik.drives import FocTuning, InductionMotorParams, load_motor, resistances_at
 from rplik.drives.foc import foc_controller, rated_flux
@@ -189,13 +190,7 @@ class HeatingLoop:
         """The same loop as :func:`control.interconnect` builds it."""
         return control.interconnect(
             [self.motor, self.foc],
-            connections=[
-                ["motor.v_sd", "foc.v_sd"],
-                ["motor.v_sq", "foc.v_sq"],
-                ["motor.w_frame", "foc.w_frame"],
-                ["foc.i_sd", "motor.i_sd"],
-                ["foc.i_sq", "motor.i_sq"],
-            ],
+            connections=list(MOTOR_FOC_CONNECTIONS),
             inplist=[
                 ["foc.T_ref"],
                 ["motor.omega_m", "foc.omega_m"],
