@@ -90,28 +90,15 @@ def as_finite_array(
 ) -> NDArray[np.float64]:
     """Convert ``value`` to a float array, checking its shape and that it is finite.
 
-    Parameters
-    ----------
-    value : array_like
-        The user's argument.
-    name : str
-        The argument's name, used in error messages.
-    shape : sequence of int or None, optional
-        Expected shape; ``None`` entries match any length.
-    owner : str, optional
-        Function or class the argument belongs to, used in error messages.
-
-    Returns
-    -------
-    numpy.ndarray
-        A float64 array (a copy when conversion was needed).
+    The parameters, the return value and the ``ShapeError`` are those of
+    :func:`as_float_array`, which does the conversion and the shape check.
 
     Raises
     ------
     ShapeError
-        If the shape differs from ``shape``.
+        If the value is not numeric or its shape differs from ``shape``.
     NonFiniteError
-        If the array holds NaN or infinity.
+        If the array holds NaN or infinity, naming how many and the index of the first.
     """
     arr = as_float_array(value, name, shape, owner)
     where = f" of {owner}" if owner else ""
