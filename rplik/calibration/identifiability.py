@@ -18,14 +18,15 @@ dynamic base parameters of :func:`rplik.robots.base_parameters` are regrouped. A
 zeros is a parameter the measurements do not depend on at all (the tool's orientation when
 only one point is measured).
 
-The structural analysis runs on ``n_random`` random configurations inside the joint limits
+The parameters asked for are named as :mod:`rplik.calibration.unknowns` says
+(:func:`resolve_unknowns`, :func:`default_unknowns`, re-exported here). The structural analysis
+runs on ``n_random`` random configurations inside the joint limits
 (seeded); :func:`check_pose_set` then asks whether a given pose set determines every
 structurally identifiable parameter, and names the ones it does not.
 """
 
 from __future__ import annotations
 
-import fnmatch
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -35,6 +36,7 @@ from numpy.typing import NDArray
 
 from rplik.calibration.measurements import Measurements
 from rplik.calibration.model import GROUPS, CalibrationModel
+from rplik.calibration.unknowns import default_unknowns, resolve_unknowns
 from rplik.exceptions import DataFormatError, ParameterError
 
 __all__ = [
@@ -46,17 +48,6 @@ __all__ = [
     "resolve_unknowns",
     "structural_measurements",
 ]
-
-#: Words :func:`resolve_unknowns` accepts besides parameter names and glob patterns.
-ALIASES: dict[str, tuple[str, ...]] = {
-    "joints": ("joint", "offset"),
-    "geometry": ("joint",),
-    "offsets": ("offset",),
-    "base": ("base",),
-    "tool": ("tool",),
-    "markers": ("marker",),
-    "planes": ("plane",),
-}
 
 
 @dataclass(frozen=True)
@@ -115,98 +106,6 @@ class Identifiability:
             "dropped": dict(self.dropped),
             "combinations": {k: dict(v) for k, v in self.combinations.items()},
         }
-
-
-def default_unknowns(meas: Measurements) -> tuple[str, ...]:
-    """The unknowns a calibration estimates unless told: joints and what the data need.
-
-    Poses: ``joints, base, tool``; positions: ``joints, base, markers``; planar contacts:
-    ``joints, markers, planes`` (the planes absorb the base frame).
-
-    Parameters
-    ----------
-    meas : Measurements
-        The data.
-
-    Returns
-    -------
-    tuple of str
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from rplik.calibration import Measurements
-    >>> default_unknowns(Measurements(np.zeros((2, 1)), ("j",), positions=np.zeros((2, 1, 3))))
-    ('joints', 'base', 'markers')
-    """
-    out = ["joints"]
-    if meas.rotations is not None:
-        out += ["base", "tool"]
-    elif meas.positions is not None:
-        out += ["base", "markers"]
-    if meas.planes is not None:
-        out += [w for w in ("markers", "planes") if w not in out]
-    return tuple(out)
-
-
-def resolve_unknowns(
-    model: CalibrationModel, unknowns: Sequence[str]
-) -> tuple[list[int], list[int]]:
-    """Parameter indices that ``unknowns`` names, and those it names one by one.
-
-    Each entry is an alias (``joints``, ``geometry``, ``offsets``, ``base``, ``tool``,
-    ``markers``, ``planes``), a glob pattern over the names (``"*.offset"``, ``"base.r*"``) or
-    one parameter's name. A name given one by one must be identifiable (else
-    :func:`identifiable_parameters` raises); an alias or a pattern keeps what it can.
-
-    Parameters
-    ----------
-    model : CalibrationModel
-        The model whose parameters are named.
-    unknowns : sequence of str
-        The entries.
-
-    Returns
-    -------
-    selected, explicit : list of int
-        Every index named, in the model's order; the indices named one by one.
-
-    Raises
-    ------
-    ParameterError
-        If an entry matches nothing (the message lists the parameters).
-
-    Examples
-    --------
-    >>> from rplik.robots import SerialManipulator
-    >>> from rplik.calibration import CalibrationModel
-    >>> model = CalibrationModel(SerialManipulator.from_urdf("ur10"))
-    >>> sel, explicit = resolve_unknowns(model, ["offsets", "base.x"])
-    >>> len(sel), [model.names[i] for i in explicit]
-    (7, ['base.x'])
-    """
-    if isinstance(unknowns, str):
-        unknowns = [u.strip() for u in unknowns.split(",") if u.strip()]
-    selected: set[int] = set()
-    explicit: list[int] = []
-    for word in unknowns:
-        if word in ALIASES:
-            hits = [i for i, g in enumerate(model.groups) if g in ALIASES[word]]
-        elif any(ch in word for ch in "*?["):
-            hits = [i for i, n in enumerate(model.names) if fnmatch.fnmatchcase(n, word)]
-        elif word in model.names:
-            hits = [model.names.index(word)]
-            explicit.append(hits[0])
-        else:
-            hits = []
-        if not hits:
-            raise ParameterError(
-                f"The unknown {word!r} names no parameter of this model. Use "
-                f"{', '.join(ALIASES)}, a pattern such as '*.offset', or a name: "
-                f"{', '.join(model.names)}."
-            )
-        selected.update(hits)
-    return sorted(selected), explicit
 
 
 def pivoted_selection(

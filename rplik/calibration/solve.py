@@ -49,6 +49,7 @@ from rplik.calibration.model import CalibrationModel
 from rplik.calibration.objective import check_sigma, residuals
 from rplik.calibration.register import Frames, register_frames
 from rplik.calibration.result import CalibrationResult
+from rplik.calibration.unknowns import frame_unknowns
 from rplik.exceptions import ConvergenceError, DataFormatError, ParameterError
 
 __all__ = ["LOSSES", "METHODS", "CalibrationResult", "calibrate", "frame_unknowns"]
@@ -61,31 +62,6 @@ LOSSES: tuple[str, ...] = ("linear", "huber", "soft_l1", "cauchy")
 
 #: A pose whose robust weight ends below this is flagged as an outlier.
 OUTLIER_WEIGHT = 0.5
-
-
-def frame_unknowns(unknowns: Sequence[str]) -> tuple[str, ...]:
-    """The frame entries of ``unknowns`` (``base``, ``tool``, ``markers``, ``planes``).
-
-    The "before" model of a calibration: the nominal joints with these frames fitted.
-
-    Parameters
-    ----------
-    unknowns : sequence of str
-        A calibration's unknowns.
-
-    Returns
-    -------
-    tuple of str
-
-    Examples
-    --------
-    >>> frame_unknowns(["joints", "base", "tool"])
-    ('base', 'tool')
-    """
-    words = [u.strip() for u in unknowns.split(",")] if isinstance(unknowns, str) else unknowns
-    frames = ("base", "tool", "markers", "planes")
-    prefixes = ("base.", "tool.", "marker", "plane")
-    return tuple(w for w in words if w in frames or w.startswith(prefixes))
 
 
 def _check_joints(model: CalibrationModel, meas: Measurements) -> None:
