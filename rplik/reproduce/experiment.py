@@ -15,6 +15,7 @@ import logging
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -292,36 +293,19 @@ def _identify(
     prefix: str = "",
 ) -> dict[str, MethodResult]:
     dim_x = hs.shape[1]
-    out: dict[str, MethodResult] = {}
 
-    def finish(name: str, theta, q_hat, cost, **extra) -> None:  # type: ignore[no-untyped-def]
-        out[name] = MethodResult(
-            name, theta, q_hat, r2_score(zs, q_hat), r2_score(truth, q_hat), cost, **extra
-        )
+    def ls() -> tuple[NDArray[np.float64], NDArray[np.float64], dict[str, Any]]:
+        est = make_estimator("ls", dim_x, 3, shared_regressor=True).fit(zs, hs)
+        return est.x.copy(), hs @ est.x, {}
 
-    if "LS" in methods:
-        start = time.perf_counter()
-        ls = make_estimator("ls", dim_x, 3, shared_regressor=True).fit(zs, hs)
-        cost = time.perf_counter() - start
-        finish("LS", ls.x.copy(), hs @ ls.x, cost)
-        phases.add(prefix or "LS", time.perf_counter() - start)
-    if "RLS" in methods:
-        start = time.perf_counter()
+    def rls() -> tuple[NDArray[np.float64], NDArray[np.float64], dict[str, Any]]:
         search = search_scalar_p0(zs, hs, grid=config.p0_grid, shared_regressor=True)
-        rls = make_estimator("rls", dim_x, 3, P0=search.best_p0, shared_regressor=True)
-        res = rls.batch_filter(zs, hs)
-        cost = time.perf_counter() - start
-        finish(
-            "RLS",
-            rls.x.copy(),
-            res.z_pred,
-            cost,
-            p0=np.full(dim_x, search.best_p0),
-            p0_search=(search.grid, search.costs),
-        )
-        phases.add(prefix or "RLS", time.perf_counter() - start)
-    if "RLSPSO" in methods:
-        start = time.perf_counter()
+        est = make_estimator("rls", dim_x, 3, P0=search.best_p0, shared_regressor=True)
+        res = est.batch_filter(zs, hs)
+        extra = {"p0": np.full(dim_x, search.best_p0), "p0_search": (search.grid, search.costs)}
+        return est.x.copy(), res.z_pred, extra
+
+    def rlspso() -> tuple[NDArray[np.float64], NDArray[np.float64], dict[str, Any]]:
         pso = {"preset": config.pso_preset, "n_particles": config.pso_particles}
         pso.update(iters=config.pso_iterations, n_runs=config.pso_runs)
         tuner = make_estimator(
@@ -329,16 +313,20 @@ def _identify(
         )
         tuning = tuner.tune(zs, hs, progress=progress)
         res = tuner.batch_filter(zs, hs)
+        extra = {"p0": tuning.P0_diag.copy(), "pso_history": np.asarray(tuning.cost_history)}
+        return tuner.x.copy(), res.z_pred, extra
+
+    out: dict[str, MethodResult] = {}
+    for name, fit in (("LS", ls), ("RLS", rls), ("RLSPSO", rlspso)):
+        if name not in methods:
+            continue
+        start = time.perf_counter()
+        theta, q_hat, extra = fit()
         cost = time.perf_counter() - start
-        finish(
-            "RLSPSO",
-            tuner.x.copy(),
-            res.z_pred,
-            cost,
-            p0=tuning.P0_diag.copy(),
-            pso_history=np.asarray(tuning.cost_history),
+        out[name] = MethodResult(
+            name, theta, q_hat, r2_score(zs, q_hat), r2_score(truth, q_hat), cost, **extra
         )
-        phases.add(prefix or "RLSPSO", time.perf_counter() - start)
+        phases.add(prefix or name, time.perf_counter() - start)
     return out
 
 
