@@ -19,7 +19,8 @@ zeros is a parameter the measurements do not depend on at all (the tool's orient
 only one point is measured).
 
 The parameters asked for are named as :mod:`rplik.calibration.unknowns` says
-(:func:`resolve_unknowns`, :func:`default_unknowns`, re-exported here). The structural analysis
+(:func:`~rplik.calibration.unknowns.resolve_unknowns`,
+:func:`~rplik.calibration.unknowns.default_unknowns`; both still import from here). The structural analysis
 runs on ``n_random`` random configurations inside the joint limits
 (seeded); :func:`check_pose_set` then asks whether a given pose set determines every
 structurally identifiable parameter, and names the ones it does not.
@@ -42,10 +43,8 @@ from rplik.exceptions import DataFormatError, ParameterError
 __all__ = [
     "Identifiability",
     "check_pose_set",
-    "default_unknowns",
     "identifiable_parameters",
     "pivoted_selection",
-    "resolve_unknowns",
     "structural_measurements",
 ]
 

@@ -40,19 +40,18 @@ from rplik._validation import check_choice
 from rplik.calibration.identifiability import (
     Identifiability,
     check_pose_set,
-    default_unknowns,
     identifiable_parameters,
-    resolve_unknowns,
 )
 from rplik.calibration.measurements import Measurements
 from rplik.calibration.model import CalibrationModel
 from rplik.calibration.objective import check_sigma, residuals
 from rplik.calibration.register import Frames, register_frames
 from rplik.calibration.result import CalibrationResult
-from rplik.calibration.unknowns import frame_unknowns
+from rplik.calibration.unknowns import default_unknowns, resolve_unknowns
+from rplik.calibration.unknowns import frame_unknowns as frame_unknowns  # its old import path
 from rplik.exceptions import ConvergenceError, DataFormatError, ParameterError
 
-__all__ = ["LOSSES", "METHODS", "CalibrationResult", "calibrate", "frame_unknowns"]
+__all__ = ["LOSSES", "METHODS", "calibrate"]
 
 #: Solvers: Levenberg-Marquardt, and the estimators on the linearised problem.
 METHODS: tuple[str, ...] = ("lm", "ls", "rls", "rlspso", "rls-sqrt")

@@ -27,9 +27,10 @@ from numpy.typing import NDArray
 
 from rplik._reduce import exact_sum, sum_of_squares
 from rplik._validation import check_int
-from rplik.calibration.identifiability import default_unknowns
 from rplik.calibration.measurements import Measurements
-from rplik.calibration.solve import CalibrationResult, calibrate, frame_unknowns
+from rplik.calibration.result import CalibrationResult
+from rplik.calibration.solve import calibrate
+from rplik.calibration.unknowns import default_unknowns, frame_unknowns
 from rplik.exceptions import ParameterError
 
 __all__ = ["CrossValidation", "cross_validate", "error_summary"]

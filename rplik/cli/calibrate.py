@@ -197,10 +197,10 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from rplik.calibration.export import write_calibrated_urdf
-    from rplik.calibration.identifiability import default_unknowns
     from rplik.calibration.io import load_measurements
     from rplik.calibration.maps import COLUMN_MAPS as MAPS
-    from rplik.calibration.solve import calibrate, frame_unknowns
+    from rplik.calibration.solve import calibrate
+    from rplik.calibration.unknowns import default_unknowns, frame_unknowns
     from rplik.calibration.validation import cross_validate
     from rplik.cli._hints import load_model
     from rplik.exceptions import ParameterError

@@ -36,23 +36,18 @@ from rplik.commissioning.rotating import (
     simulate_speed_steps,
 )
 from rplik.commissioning.sensors import DriveSensors, phases
-from rplik.commissioning.standstill import (
-    current_regulator,
-    simulate_ac,
-    simulate_dc,
-    standstill_system,
-)
+from rplik.commissioning.standstill import current_regulator as current_regulator  # old path
+from rplik.commissioning.standstill import simulate_ac, simulate_dc
+from rplik.commissioning.standstill import standstill_system as standstill_system  # old path
 from rplik.drives import InductionMotorParams
 from rplik.exceptions import ParameterError
 
 __all__ = [
     "LOG_COLUMNS",
     "SimulatedTests",
-    "current_regulator",
     "run_sequence",
     "run_test",
     "simulate_tests",
-    "standstill_system",
 ]
 
 #: The columns of a commissioning log (joint 1 is the motor), after the time index ``t_s``.
