@@ -25,6 +25,7 @@ LAYERS: dict[str, int] = {
     "rplik._jit": 1,
     "rplik._reduce": 1,
     "rplik._strict": 1,
+    "rplik.model_protocol": 1,  # the one robot-model protocol (structural; numpy only)
     # foundations: each stands on the two above alone
     "rplik.filters": 2,
     "rplik.metrics": 2,

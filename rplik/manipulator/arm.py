@@ -162,6 +162,21 @@ class CylindricalManipulator:
         return dataclasses.replace(self, **changes)
 
     @property
+    def n_joints(self) -> int:
+        """Number of joints: 3 (:class:`rplik.model_protocol.RobotModel`)."""
+        return 3
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Joint names ``("theta1", "d2", "d3")``, base to tip."""
+        return ("theta1", "d2", "d3")
+
+    @property
+    def joint_kinds(self) -> tuple[str, ...]:
+        """``("R", "P", "P")``: a revolute joint (rad) and two prismatic ones (m)."""
+        return ("R", "P", "P")
+
+    @property
     def masses(self) -> NDArray[np.float64]:
         """Link masses ``(m1, m2, m3)``, kg."""
         return np.array([link.mass for link in self.links])
@@ -357,6 +372,16 @@ class CylindricalManipulator:
     def parameter_names(self) -> tuple[str, ...]:
         """Names of :attr:`dynamic_parameters` (36)."""
         return dynamics.PARAMETER_NAMES
+
+    @property
+    def link_parameter_names(self) -> tuple[str, ...]:
+        """Names of the 30 link parameters ``XX1 .. M3`` (the first 30 of :attr:`parameter_names`)."""
+        return dynamics.PARAMETER_NAMES[:30]
+
+    @property
+    def drive_parameter_names(self) -> tuple[str, ...]:
+        """Names of the friction columns ``FV1-3, FC1-3`` (the last 6 of :attr:`parameter_names`)."""
+        return dynamics.PARAMETER_NAMES[30:]
 
     @property
     def dynamic_parameters(self) -> NDArray[np.float64]:

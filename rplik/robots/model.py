@@ -367,6 +367,37 @@ class SerialManipulator:
         out = self.inverse_dynamics(qq, vv, np.zeros_like(qq))
         return out[0] if single else out
 
+    def inertia_and_bias(
+        self, q: NDArray[np.float64], qd: NDArray[np.float64]
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``M(q)`` ``(n, nj, nj)`` and :meth:`bias_torques` ``(n, nj)``, **unchecked**.
+
+        The entry for a simulator's inner loop (:class:`rplik.model_protocol.RobotModel`):
+        ``q`` and ``qd`` must be float arrays of shape ``(n, nj)``; nothing is validated.
+        Pinocchio's ``crba`` (rotor inertia added) and ``nonLinearEffects`` plus the drive
+        terms at zero acceleration.
+
+        Examples
+        --------
+        >>> from rplik.robots.tables import panda_dh
+        >>> panda = SerialManipulator.from_dh(panda_dh(), "modified")
+        >>> q, qd = np.full((1, 7), 0.3), np.full((1, 7), 0.5)
+        >>> m, h = panda.inertia_and_bias(q, qd)
+        >>> bool(np.allclose(m, panda.inertia(q)) and np.allclose(h, panda.bias_torques(q, qd)))
+        True
+        """
+        pin, model, data = self._pin, self.model, self.data
+        n, nj = q.shape
+        arm = self.drive.armature_matrix(self._drive_p)
+        m = np.empty((n, nj, nj))
+        h = np.empty((n, nj))
+        for k in range(n):
+            mk = pin.crba(model, data, q[k])
+            m[k] = np.triu(mk) + np.triu(mk, 1).T + arm
+            h[k] = pin.nonLinearEffects(model, data, q[k], qd[k])
+        h += self.drive.torques(self._drive_p, qd, None, include_armature=False)
+        return m, h
+
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]:
         """Joint accelerations ``M^-1 (tau - bias)``, rotors included."""
         (qq, vv, tt), single = self._traj("forward_dynamics", q=q, qd=qd, tau=tau)
