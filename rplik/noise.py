@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array, check_choice, check_in_interval, check_positive
-from rplik.exceptions import ParameterError
+from rplik.exceptions import ParameterError, ShapeError
 
 if TYPE_CHECKING:  # the sensor model only calls the resolutions' methods
     from rplik.datasets.units import EncoderResolution
@@ -41,6 +41,7 @@ __all__ = [
     "add_noise",
     "case_seed",
     "measure",
+    "per_joint",
     "sensor_readings",
 ]
 
@@ -252,8 +253,11 @@ class SensorNoise:
 
     def __post_init__(self) -> None:
         for key in ("position", "velocity", "acceleration", "torque", "current"):
-            val = np.broadcast_to(np.asarray(getattr(self, key), dtype=float), (3,)).copy()
-            val = as_finite_array(val, key, (3,), "SensorNoise")
+            val = np.asarray(getattr(self, key), dtype=float)
+            # a scalar is one level for every joint (three, the RPP arm's, unless a longer
+            # model reads it through per_joint); an array is one level per joint
+            val = np.full(3, float(val)) if val.ndim == 0 else val.copy()
+            val = as_finite_array(val, key, (None,), "SensorNoise")
             if np.any(val < 0):
                 raise ParameterError(
                     f"The '{key}' parameter of SensorNoise must be non-negative. "
@@ -266,6 +270,48 @@ class SensorNoise:
         """The standard deviations as plain lists (for a log's metadata)."""
         keys = ("position", "velocity", "acceleration", "torque", "current")
         return {key: getattr(self, key).tolist() for key in keys}
+
+
+_NOISE_KEYS = ("position", "velocity", "acceleration", "torque", "current")
+
+
+def per_joint(value: NDArray[np.float64], n_joints: int, name: str) -> NDArray[np.float64]:
+    """One noise level per joint of a model of ``n_joints``: ``value`` itself, or its level repeated.
+
+    A :class:`SensorNoise` built from a scalar holds that level three times; a model of another
+    number of joints gets it on every joint. A per-joint array must match the joint count.
+
+    Parameters
+    ----------
+    value : numpy.ndarray, shape (k,)
+        A :class:`SensorNoise` field.
+    n_joints : int
+        The model's joint count.
+    name : str
+        The field's name, for the message.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_joints,)
+
+    Raises
+    ------
+    ShapeError
+        If ``value`` holds different levels and not one per joint.
+
+    Examples
+    --------
+    >>> per_joint(SensorNoise(position=1e-4).position, 7, "position").shape
+    (7,)
+    """
+    if value.shape == (n_joints,):
+        return value
+    if value.size and np.all(value == value[0]):
+        return np.full(n_joints, float(value[0]))
+    raise ShapeError(
+        f"The '{name}' noise levels must be one number or one per joint ({n_joints}). "
+        f"Got {value.tolist()} instead."
+    )
 
 
 @dataclass(frozen=True)
@@ -335,13 +381,15 @@ def sensor_readings(
     >>> r.counts[0].tolist(), bool(np.allclose(r.q, 0.01, atol=2 * np.pi / 1024))
     ([2, 2, 2], True)
     """
-    q_noisy = q + rng.standard_normal(q.shape) * noise.position
+    nj = q.shape[1]
+    sd = {k: per_joint(getattr(noise, k), nj, f"noise.{k}") for k in _NOISE_KEYS}
+    q_noisy = q + rng.standard_normal(q.shape) * sd["position"]
     counts = np.column_stack(
         [np.round(q_noisy[:, j] / res.si_per_count) for j, res in enumerate(resolutions)]
     ).astype(np.int64)
     q_meas = np.column_stack([res.to_si(counts[:, j]) for j, res in enumerate(resolutions)])
-    qd_meas = qd + rng.standard_normal(q.shape) * noise.velocity
-    qdd_meas = qdd + rng.standard_normal(q.shape) * noise.acceleration
-    tau_meas = tau + rng.standard_normal(q.shape) * noise.torque
-    i_meas = current + rng.standard_normal(q.shape) * noise.current
+    qd_meas = qd + rng.standard_normal(q.shape) * sd["velocity"]
+    qdd_meas = qdd + rng.standard_normal(q.shape) * sd["acceleration"]
+    tau_meas = tau + rng.standard_normal(q.shape) * sd["torque"]
+    i_meas = current + rng.standard_normal(q.shape) * sd["current"]
     return SensorReadings(counts, q_meas, qd_meas, qdd_meas, tau_meas, i_meas)

@@ -20,7 +20,8 @@ from numpy.typing import ArrayLike, NDArray
 from rplik.ctrl.plant import JointDrives, vector_signals
 from rplik.drives.transmission import smooth_efficiency
 from rplik.exceptions import ParameterError
-from rplik.manipulator import CylindricalManipulator
+from rplik.manipulator import CylindricalManipulator  # noqa: F401 - the doctests use it
+from rplik.model_protocol import RobotModel
 
 __all__ = ["computed_torque", "feedforward_torque", "motor_torques"]
 
@@ -28,7 +29,7 @@ _ETA_ITERATIONS = 8
 
 
 def feedforward_torque(
-    arm: CylindricalManipulator,
+    arm: RobotModel,
     drives: JointDrives,
     q: ArrayLike,
     qd: ArrayLike,
@@ -40,11 +41,11 @@ def feedforward_torque(
 
     Parameters
     ----------
-    arm : CylindricalManipulator
-        The model used for the feedforward.
+    arm : RobotModel
+        The model used for the feedforward (any number of joints ``nj``).
     drives : JointDrives
-        Motors and transmissions.
-    q, qd, qdd : array_like, shape (3,) or (n, 3)
+        Motors and transmissions, one per joint.
+    q, qd, qdd : array_like, shape (nj,) or (n, nj)
         Reference positions, velocities, accelerations (rad, m; /s; /s²).
     include_friction : bool, optional
         Include the arm's friction model ``F(q̇)`` (default True).
@@ -69,9 +70,10 @@ def feedforward_torque(
     q2 = np.atleast_2d(np.asarray(q, dtype=float))
     qd2 = np.atleast_2d(np.asarray(qd, dtype=float))
     qdd2 = np.atleast_2d(np.asarray(qdd, dtype=float))
-    tau = arm.inverse_dynamics(q2, qd2, qdd2).reshape(-1, 3)
+    nj = arm.n_joints
+    tau = arm.inverse_dynamics(q2, qd2, qdd2).reshape(-1, nj)
     if not include_friction:
-        tau = tau - arm.friction(qd2).reshape(-1, 3)
+        tau = tau - arm.friction(qd2).reshape(-1, nj)
     t_ff = motor_torques(drives, tau, qd2, qdd2)
     return t_ff[0] if np.ndim(q) == 1 else t_ff
 
@@ -89,7 +91,7 @@ def motor_torques(
     ----------
     drives : JointDrives
         Motors and transmissions.
-    tau : numpy.ndarray, shape (n, 3) or (3,)
+    tau : numpy.ndarray, shape (n, nj) or (nj,)
         Joint torque/forces the arm must receive (N·m, N, N).
     qd, qdd : numpy.ndarray, shape of ``tau``
         Joint velocities and accelerations (rad, m; /s; /s²).
@@ -134,7 +136,7 @@ def motor_torque_law(  # type: ignore[no-untyped-def]
 
 
 def computed_torque(
-    arm: CylindricalManipulator,
+    arm: RobotModel,
     drives: JointDrives,
     *,
     include_friction: bool = True,
@@ -144,7 +146,7 @@ def computed_torque(
 
     Parameters
     ----------
-    arm : CylindricalManipulator
+    arm : RobotModel
         The model used for the feedforward (pass a perturbed one to study model error).
     drives : JointDrives
         Motors and transmissions.
@@ -171,27 +173,30 @@ def computed_torque(
     >>> ff.ninputs, ff.noutputs, ff.nstates
     (9, 3, 0)
     """
-    if not isinstance(arm, CylindricalManipulator) or not isinstance(drives, JointDrives):
+    if not isinstance(arm, RobotModel) or not isinstance(drives, JointDrives):
         raise ParameterError(
-            "computed_torque needs a CylindricalManipulator and a JointDrives. "
-            f"Got {type(arm).__name__} and {type(drives).__name__} instead."
+            "computed_torque needs a robot model (rplik.model_protocol.RobotModel) and a "
+            f"JointDrives. Got {type(arm).__name__} and {type(drives).__name__} instead."
         )
+    drives.check_joints(tuple(arm.joint_kinds), "computed_torque")
+    nj = arm.n_joints
 
     def outfcn(t, x, u, prm):
         return feedforward_torque(
             prm.get("ff_arm", arm),
             prm.get("ff_drives", drives),
-            u[0:3],
-            u[3:6],
-            u[6:9],
+            u[0:nj],
+            u[nj : 2 * nj],
+            u[2 * nj : 3 * nj],
             include_friction=prm.get("include_friction", include_friction),
         )
 
+    refs = [vector_signals(name, nj) for name in ("q_ref", "qd_ref", "qdd_ref")]
     return control.nlsys(
         None,
         outfcn,
-        inputs=[*vector_signals("q_ref"), *vector_signals("qd_ref"), *vector_signals("qdd_ref")],
-        outputs=vector_signals("T_ff"),
+        inputs=[sig for group in refs for sig in group],
+        outputs=vector_signals("T_ff", nj),
         params={"ff_arm": arm, "ff_drives": drives, "include_friction": include_friction},
         name=name,
     )

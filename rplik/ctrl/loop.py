@@ -7,8 +7,9 @@ The loop (every block a python-control system, joined by :func:`control.intercon
         └──────► PD/PID (ss) ◄── q, q̇ ──────┘                                      │
                                   ▲───────────────────────────────────────────────┘
 
-Signals are python-control vectors (``q[0]..q[2]``), so the arm, the PD/PID and the
-feedforward connect in one line each; only the three single-joint drives are joined per joint.
+Signals are python-control vectors (``q[0]..q[nj-1]`` for a model of ``nj`` joints), so the
+arm, the PD/PID and the feedforward connect in one line each; only the single-joint drives
+are joined per joint.
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ from rplik.ctrl.pid import PidGains, pid_controller
 from rplik.ctrl.plant import JointDrives, arm_plant, vector_signals
 from rplik.drives.foc import FocTuning, foc_drive, foc_initial_state
 from rplik.drives.reduced import reduced_torque_drive
-from rplik.manipulator import CylindricalManipulator
+from rplik.exceptions import ParameterError
+from rplik.manipulator import CylindricalManipulator  # noqa: F401 - the doctests use it
+from rplik.model_protocol import RobotModel
 
 __all__ = ["DRIVES", "closed_loop", "initial_state"]
 
@@ -34,33 +37,33 @@ DRIVES = ("reduced", "foc")
 
 
 def closed_loop(
-    arm: CylindricalManipulator,
+    arm: RobotModel,
     drives: JointDrives,
     gains: PidGains,
     *,
     feedforward: bool = True,
     drive: str = "reduced",
     tuning: FocTuning | None = None,
-    ff_arm: CylindricalManipulator | None = None,
+    ff_arm: RobotModel | None = None,
     include_friction: bool = True,
 ) -> control.InterconnectedSystem:
     """Build the closed loop of arm, drives, PD/PID and (optionally) computed torque.
 
     Parameters
     ----------
-    arm : CylindricalManipulator
-        The simulated arm.
+    arm : RobotModel
+        The simulated robot (:class:`rplik.model_protocol.RobotModel`, ``nj`` joints).
     drives : JointDrives
-        Motors and transmissions.
+        Motors and transmissions, one per joint.
     gains : PidGains
-        Feedback gains (motor side).
+        Feedback gains (motor side), ``nj`` of each.
     feedforward : bool, optional
         Add computed-torque feedforward.
     drive : {"reduced", "foc"}
         Reduced linear drive (default) or full dq machine with field-oriented control.
     tuning : FocTuning, optional
         Drive gains.
-    ff_arm : CylindricalManipulator, optional
+    ff_arm : RobotModel, optional
         Model used by the feedforward (default: ``arm``, i.e. exact).
     include_friction : bool, optional
         Feedforward includes the arm's friction.
@@ -68,8 +71,8 @@ def closed_loop(
     Returns
     -------
     control.InterconnectedSystem
-        Inputs ``q_ref[0..2], qd_ref[0..2]`` [, ``qdd_ref[0..2]``]; outputs ``q[0..2],
-        qd[0..2]`` (rad, m; /s), ``T_e[0..2]`` (N·m), ``i_q[0..2]`` (A). Parameters (for
+        Inputs ``q_ref, qd_ref`` [, ``qdd_ref``]; outputs ``q, qd`` (rad, m; /s), ``T_e``
+        (N·m), ``i_q`` (A); ``nj`` signals each (``q_ref[0] .. q_ref[nj-1]``). Parameters (for
         ``control.input_output_response(..., params=)``): the plant's ``arm`` and ``drives``,
         the feedforward's ``ff_arm``, ``ff_drives`` and ``include_friction``.
 
@@ -83,10 +86,16 @@ def closed_loop(
     (9, 12, ['q_ref[0]', 'q_ref[1]'])
     """
     check_choice(drive, "drive", DRIVES, "closed_loop")
+    nj = arm.n_joints
+    if gains.n_joints != nj:
+        raise ParameterError(
+            f"The 'gains' argument of closed_loop must hold {nj} gains of each kind (one per "
+            f"joint of the model). Got {gains.n_joints} instead."
+        )
     tuning = FocTuning() if tuning is None else tuning
     systems: list[Any] = [arm_plant(arm, drives, name="arm"), pid_controller(gains, name="pid")]
     conns: list[list[str]] = [["pid.q", "arm.q"], ["pid.qd", "arm.qd"]]
-    for j in range(3):
+    for j in range(nj):
         name = f"drive{j + 1}"
         if drive == "reduced":
             systems.append(reduced_torque_drive(drives.motors[j], tuning, name=name))
@@ -102,24 +111,25 @@ def closed_loop(
         systems.append(ff)
     else:
         inplist, names = [["pid.q_ref"], ["pid.qd_ref"]], names[:2]
-    drive_outs = [f"drive{j}.T_e" for j in (1, 2, 3)] + [f"drive{j}.i_sq" for j in (1, 2, 3)]
+    joints = range(1, nj + 1)
+    drive_outs = [f"drive{j}.T_e" for j in joints] + [f"drive{j}.i_sq" for j in joints]
     return control.interconnect(
         systems,
         connections=conns,
-        inplist=[[f"{s}[{i}]" for s in group] for group in inplist for i in range(3)],
-        inputs=[sig for n in names for sig in vector_signals(n)],
-        outlist=[f"arm.{s}[{i}]" for s in ("q", "qd") for i in range(3)] + drive_outs,
-        outputs=[sig for n in ("q", "qd", "T_e", "i_q") for sig in vector_signals(n)],
-        ignore_outputs=_unused_outputs(drive),
+        inplist=[[f"{s}[{i}]" for s in group] for group in inplist for i in range(nj)],
+        inputs=[sig for n in names for sig in vector_signals(n, nj)],
+        outlist=[f"arm.{s}[{i}]" for s in ("q", "qd") for i in range(nj)] + drive_outs,
+        outputs=[sig for n in ("q", "qd", "T_e", "i_q") for sig in vector_signals(n, nj)],
+        ignore_outputs=_unused_outputs(drive, nj),
         name="closed_loop",
     )
 
 
-def _unused_outputs(drive: str) -> list[str]:
+def _unused_outputs(drive: str, nj: int) -> list[str]:
     if drive == "reduced":
         return ["arm.omega_m"]
     names = ("omega_m", "i_sd", "psi_rd", "psi_rq", "T_cmd", "v_sd", "v_sq")
-    return [f"drive{j}.{n}" for j in (1, 2, 3) for n in names]
+    return [f"drive{j}.{n}" for j in range(1, nj + 1) for n in names]
 
 
 def initial_state(
@@ -146,9 +156,9 @@ def initial_state(
         Its drive gains.
     drive : {"reduced", "foc"}
         Its drive model.
-    q0, qd0 : numpy.ndarray, shape (3,)
-        Joint positions (rad, m, m) and velocities (rad/s, m/s, m/s).
-    T_e0 : numpy.ndarray, shape (3,)
+    q0, qd0 : numpy.ndarray, shape (nj,)
+        Joint positions (rad or m) and velocities (rad/s or m/s).
+    T_e0 : numpy.ndarray, shape (nj,)
         Motor torques, N·m.
 
     Returns
@@ -156,7 +166,7 @@ def initial_state(
     numpy.ndarray, shape (sys.nstates,)
     """
     values: dict[str, float] = {}
-    for j in range(3):
+    for j in range(len(q0)):
         values[f"arm_q[{j}]"] = q0[j]
         values[f"arm_qd[{j}]"] = qd0[j]
         values[f"drive{j + 1}_T_e"] = T_e0[j]

@@ -16,7 +16,8 @@ from numpy.typing import ArrayLike, NDArray
 from rplik._validation import as_finite_array, check_positive
 from rplik.ctrl.plant import JointDrives, vector_signals
 from rplik.exceptions import ParameterError
-from rplik.manipulator import CylindricalManipulator
+from rplik.manipulator import CylindricalManipulator  # noqa: F401 - the doctests use it
+from rplik.model_protocol import RobotModel
 
 __all__ = ["PidGains", "design_gains", "pid_controller"]
 
@@ -27,11 +28,12 @@ class PidGains:
 
     Parameters
     ----------
-    kp : array_like, shape (3,)
-        N·m/rad (joint 1), N·m/m (joints 2, 3); >= 0.
-    kd : array_like, shape (3,)
-        N·m·s/rad, N·m·s/m; >= 0.
-    ki : array_like, shape (3,), optional
+    kp : array_like, shape (nj,)
+        N·m/rad (revolute joints), N·m/m (prismatic); >= 0. Its length is the number of
+        joints (a scalar: three equal gains, the RPP arm's).
+    kd : array_like, shape (nj,)
+        N·m·s/rad, N·m·s/m; >= 0 (a scalar: the same for every joint).
+    ki : array_like, shape (nj,), optional
         N·m/(rad·s), N·m/(m·s); >= 0 (zero: PD).
 
     Examples
@@ -45,13 +47,21 @@ class PidGains:
     ki: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
+        kp = np.asarray(self.kp, dtype=float)
+        nj = 3 if kp.ndim == 0 else (kp.shape[0] if kp.ndim == 1 else -1)
+        if nj < 1:
+            raise ParameterError(
+                f"The 'kp' parameter of PidGains must be a scalar or a non-empty 1-D array. "
+                f"Got shape {kp.shape} instead."
+            )
         for key in ("kp", "kd", "ki"):
             val = getattr(self, key)
             if val is None:
-                val = np.zeros(3)
-            arr = as_finite_array(
-                np.broadcast_to(np.asarray(val, float), (3,)), key, (3,), "PidGains"
-            )
+                val = np.zeros(nj)
+            val = np.asarray(val, dtype=float)
+            if val.ndim == 0:
+                val = np.full(nj, float(val))
+            arr = as_finite_array(val, key, (nj,), "PidGains")
             if np.any(arr < 0):
                 raise ParameterError(
                     f"The '{key}' parameter of PidGains must be non-negative. Got {arr.tolist()}."
@@ -59,6 +69,11 @@ class PidGains:
             arr = arr.copy()
             arr.setflags(write=False)
             object.__setattr__(self, key, arr)
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints the gains are for."""
+        return int(self.kp.shape[0])
 
     @property
     def is_pd(self) -> bool:
@@ -80,7 +95,7 @@ class PidGains:
 
         Parameters
         ----------
-        e, ed : numpy.ndarray, shape (3,) or (n, 3)
+        e, ed : numpy.ndarray, shape (nj,) or (n, nj)
             Position and velocity errors ``q_ref - q``, ``q̇_ref - q̇`` (rad, m; /s).
         feedforward : numpy.ndarray or float, optional
             Feedforward torque ``T_ff`` added to the feedback, N·m.
@@ -98,7 +113,7 @@ class PidGains:
 
 
 def design_gains(
-    arm: CylindricalManipulator,
+    arm: RobotModel,
     drives: JointDrives,
     *,
     bandwidth: float = 2.0 * np.pi * 2.0,
@@ -113,16 +128,17 @@ def design_gains(
 
     Parameters
     ----------
-    arm : CylindricalManipulator
-        The arm.
+    arm : RobotModel
+        The rigid-body model (any number of joints ``nj``).
     drives : JointDrives
-        Motors and transmissions.
+        Motors and transmissions, one per joint.
     bandwidth : float, optional
         ``w``, rad/s (default 2π·2).
     integral : bool, optional
         PID instead of PD.
-    q_nominal : array_like, shape (3,), optional
-        Configuration for ``M`` (default: the middle of the joint limits).
+    q_nominal : array_like, shape (nj,), optional
+        Configuration for ``M`` (default: the middle of the joint limits, 0 where a limit is
+        infinite).
 
     Returns
     -------
@@ -137,8 +153,11 @@ def design_gains(
     (True, True)
     """
     w = check_positive(bandwidth, "bandwidth", "design_gains")
-    qn = arm.joint_limits.mean(axis=1) if q_nominal is None else q_nominal
-    qn = as_finite_array(qn, "q_nominal", (3,), "design_gains")
+    nj = arm.n_joints
+    if q_nominal is None:
+        mid = np.asarray(arm.joint_limits, dtype=float).mean(axis=1)
+        q_nominal = np.where(np.isfinite(mid), mid, 0.0)
+    qn = as_finite_array(q_nominal, "q_nominal", (nj,), "design_gains")
     m = np.diag(arm.inertia(qn)) + drives.reflected_inertia()
     r = drives.ratio
     if integral:
@@ -159,9 +178,9 @@ def pid_controller(gains: PidGains, *, name: str = "pid") -> control.StateSpace:
     Returns
     -------
     control.StateSpace
-        Inputs ``q_ref[0..2], qd_ref[0..2], q[0..2], qd[0..2]``; outputs ``T_fb[0..2]``
-        (N·m); states ``xi[0..2]`` (integrated position error) for a PID. The same law as
-        :meth:`PidGains.command`.
+        Inputs ``q_ref, qd_ref, q, qd`` (``nj`` each, ``nj = gains.n_joints``); outputs
+        ``T_fb[0..nj-1]`` (N·m); states ``xi[0..nj-1]`` (integrated position error) for a PID.
+        The same law as :meth:`PidGains.command`.
 
     Examples
     --------
@@ -173,33 +192,30 @@ def pid_controller(gains: PidGains, *, name: str = "pid") -> control.StateSpace:
         raise ParameterError(
             f"The 'gains' argument of pid_controller must be a PidGains. Got {type(gains).__name__}."
         )
+    nj = gains.n_joints
     kp, kd, ki = np.diag(gains.kp), np.diag(gains.kd), np.diag(gains.ki)
     d = np.hstack([kp, kd, -kp, -kd])
-    inputs = [
-        *vector_signals("q_ref"),
-        *vector_signals("qd_ref"),
-        *vector_signals("q"),
-        *vector_signals("qd"),
-    ]
+    inputs = [sig for n in ("q_ref", "qd_ref", "q", "qd") for sig in vector_signals(n, nj)]
     if gains.is_pd:
         return control.ss(
             np.zeros((0, 0)),
-            np.zeros((0, 12)),
-            np.zeros((3, 0)),
+            np.zeros((0, 4 * nj)),
+            np.zeros((nj, 0)),
             d,
             inputs=inputs,
-            outputs=vector_signals("T_fb"),
+            outputs=vector_signals("T_fb", nj),
             name=name,
         )
-    eye = np.eye(3)
-    b = np.hstack([eye, np.zeros((3, 3)), -eye, np.zeros((3, 3))])
+    eye = np.eye(nj)
+    zero = np.zeros((nj, nj))
+    b = np.hstack([eye, zero, -eye, zero])
     return control.ss(
-        np.zeros((3, 3)),
+        zero,
         b,
         ki,
         d,
         inputs=inputs,
-        outputs=vector_signals("T_fb"),
-        states=vector_signals("xi"),
+        outputs=vector_signals("T_fb", nj),
+        states=vector_signals("xi", nj),
         name=name,
     )

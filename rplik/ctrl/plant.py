@@ -35,6 +35,7 @@ from rplik.drives.transmission import (
 )
 from rplik.exceptions import ParameterError
 from rplik.manipulator import CylindricalManipulator
+from rplik.model_protocol import RobotModel
 
 __all__ = [
     "COULOMB_SMOOTHING",
@@ -49,10 +50,7 @@ __all__ = [
 ]
 
 
-_EYE3 = np.eye(3)
-
-
-def bias_forces(arm: CylindricalManipulator, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+def bias_forces(arm: RobotModel, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
     """``C qd + G + Fv qd + Fc tanh(qd / COULOMB_SMOOTHING)``: the arm's bias as simulated.
 
     Parameters
@@ -79,7 +77,7 @@ def bias_forces(arm: CylindricalManipulator, q: ArrayLike, qd: ArrayLike) -> NDA
 
 
 def coulomb_smoothing_correction(
-    arm: CylindricalManipulator, qd: NDArray[np.float64]
+    arm: RobotModel, qd: NDArray[np.float64]
 ) -> NDArray[np.float64] | float:
     """``Fc (tanh(qd / COULOMB_SMOOTHING) - sign(qd))``: the simulated minus the model's Coulomb term.
 
@@ -93,7 +91,10 @@ def coulomb_smoothing_correction(
     Returns
     -------
     numpy.ndarray or float
-        Joint torque/forces (N·m, N, N); ``0.0`` when the arm has no Coulomb friction.
+        Joint torque/forces (N·m, N, N); ``0.0`` when the arm has no Coulomb friction, and for
+        a model other than :class:`~rplik.manipulator.CylindricalManipulator` (a
+        :class:`~rplik.robots.SerialManipulator` smooths its own Coulomb terms, e.g.
+        ``"coulomb-tanh"``, and is simulated with the friction it states).
 
     Examples
     --------
@@ -101,6 +102,8 @@ def coulomb_smoothing_correction(
     >>> coulomb_smoothing_correction(arm, np.array([0.0, 1e-3, 1.0])).round(3).tolist()
     [0.0, -1.192, 0.0]
     """
+    if not isinstance(arm, CylindricalManipulator):
+        return 0.0
     fc = arm.coulomb_friction
     if not np.any(fc):
         return 0.0
@@ -109,46 +112,85 @@ def coulomb_smoothing_correction(
 
 @dataclass(frozen=True)
 class JointDrives:
-    """The three joint drive trains of the arm: motors and transmissions.
+    """The joint drive trains of a robot, one per joint: motors and transmissions.
 
     Parameters
     ----------
-    motors : sequence of three InductionMotorParams
+    motors : sequence of InductionMotorParams
         Motor of each joint (rotor inertia ``J`` and friction ``B`` enter the dynamics).
-    transmissions : sequence of three Transmission
-        Transmission of each joint: a gear for the revolute joint 1, lead screws for 2-3.
+    transmissions : sequence of Transmission
+        Transmission of each joint, as many as ``motors``: a gear for a revolute joint, a lead
+        screw for a prismatic one (:meth:`check_joints`; the RPP arm's are gear, lead screw,
+        lead screw).
 
     Examples
     --------
     >>> from rplik.drives import load_motor, default_transmissions
     >>> m = load_motor("Imc112M04", temperature_C=95.0)
     >>> drives = JointDrives((m, m, m), default_transmissions())
-    >>> drives.ratio.round(2).tolist()
-    [50.0, 125.66, 125.66]
+    >>> drives.ratio.round(2).tolist(), drives.n_joints
+    ([50.0, 125.66, 125.66], 3)
     """
 
-    motors: tuple[InductionMotorParams, InductionMotorParams, InductionMotorParams]
-    transmissions: tuple[Transmission, Transmission, Transmission]
+    motors: tuple[InductionMotorParams, ...]
+    transmissions: tuple[Transmission, ...]
 
     def __post_init__(self) -> None:
         motors, trs = tuple(self.motors), tuple(self.transmissions)
-        if len(motors) != 3 or not all(isinstance(m, InductionMotorParams) for m in motors):
+        if not motors or not all(isinstance(m, InductionMotorParams) for m in motors):
             raise ParameterError(
-                "The 'motors' parameter of JointDrives must be three InductionMotorParams. "
-                f"Got {self.motors!r} instead."
+                "The 'motors' parameter of JointDrives must be a non-empty sequence of "
+                f"InductionMotorParams. Got {self.motors!r} instead."
             )
-        if len(trs) != 3 or not all(isinstance(t, Transmission) for t in trs):
+        if len(trs) != len(motors) or not all(isinstance(t, Transmission) for t in trs):
             raise ParameterError(
-                "The 'transmissions' parameter of JointDrives must be three Transmission. "
-                f"Got {self.transmissions!r} instead."
-            )
-        if trs[0].kind != "gear" or trs[1].kind != "leadscrew" or trs[2].kind != "leadscrew":
-            raise ParameterError(
-                "The 'transmissions' of JointDrives must be (gear, leadscrew, leadscrew) for the "
-                f"RPP arm. Got {[t.kind for t in trs]} instead."
+                f"The 'transmissions' parameter of JointDrives must be {len(motors)} Transmission "
+                f"(one per motor). Got {self.transmissions!r} instead."
             )
         object.__setattr__(self, "motors", motors)
         object.__setattr__(self, "transmissions", trs)
+
+    @property
+    def n_joints(self) -> int:
+        """Number of drive trains (joints)."""
+        return len(self.motors)
+
+    def check_joints(self, joint_kinds: tuple[str, ...], owner: str) -> None:
+        """Raise unless there is one drive train per joint, a gear on "R", a lead screw on "P".
+
+        Parameters
+        ----------
+        joint_kinds : tuple of str
+            The model's :attr:`~rplik.model_protocol.RobotModel.joint_kinds`.
+        owner : str
+            The caller, named in the message.
+
+        Raises
+        ------
+        ParameterError
+            On a count or a kind that does not match.
+
+        Examples
+        --------
+        >>> default_drives().check_joints(("R", "P", "P"), "demo")
+        >>> default_drives().check_joints(("R", "R", "P"), "demo")
+        Traceback (most recent call last):
+        ...
+        rplik.exceptions.ParameterError: The 'drives' of demo must put a gear on each revolute joint and a lead screw on each prismatic one (joints R, R, P). Got ['gear', 'leadscrew', 'leadscrew'] instead.
+        """
+        kinds = [t.kind for t in self.transmissions]
+        want = ["gear" if k == "R" else "leadscrew" for k in joint_kinds]
+        if len(kinds) != len(want):
+            raise ParameterError(
+                f"The 'drives' of {owner} must have one drive train per joint ({len(want)}). "
+                f"Got {len(kinds)} instead."
+            )
+        if kinds != want:
+            raise ParameterError(
+                f"The 'drives' of {owner} must put a gear on each revolute joint and a lead "
+                f"screw on each prismatic one (joints {', '.join(joint_kinds)}). "
+                f"Got {kinds} instead."
+            )
 
     @property
     def ratio(self) -> NDArray[np.float64]:
@@ -173,13 +215,13 @@ class JointDrives:
         return np.array([t.viscous for t in self.transmissions])
 
     def efficiency(self, power_W: ArrayLike) -> NDArray[np.float64]:
-        """Effective efficiency of each transmission at motor-side power ``power_W`` (..., 3)."""
+        """Effective efficiency of each transmission at motor-side power ``power_W`` (..., nj)."""
         eta = np.array([t.efficiency for t in self.transmissions])
         p0 = np.array([t.power_scale_W for t in self.transmissions])
         return effective_efficiency(power_W, eta, p0)
 
     def joint_effort(self, T_e: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
-        """Joint torque/forces from motor torques ``T_e`` (..., 3): :func:`rplik.drives.joint_effort`."""
+        """Joint torque/forces from motor torques ``T_e`` (..., nj): :func:`rplik.drives.joint_effort`."""
         return joint_effort(T_e, qd, qdd, **self._law())
 
     def _law(self) -> dict[str, NDArray[np.float64]]:
@@ -194,7 +236,7 @@ class JointDrives:
         }
 
     def law_table(self) -> NDArray[np.float64]:
-        """The drive-train law's numbers, one row each, a column per joint: ``(6, 3)``.
+        """The drive-train law's numbers, one row each, a column per joint: ``(6, nj)``.
 
         Rows ``r``, ``log(η)``, ``J``, ``B``, ``b``, ``P0``: the arguments after ``(·, q̇, q̈)``
         of :func:`rplik.ctrl.feedforward.motor_torque_law` and
@@ -281,22 +323,24 @@ class PlantModel:
     The one implementation of the plant's law (module docstring): :func:`joint_accelerations`,
     the :func:`arm_plant` system and rplik's integrators (:mod:`rplik.ctrl.integrate`) all call
     :meth:`accelerations`. Its methods are **unchecked**: they take float arrays of shape
-    ``(3,)`` or ``(n, 3)`` and validate nothing (the constructor checks the types once).
+    ``(nj,)`` or ``(n, nj)`` and validate nothing (the constructor checks the types once).
 
     Parameters
     ----------
-    arm : CylindricalManipulator
-        The arm.
+    arm : RobotModel
+        The rigid-body model (:class:`rplik.model_protocol.RobotModel`): the RPP arm or any
+        :class:`~rplik.robots.SerialManipulator`.
     drives : JointDrives
-        Motors and transmissions.
+        Motors and transmissions, one per joint (:meth:`JointDrives.check_joints`).
 
     Attributes
     ----------
-    packed : numpy.ndarray, shape (31,)
-        Every number of the plant law, read-only, for the compiled plant of
+    packed : numpy.ndarray, shape (31,), or None
+        For the RPP arm, every number of the plant law, read-only, for the compiled plant of
         :func:`rplik.ctrl.integrate.integrate_sampled`: the arm's
         :meth:`~rplik.manipulator.CylindricalManipulator.packed_parameters` (13), then the rows
         of :meth:`JointDrives.law_table` (``r``, ``log η``, ``J``, ``B``, ``b``, ``P0``; 3 each).
+        None for any other model, whose sampled loop runs the numpy plant.
 
     Examples
     --------
@@ -308,16 +352,23 @@ class PlantModel:
     True
     """
 
-    __slots__ = ("arm", "bm", "bt", "drives", "jm", "law", "log_eta", "p0", "packed", "r")
+    __slots__ = (
+        "arm", "bm", "bt", "drives", "eye", "jm", "law", "log_eta", "p0", "packed", "r"
+    )  # fmt: skip
 
-    def __init__(self, arm: CylindricalManipulator, drives: JointDrives) -> None:
+    def __init__(self, arm: RobotModel, drives: JointDrives) -> None:
         _check_types(arm, drives, "PlantModel")
         self.arm, self.drives = arm, drives
         self.law = drives._law()  # the drive-train law's numbers, for joint_efforts
-        # every number of the plant law, once, for the compiled plant (rplik.ctrl._sampled)
-        self.packed = np.concatenate([arm.packed_parameters(), drives.law_table().ravel()])
-        self.packed.setflags(write=False)
-        self.r, self.log_eta, self.jm, self.bm, self.bt, self.p0 = self.packed[13:].reshape(6, 3)
+        table = drives.law_table()
+        self.eye = np.eye(arm.n_joints)
+        self.packed: NDArray[np.float64] | None = None
+        if isinstance(arm, CylindricalManipulator):
+            # every number of the plant law, once, for the compiled plant (rplik.ctrl._sampled)
+            self.packed = np.concatenate([arm.packed_parameters(), table.ravel()])
+            self.packed.setflags(write=False)
+            table = self.packed[13:].reshape(6, 3)
+        self.r, self.log_eta, self.jm, self.bm, self.bt, self.p0 = table
 
     def _terms(self, q, qd, te):  # type: ignore[no-untyped-def]
         r = self.r
@@ -331,7 +382,7 @@ class PlantModel:
         if single:
             m_arm, h = m_arm[0], h[0]
         reflected, force = drive_terms(eta, te, qd, r, self.jm, self.bm, self.bt)
-        m = m_arm + reflected[..., None] * _EYE3  # + diag(η r² J)
+        m = m_arm + reflected[..., None] * self.eye  # + diag(η r² J)
         h = h + coulomb_smoothing_correction(self.arm, qd)  # = bias_forces(arm, q, qd)
         rhs = force - h
         qdd = np.linalg.solve(m, rhs) if single else np.linalg.solve(m, rhs[..., None])[..., 0]
@@ -362,7 +413,7 @@ class PlantModel:
 
         Parameters
         ----------
-        qd, qdd : numpy.ndarray, shape (3,) or (n, 3)
+        qd, qdd : numpy.ndarray, shape (nj,) or (n, nj)
             Joint velocities and accelerations (rad, m; /s; /s²).
         T_e : numpy.ndarray, shape of ``qd``
             Motor torques, N·m.
@@ -376,9 +427,10 @@ class PlantModel:
 
 
 def _check_types(arm: Any, drives: Any, owner: str) -> None:
-    if not isinstance(arm, CylindricalManipulator):
+    if not isinstance(arm, RobotModel):
         raise ParameterError(
-            f"The 'arm' argument of {owner} must be a CylindricalManipulator. "
+            f"The 'arm' argument of {owner} must be a robot model (rplik.model_protocol."
+            f"RobotModel: a CylindricalManipulator or a SerialManipulator). "
             f"Got {type(arm).__name__} instead."
         )
     if not isinstance(drives, JointDrives):
@@ -386,30 +438,31 @@ def _check_types(arm: Any, drives: Any, owner: str) -> None:
             f"The 'drives' argument of {owner} must be a JointDrives. "
             f"Got {type(drives).__name__} instead."
         )
+    drives.check_joints(tuple(arm.joint_kinds), owner)
 
 
 def arm_plant(
-    arm: CylindricalManipulator, drives: JointDrives, *, name: str = "arm"
+    arm: RobotModel, drives: JointDrives, *, name: str = "arm"
 ) -> control.NonlinearIOSystem:
     """The arm with its drive trains as a :func:`control.nlsys`.
 
     Parameters
     ----------
-    arm : CylindricalManipulator
-        The arm (its friction, if any, is part of the plant).
+    arm : RobotModel
+        The rigid-body model of ``nj`` joints (its friction, if any, is part of the plant).
     drives : JointDrives
-        Motors and transmissions.
+        Motors and transmissions, one per joint.
     name : str, optional
         System name.
 
     Returns
     -------
     control.NonlinearIOSystem
-        Inputs ``T_e[0..2]`` (N·m, motor electromagnetic torques);
-        states ``q[0..2], qd[0..2]``;
-        outputs ``q[0..2]`` (rad, m, m), ``qd[0..2]`` (rad/s, m/s, m/s) and
-        ``omega_m[0..2]`` (motor speeds, rad/s). Parameters ``arm`` and ``drives`` (default:
-        the arguments) may be overridden in ``control.input_output_response(..., params=)``.
+        Inputs ``T_e[0..nj-1]`` (N·m, motor electromagnetic torques);
+        states ``q[0..nj-1], qd[0..nj-1]``;
+        outputs ``q`` (rad or m), ``qd`` (rad/s or m/s) and ``omega_m`` (motor speeds, rad/s).
+        Parameters ``arm`` and ``drives`` (default: the arguments) may be overridden in
+        ``control.input_output_response(..., params=)``.
 
     Examples
     --------
@@ -420,6 +473,7 @@ def arm_plant(
     (3, 6, 9)
     """
     model = PlantModel(arm, drives)
+    nj = arm.n_joints
     cache = [model]  # the model of the last params seen (input_output_response repeats them)
 
     def current(prm):  # type: ignore[no-untyped-def]
@@ -429,17 +483,21 @@ def arm_plant(
         return cache[0]
 
     def updfcn(t, x, u, prm):
-        return np.concatenate([x[3:], current(prm).accelerations(x[:3], x[3:], u)])
+        return np.concatenate([x[nj:], current(prm).accelerations(x[:nj], x[nj:], u)])
 
     def outfcn(t, x, u, prm):
-        return np.concatenate([x, current(prm).r * x[3:]])
+        return np.concatenate([x, current(prm).r * x[nj:]])
 
     return control.nlsys(
         updfcn,
         outfcn,
-        inputs=vector_signals("T_e"),
-        outputs=[*vector_signals("q"), *vector_signals("qd"), *vector_signals("omega_m")],
-        states=[*vector_signals("q"), *vector_signals("qd")],
+        inputs=vector_signals("T_e", nj),
+        outputs=[
+            *vector_signals("q", nj),
+            *vector_signals("qd", nj),
+            *vector_signals("omega_m", nj),
+        ],
+        states=[*vector_signals("q", nj), *vector_signals("qd", nj)],
         params={"arm": arm, "drives": drives},
         name=name,
     )
@@ -467,11 +525,17 @@ def vector_signals(name: str, n: int = 3) -> list[str]:
     return [f"{name}[{i}]" for i in range(n)]
 
 
-def default_drives(motor: str = "Imc112M04", temperature_C: float = 95.0) -> JointDrives:
-    """rplik's drive trains for the paper's arm: three equal motors, gear + two lead screws.
+def default_drives(
+    motor: str = "Imc112M04",
+    temperature_C: float = 95.0,
+    joint_kinds: tuple[str, ...] = ("R", "P", "P"),
+) -> JointDrives:
+    """rplik's drive trains: one equal motor per joint, a gear on "R", a lead screw on "P".
 
-    The rotor friction ``B`` is set from the record's friction loss at rated speed
-    (``B = P_friction / ω_rated²``) when the record has rated data.
+    The default is the paper's arm (gear + two lead screws). The rotor friction ``B`` is set
+    from the record's friction loss at rated speed (``B = P_friction / ω_rated²``) when the
+    record has rated data. The gear and the lead screw are those of
+    :func:`rplik.drives.default_transmissions`.
 
     Parameters
     ----------
@@ -479,6 +543,8 @@ def default_drives(motor: str = "Imc112M04", temperature_C: float = 95.0) -> Joi
         A :func:`rplik.drives.list_motors` name (default the 4 kW ``"Imc112M04"``).
     temperature_C : float, optional
         Winding temperature, degC (records without temperature data are used as stored).
+    joint_kinds : tuple of str, optional
+        The model's :attr:`~rplik.model_protocol.RobotModel.joint_kinds` (default the RPP arm's).
 
     Returns
     -------
@@ -489,10 +555,20 @@ def default_drives(motor: str = "Imc112M04", temperature_C: float = 95.0) -> Joi
     >>> d = default_drives()
     >>> d.motors[0].name, round(d.motors[0].B, 5)
     ('Imc112M04', 0.00267)
+    >>> [t.kind for t in default_drives(joint_kinds=("R",) * 7).transmissions][:2]
+    ['gear', 'gear']
     """
+    kinds = tuple(joint_kinds)
+    if not kinds or any(k not in ("R", "P") for k in kinds):
+        raise ParameterError(
+            f"The 'joint_kinds' argument of default_drives must be a non-empty sequence of "
+            f"'R' and 'P'. Got {joint_kinds!r} instead."
+        )
     m = load_motor(motor)
     if m.rated is not None:
         m = m.at_temperature(temperature_C)
         w = m.rated.n_rpm * 2.0 * math.pi / 60.0
         m = dataclasses.replace(m, B=m.rated.P_friction_W / w**2)
-    return JointDrives((m, m, m), default_transmissions())
+    gear, screw = default_transmissions()[:2]
+    trs = tuple(gear if k == "R" else screw for k in kinds)
+    return JointDrives((m,) * len(kinds), trs)

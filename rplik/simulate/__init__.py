@@ -1,4 +1,4 @@
-"""Closed-loop simulation of the RPP arm with its drives, and its encoder log.
+"""Closed-loop simulation of a robot (the RPP arm or any serial robot) with its drives, and its log.
 
 The pieces live where their laws do: the loop builder in :mod:`rplik.ctrl.loop`, the fast
 integrators in :mod:`rplik.ctrl.integrate`, the sensor model in :mod:`rplik.noise`, the
@@ -12,14 +12,16 @@ from rplik.ctrl.loop import closed_loop
 from rplik.ctrl.plant import default_drives
 from rplik.noise import SensorNoise
 from rplik.simulate.adaptive import ADAPT_LAWS, AdaptiveResult, simulate_adaptive
-from rplik.simulate.core import CONTROLLERS, simulate
-from rplik.simulate.result import LOG_COLUMNS, SimulationResult
+from rplik.simulate.core import CONTROLLERS, FEEDBACK, simulate
+from rplik.simulate.reference import fourier_reference
+from rplik.simulate.result import LOG_COLUMNS, SimulationResult, log_columns
 from rplik.simulate.scenarios import SCENARIOS, Scenario, make_scenario
 from rplik.trajectory import demo_helix
 
 __all__ = [
     "ADAPT_LAWS",
     "CONTROLLERS",
+    "FEEDBACK",
     "LOG_COLUMNS",
     "SCENARIOS",
     "AdaptiveResult",
@@ -29,6 +31,8 @@ __all__ = [
     "closed_loop",
     "default_drives",
     "demo_helix",
+    "fourier_reference",
+    "log_columns",
     "make_scenario",
     "simulate",
     "simulate_adaptive",

@@ -16,11 +16,12 @@ applied to the logged measurements, from a seeded generator.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import control
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import cumulative_trapezoid
 
 from rplik._validation import as_finite_array, check_choice, check_int, check_positive
@@ -32,13 +33,44 @@ from rplik.ctrl.plant import JointDrives, PlantModel, default_drives
 from rplik.drives.foc import FocTuning
 from rplik.exceptions import ParameterError, SimulationError
 from rplik.manipulator import CylindricalManipulator
-from rplik.noise import SensorNoise, sensor_readings
+from rplik.model_protocol import RobotModel
+from rplik.noise import SensorNoise, per_joint, sensor_readings
 from rplik.simulate.result import SimulationResult, encoder_resolutions, log_metadata
 
-__all__ = ["CONTROLLERS", "simulate"]
+__all__ = ["CONTROLLERS", "FEEDBACK", "simulate"]
 
 #: Controllers :func:`simulate` runs: computed-torque feedforward plus PD/PID, or feedback alone.
 CONTROLLERS = ("ff+pd", "ff+pid", "pd", "pid")
+
+#: What the sampled controller of :func:`simulate` feeds back: the exact state or the encoders.
+FEEDBACK = ("exact", "encoder")
+
+
+def _sampled_pid(
+    loop: ReducedLoop,
+    rate_hz: float,
+    t: NDArray[np.float64],
+    feedback: str,
+    disturbance: Callable[[float], ArrayLike] | None,
+    resolutions: list[Any],
+    noise: SensorNoise,
+    seed: int | None,
+) -> SampledPid:
+    """The sampled PD/PID of :func:`simulate`, reading the encoders and disturbed if asked."""
+    nj = loop.nj
+    n_ctrl = int(np.floor((t[-1] - t[0]) * rate_hz * (1.0 + 1e-12))) + 1
+    t_ctrl = t[0] + np.arange(n_ctrl) / rate_hz
+    kwargs: dict[str, Any] = {}
+    if feedback == "encoder":
+        # its own stream, so that the log's draws (np.random.default_rng(seed)) stay as they were
+        rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+        sigma = per_joint(noise.position, nj, "noise.position")
+        kwargs["resolution"] = np.array([r.si_per_count for r in resolutions])
+        kwargs["position_noise"] = rng.standard_normal((n_ctrl, nj)) * sigma
+    if disturbance is not None:
+        d = np.array([np.broadcast_to(disturbance(float(tk)), (nj,)) for tk in t_ctrl], float)
+        kwargs["disturbance"] = as_finite_array(d, "disturbance", (n_ctrl, nj), "simulate")
+    return SampledPid(loop, rate_hz, **kwargs)
 
 
 def simulate(
@@ -47,18 +79,20 @@ def simulate(
     qd_ref: ArrayLike,
     qdd_ref: ArrayLike,
     *,
-    arm: CylindricalManipulator | None = None,
+    arm: RobotModel | None = None,
     drives: JointDrives | None = None,
     controller: str = "ff+pd",
     bandwidth: float = 2.0 * math.pi * 2.0,
     gains: PidGains | None = None,
     drive: str = "reduced",
     tuning: FocTuning | None = None,
-    ff_arm: CylindricalManipulator | None = None,
+    ff_arm: RobotModel | None = None,
     controller_rate_hz: float | None = None,
     counts_per_rev: int = 8192,
     noise: SensorNoise | None = None,
     seed: int | None = None,
+    feedback: str = "exact",
+    disturbance: Callable[[float], ArrayLike] | None = None,
     rtol: float = 1e-6,
     atol: float = 1e-9,
     extra_metadata: dict[str, Any] | None = None,
@@ -69,12 +103,15 @@ def simulate(
     ----------
     t : array_like, shape (n,)
         Sample times, s (strictly increasing; the log is written at these times).
-    q_ref, qd_ref, qdd_ref : array_like, shape (n, 3)
-        Joint reference (rad, m, m), its velocity (/s) and acceleration (/s²).
-    arm : CylindricalManipulator, optional
-        The simulated arm (default ``CylindricalManipulator()``).
+    q_ref, qd_ref, qdd_ref : array_like, shape (n, nj)
+        Joint reference (rad or m per joint), its velocity (/s) and acceleration (/s²).
+    arm : RobotModel, optional
+        The simulated robot (:class:`rplik.model_protocol.RobotModel`, ``nj`` joints): the RPP
+        arm (default ``CylindricalManipulator()``) or any
+        :class:`~rplik.robots.SerialManipulator`.
     drives : JointDrives, optional
-        Motors and transmissions (default :func:`rplik.ctrl.default_drives`).
+        Motors and transmissions (default :func:`rplik.ctrl.default_drives` for the model's
+        joint kinds).
     controller : {"ff+pd", "ff+pid", "pd", "pid"}
         Computed-torque feedforward plus PD/PID, or feedback alone.
     bandwidth : float, optional
@@ -85,7 +122,7 @@ def simulate(
         Reduced linear drive (default, fast) or full dq motor with FOC (slow).
     tuning : FocTuning, optional
         Drive gains.
-    ff_arm : CylindricalManipulator, optional
+    ff_arm : RobotModel, optional
         Model used by the feedforward (default: exact, ``arm``).
     controller_rate_hz : float, optional
         Run the PD/PID and the feedforward as a sampled-data controller at this rate, Hz
@@ -98,7 +135,17 @@ def simulate(
     noise : rplik.noise.SensorNoise, optional
         Sensor noise (default none).
     seed : int, optional
-        Seed of the noise generator (same seed, same log).
+        Seed of the noise generators (same seed, same log).
+    feedback : {"exact", "encoder"}
+        What the sampled controller feeds back: the exact joint state (default), or the
+        encoders: the position plus ``noise.position`` (drawn at each controller sample from a
+        generator seeded by ``seed``, apart from the log's), quantised to the counts, and the
+        velocity as the backward difference of those readings. Needs ``controller_rate_hz``.
+        The readings are in ``metadata["feedback"]``.
+    disturbance : callable, optional
+        ``disturbance(t) -> (nj,)``: a torque added to the motor commands at each controller
+        sample and held with them (N·m at the motors), which the feedback must reject. Needs
+        ``controller_rate_hz``.
     rtol, atol : float, optional
         Integrator tolerances.
     extra_metadata : dict, optional
@@ -138,11 +185,19 @@ def simulate(
         raise ParameterError(
             f"The 't' argument of {owner} must hold at least 2 strictly increasing times."
         )
-    qr = as_finite_array(q_ref, "q_ref", (n, 3), owner)
-    qdr = as_finite_array(qd_ref, "qd_ref", (n, 3), owner)
-    qddr = as_finite_array(qdd_ref, "qdd_ref", (n, 3), owner)
+    arm = CylindricalManipulator() if arm is None else arm
+    if not isinstance(arm, RobotModel):
+        raise ParameterError(
+            f"The 'arm' argument of {owner} must be a robot model (rplik.model_protocol."
+            f"RobotModel). Got {type(arm).__name__} instead."
+        )
+    nj = arm.n_joints
+    qr = as_finite_array(q_ref, "q_ref", (n, nj), owner)
+    qdr = as_finite_array(qd_ref, "qd_ref", (n, nj), owner)
+    qddr = as_finite_array(qdd_ref, "qdd_ref", (n, nj), owner)
     check_choice(controller, "controller", CONTROLLERS, owner)
     check_choice(drive, "drive", DRIVES, owner)
+    check_choice(feedback, "feedback", FEEDBACK, owner)
     counts_per_rev = check_int(counts_per_rev, "counts_per_rev", owner, minimum=1)
     if controller_rate_hz is not None:
         controller_rate_hz = check_positive(controller_rate_hz, "controller_rate_hz", owner)
@@ -152,8 +207,18 @@ def simulate(
                 f"(a sampled controller around the full FOC drives is not modelled). "
                 f"Got drive={drive!r}."
             )
-    arm = CylindricalManipulator() if arm is None else arm
-    drives = default_drives() if drives is None else drives
+    elif feedback != "exact" or disturbance is not None:
+        raise ParameterError(
+            f"The 'feedback' and 'disturbance' arguments of {owner} act on the sampled "
+            f"controller: pass controller_rate_hz. Got feedback={feedback!r}, "
+            f"disturbance={disturbance!r}."
+        )
+    if disturbance is not None and not callable(disturbance):
+        raise ParameterError(
+            f"The 'disturbance' argument of {owner} must be a callable t -> ({nj},) torques, N·m. "
+            f"Got {type(disturbance).__name__} instead."
+        )
+    drives = default_drives(joint_kinds=tuple(arm.joint_kinds)) if drives is None else drives
     tuning = FocTuning() if tuning is None else tuning
     noise = SensorNoise() if noise is None else noise
     use_ff = controller.startswith("ff+")
@@ -162,21 +227,28 @@ def simulate(
     sys = closed_loop(
         arm, drives, gains, feedforward=use_ff, drive=drive, tuning=tuning, ff_arm=ff_arm
     )
-    t_hold = feedforward_torque(ff_arm or arm, drives, qr[0], np.zeros(3), np.zeros(3))
+    zeros = np.zeros(nj)
+    t_hold = feedforward_torque(ff_arm or arm, drives, qr[0], zeros, zeros)
     x0 = initial_state(sys, drives, tuning, drive, qr[0], qdr[0], t_hold)
     t_ff = feedforward_torque(ff_arm or arm, drives, qr, qdr, qddr) if use_ff else np.zeros_like(qr)
     k_t = np.array([tuning.gains(m)["k_t"] for m in drives.motors])
     plant = PlantModel(arm, drives)
+    resolutions = encoder_resolutions(drives, counts_per_rev)
     t_cmd = None  # the sampled controller reports its held commands
+    read: dict[str, Any] | None = None
     if drive == "reduced":
         loop = ReducedLoop(plant, gains, tuning.current_bandwidth, tt, qr, qdr, t_ff)
         x_start = loop.from_interconnect_state(x0, sys.state_labels)
         if controller_rate_hz is None:
             x = integrate_continuous(loop, tt, x_start, rtol, atol)
         else:
-            pid = SampledPid(loop, controller_rate_hz)
+            pid = _sampled_pid(
+                loop, controller_rate_hz, tt, feedback, disturbance, resolutions, noise, seed
+            )
             x, t_cmd = integrate_sampled(loop, pid, tt, x_start, controller_rate_hz)
-        y = np.hstack([x[:, 0:9], x[:, 6:9] / k_t])  # q, qd, T_e, i_q
+            if feedback == "encoder":
+                read = {"kind": "encoder", "q": np.array(pid.q_read).tolist()}
+        y = np.hstack([x[:, 0 : 3 * nj], x[:, 2 * nj : 3 * nj] / k_t])  # q, qd, T_e, i_q
     else:
         u = np.hstack([qr, qdr] + ([qddr] if use_ff else [])).T
         res = control.input_output_response(
@@ -192,7 +264,7 @@ def simulate(
         y = res.outputs.T
     if not np.all(np.isfinite(y)):
         raise SimulationError("The closed-loop simulation diverged (non-finite outputs).")
-    q, qd, t_e, i_q = y[:, 0:3], y[:, 3:6], y[:, 6:9], y[:, 9:12]
+    q, qd, t_e, i_q = (y[:, k * nj : (k + 1) * nj] for k in range(4))
     qdd, tau = plant.accelerations_and_torques(q, qd, t_e)
     if t_cmd is None:
         xi = cumulative_trapezoid(qr - q, tt, axis=0, initial=0.0)
@@ -204,7 +276,7 @@ def simulate(
         qdd,
         tau,
         i_q,
-        encoder_resolutions(drives, counts_per_rev),
+        resolutions,
         noise,
         np.random.default_rng(seed),
     )
@@ -221,7 +293,10 @@ def simulate(
         seed=seed,
         noise=noise,
         extra=extra_metadata,
+        robot=arm,
     )
+    if read is not None:
+        meta["feedback"] = read
     return SimulationResult(
         t=tt,
         q=q,

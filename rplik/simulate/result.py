@@ -18,22 +18,50 @@ from rplik.ctrl.pid import PidGains
 from rplik.ctrl.plant import JointDrives
 from rplik.datasets.units import EncoderResolution
 from rplik.drives.foc import FocTuning
-from rplik.noise import SensorNoise
+from rplik.noise import SensorNoise, per_joint
 
-__all__ = ["LOG_COLUMNS", "SimulationResult", "encoder_resolutions", "log_metadata"]
+__all__ = [
+    "LOG_COLUMNS",
+    "SimulationResult",
+    "encoder_resolutions",
+    "log_columns",
+    "log_metadata",
+]
 
-_UNIT_Q = ("rad", "m", "m")
-_UNIT_QD = ("rad_s", "m_s", "m_s")
-_UNIT_QDD = ("rad_s2", "m_s2", "m_s2")
-_EFFORT = ("tau1_Nm", "f2_N", "f3_N")
-LOG_COLUMNS = (
-    [f"enc{j}_counts" for j in (1, 2, 3)]
-    + [f"qd{j}_{u}" for j, u in zip((1, 2, 3), _UNIT_QD, strict=True)]
-    + [f"qdd{j}_{u}" for j, u in zip((1, 2, 3), _UNIT_QDD, strict=True)]
-    + list(_EFFORT)
-    + [f"i{j}_A" for j in (1, 2, 3)]
-    + [f"q{j}_ref_{u}" for j, u in zip((1, 2, 3), _UNIT_Q, strict=True)]
-)
+_UNITS = {"R": ("rad", "rad_s", "rad_s2"), "P": ("m", "m_s", "m_s2")}
+
+
+def log_columns(joint_kinds: tuple[str, ...]) -> list[str]:
+    """The columns of the encoder log of a model with these joint kinds (``"R"``/``"P"``).
+
+    Parameters
+    ----------
+    joint_kinds : tuple of str
+        The model's :attr:`~rplik.model_protocol.RobotModel.joint_kinds`.
+
+    Returns
+    -------
+    list of str
+        ``enc{j}_counts``, ``qd{j}_*``, ``qdd{j}_*``, ``tau{j}_Nm`` or ``f{j}_N``, ``i{j}_A``,
+        ``q{j}_ref_*``, each block one per joint.
+
+    Examples
+    --------
+    >>> log_columns(("R", "P"))[-4:]
+    ['i1_A', 'i2_A', 'q1_ref_rad', 'q2_ref_m']
+    """
+    joints = list(enumerate(joint_kinds, start=1))
+    return (
+        [f"enc{j}_counts" for j, _ in joints]
+        + [f"qd{j}_{_UNITS[k][1]}" for j, k in joints]
+        + [f"qdd{j}_{_UNITS[k][2]}" for j, k in joints]
+        + [f"tau{j}_Nm" if k == "R" else f"f{j}_N" for j, k in joints]
+        + [f"i{j}_A" for j, _ in joints]
+        + [f"q{j}_ref_{_UNITS[k][0]}" for j, k in joints]
+    )
+
+
+LOG_COLUMNS = log_columns(("R", "P", "P"))
 """Columns of the written encoder log, after the time index ``t_s`` (the loader adds the
 SI positions ``q1_rad, q2_m, q3_m`` from the counts)."""
 
@@ -62,6 +90,7 @@ def log_metadata(
     seed: int | None,
     noise: SensorNoise,
     extra: dict[str, Any] | None = None,
+    robot: Any = None,
 ) -> dict[str, Any]:
     """The header of a simulated encoder log: robot, controller, drives, encoders, noise.
 
@@ -89,6 +118,8 @@ def log_metadata(
         The sensor noise.
     extra : dict, optional
         Added last (overrides).
+    robot : RobotModel, optional
+        The simulated model, named in ``"robot"`` (default: the RPP arm's description).
 
     Returns
     -------
@@ -120,7 +151,7 @@ def log_metadata(
         )
         joints[j + 1] = entry
     meta: dict[str, Any] = {
-        "robot": "RPP cylindrical arm (joint 1 revolute, joints 2-3 prismatic)",
+        "robot": _robot_label(robot),
         "generator": "rplik.simulate",
         "controller": controller,
         "drive_model": drive,
@@ -130,11 +161,24 @@ def log_metadata(
         "seed": seed,
         "current_bandwidth_rad_s": float(tuning.current_bandwidth),
         "current_signal": "q-axis (torque-producing) stator current, dq amplitude, A",
-        "noise_std": noise.as_dict(),
+        "noise_std": {  # one level per joint (the RPP arm's three unless the model has more)
+            key: per_joint(np.asarray(value), len(drives.motors), key).tolist()
+            for key, value in noise.as_dict().items()
+        },
         "joints": joints,
     }
     meta.update(extra or {})
     return meta
+
+
+def _robot_label(robot: Any) -> str:
+    name = getattr(robot, "name", "")
+    if robot is None or not name:
+        if robot is None or tuple(robot.joint_kinds) == ("R", "P", "P"):
+            return "RPP cylindrical arm (joint 1 revolute, joints 2-3 prismatic)"
+        name = type(robot).__name__
+    kinds = "".join(robot.joint_kinds)
+    return f"{name} ({robot.n_joints} joints, {kinds})"
 
 
 @dataclass(frozen=True)
@@ -217,8 +261,16 @@ class SimulationResult:
         """
         blocks = (self.counts, self.qd_meas, self.qdd_meas, self.tau_meas, self.i_meas)
         blocks += (self.q_ref,)
-        names = iter(LOG_COLUMNS)
-        cols = {next(names): block[:, j] for block in blocks for j in range(3)}
+        kinds = (
+            tuple(
+                "R" if self.metadata["joints"][j]["type"] == "revolute" else "P"
+                for j in sorted(self.metadata["joints"])
+            )
+            if "joints" in self.metadata
+            else ("R", "P", "P")
+        )
+        names = iter(log_columns(kinds))
+        cols = {next(names): block[:, j] for block in blocks for j in range(len(kinds))}
         frame = pd.DataFrame(cols, index=pd.Index(self.t, name="t_s"))
         frame.attrs = dict(self.metadata)
         return frame
