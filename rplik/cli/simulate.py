@@ -35,6 +35,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         formatter_class=HelpFormatter,
     )
     parser.add_argument(
+        "--model",
+        type=_model,
+        default="rpp",
+        help="rpp (the RPP arm, default), urdf:FILE[?lock=J1,J2] or dh:FILE.yaml (any serial "
+        "robot, read as rplik identify --model reads it; its trajectory is 'excitation': "
+        "rplik.simulate.fourier_reference(seed=0), or a CSV of its joints)",
+    )
+    parser.add_argument(
         "--trajectory",
         default="helix",
         metavar="helix|excitation|FILE.csv",
@@ -171,10 +179,44 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _reference(args: argparse.Namespace) -> tuple[Any, ...]:
+def _model(text: str) -> str:
+    """``--model``: ``rpp`` or a robot spec, checked by rplik identify's own parser."""
+    from rplik.cli.identify import _model as identify_model
+
+    spec = identify_model(text)
+    if spec != "rpp" and not spec.startswith(("urdf:", "dh:")):
+        raise argparse.ArgumentTypeError(
+            f"invalid choice: {text!r} (choose from rpp, urdf:FILE, dh:FILE.yaml)"
+        )
+    return spec
+
+
+def _robot_reference(args: argparse.Namespace, robot: Any) -> tuple[Any, ...]:
+    """The reference of a robot model: its Fourier series, or a CSV of its joints."""
     import numpy as np
 
     from rplik.exceptions import DataFormatError
+    from rplik.simulate import fourier_reference, log_columns
+
+    if args.trajectory in ("helix", "excitation"):
+        if args.trajectory == "helix":
+            raise DataFormatError(
+                f"--trajectory helix is the RPP arm's; for --model {args.model} use "
+                "'excitation' or a CSV of its joints."
+            )
+        t = np.linspace(0.0, args.duration, round(args.duration * args.rate) + 1)
+        q, qd, qdd = fourier_reference(robot, t, seed=0)
+        return t, q, qd, qdd, "rplik.simulate.fourier_reference(seed=0)"
+    kinds = tuple(robot.joint_kinds)
+    cols = log_columns(kinds)
+    nj = len(kinds)
+    qd_names, qdd_names = cols[nj : 2 * nj], cols[2 * nj : 3 * nj]
+    q_names = [c.replace("_ref_", "_") for c in cols[5 * nj :]]
+    return _csv_reference(Path(args.trajectory), [q_names, qd_names, qdd_names])
+
+
+def _reference(args: argparse.Namespace) -> tuple[Any, ...]:
+    import numpy as np
 
     if args.trajectory == "helix":
         from rplik.trajectory import helix
@@ -188,10 +230,23 @@ def _reference(args: argparse.Namespace) -> tuple[Any, ...]:
         t = np.linspace(0.0, args.duration, round(args.duration * args.rate) + 1)
         q, qd, qdd = fourier.evaluate(t)
         return t, q, qd, qdd, "rplik.identification.design_excitation(seed=0)"
-    path = Path(args.trajectory)
+    names = [
+        ["q1_rad", "q2_m", "q3_m"],
+        ["qd1_rad_s", "qd2_m_s", "qd3_m_s"],
+        ["qdd1_rad_s2", "qdd2_m_s2", "qdd3_m_s2"],
+    ]
+    return _csv_reference(Path(args.trajectory), names)
+
+
+def _csv_reference(path: Path, names: list[list[str]]) -> tuple[Any, ...]:
+    """``t, q, qd, qdd, source`` from a CSV with ``t_s`` and the columns ``names``."""
+    import numpy as np
+
+    from rplik.exceptions import DataFormatError
+
     if not path.is_file():
         raise DataFormatError(
-            f"--trajectory must be 'helix' or an existing CSV file. Got {args.trajectory!r}."
+            f"--trajectory must be 'helix' or an existing CSV file. Got {str(path)!r}."
         )
     import pandas as pd
 
@@ -199,11 +254,6 @@ def _reference(args: argparse.Namespace) -> tuple[Any, ...]:
         df = pd.read_csv(path, comment="#")
     except (ValueError, OSError) as exc:
         raise DataFormatError(f"{path}: cannot read the trajectory CSV: {exc}") from exc
-    names = [
-        ["q1_rad", "q2_m", "q3_m"],
-        ["qd1_rad_s", "qd2_m_s", "qd3_m_s"],
-        ["qdd1_rad_s2", "qdd2_m_s2", "qdd3_m_s2"],
-    ]
     missing = [c for c in ["t_s", *(c for cols in names for c in cols)] if c not in df.columns]
     if missing:
         raise DataFormatError(
@@ -246,18 +296,14 @@ def run(args: argparse.Namespace) -> int:
     from rplik._atomic import check_output_file, file_lock_name, output_set
     from rplik.cli._progress import working
     from rplik.datasets import save_encoder_log
-    from rplik.simulate import SensorNoise, default_drives, simulate
+    from rplik.simulate import default_drives, simulate
 
     check_output_file(args.out, overwrite=args.force, flag="--force")  # before any work
+    if args.model != "rpp":
+        return _run_robot(args)
     with working(f"reference ({args.trajectory})"):
         t, q, qd, qdd, source = _reference(args)
-    noise = SensorNoise(
-        position=args.noise_position,
-        velocity=args.noise_velocity,
-        acceleration=args.noise_acceleration,
-        torque=args.noise_torque,
-        current=args.noise_current,
-    )
+    noise = _noise(args)
     plant = (args.friction_viscous, args.friction_coulomb, args.effort_offset)
     if args.adapt is not None:
         if any(p is not None for p in plant):
@@ -300,6 +346,75 @@ def run(args: argparse.Namespace) -> int:
         f"wrote {path} ({t.size} samples); RMS tracking error "
         f"q1 {rms[0]:.3g} rad, q2 {rms[1]:.3g} m, q3 {rms[2]:.3g} m; "
         f"peak motor torques {np.abs(res.T_e).max(axis=0).round(3).tolist()} N m"
+    )
+    return 0
+
+
+def _noise(args: argparse.Namespace) -> Any:
+    from rplik.simulate import SensorNoise
+
+    return SensorNoise(
+        position=args.noise_position,
+        velocity=args.noise_velocity,
+        acceleration=args.noise_acceleration,
+        torque=args.noise_torque,
+        current=args.noise_current,
+    )
+
+
+def _run_robot(args: argparse.Namespace) -> int:
+    """``--model urdf:/dh:``: the robot with one drive train per joint, PD/PID + computed torque."""
+    import math
+
+    import numpy as np
+
+    from rplik._atomic import file_lock_name, output_set
+    from rplik.cli._hints import load_model
+    from rplik.cli._progress import working
+    from rplik.datasets import save_encoder_log
+    from rplik.exceptions import ParameterError
+    from rplik.simulate import default_drives, simulate
+
+    rpp_only = {
+        "--adapt": args.adapt,
+        "--friction-viscous": args.friction_viscous,
+        "--friction-coulomb": args.friction_coulomb,
+        "--effort-offset": args.effort_offset,
+    }
+    given = [flag for flag, value in rpp_only.items() if value is not None]
+    if given:
+        raise ParameterError(
+            f"{', '.join(given)} act on the RPP arm; with --model {args.model} the friction is "
+            "the model's own and --adapt is not available."
+        )
+    robot = load_model(args.model)
+    with working(f"reference ({args.trajectory})"):
+        t, q, qd, qdd, source = _robot_reference(args, robot)
+    drives = default_drives(args.motor, joint_kinds=tuple(robot.joint_kinds))
+    with working(f"simulating {t[-1] - t[0]:g} s of motion of {robot.n_joints} joints"):
+        res = simulate(
+            t,
+            q,
+            qd,
+            qdd,
+            arm=robot,
+            drives=drives,
+            controller=args.controller,
+            bandwidth=2.0 * math.pi * args.bandwidth_hz,
+            drive=args.drive,
+            controller_rate_hz=args.controller_rate,
+            counts_per_rev=args.counts_per_rev,
+            noise=_noise(args),
+            seed=args.seed,
+            extra_metadata={"trajectory": source, "model": args.model},
+        )
+    with output_set(Path(args.out).parent, lock_name=file_lock_name(args.out)):
+        path = save_encoder_log(res.to_frame(), args.out, overwrite=args.force)
+    rms = res.rms_error()
+    print(
+        f"wrote {path} ({t.size} samples, {robot.n_joints} joints); RMS tracking error "
+        + ", ".join(f"q{j + 1} {v:.3g}" for j, v in enumerate(rms))
+        + f"; peak motor torques {np.abs(res.T_e).max(axis=0).round(3).tolist()} N m"
     )
     return 0
 
