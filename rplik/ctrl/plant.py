@@ -353,7 +353,7 @@ class PlantModel:
     """
 
     __slots__ = (
-        "arm", "bm", "bt", "drives", "eye", "jm", "law", "log_eta", "p0", "packed", "r"
+        "arm", "bm", "bt", "drives", "eye", "fast", "jm", "law", "log_eta", "p0", "packed", "r"
     )  # fmt: skip
 
     def __init__(self, arm: RobotModel, drives: JointDrives) -> None:
@@ -369,11 +369,19 @@ class PlantModel:
             self.packed.setflags(write=False)
             table = self.packed[13:].reshape(6, 3)
         self.r, self.log_eta, self.jm, self.bm, self.bt, self.p0 = table
+        # one state of a model with its own forward dynamics under an added diagonal inertia
+        # (SerialManipulator: Pinocchio's ABA), the inner loop of the numpy sampled plant
+        self.fast = (
+            None if self.packed is not None else getattr(arm, "accelerations_with_armature", None)
+        )
 
     def _terms(self, q, qd, te):  # type: ignore[no-untyped-def]
         r = self.r
         eta = smooth_efficiency(te * r * qd, self.log_eta, self.p0)
         single = q.ndim == 1
+        if single and self.fast is not None:
+            reflected, force = drive_terms(eta, te, qd, r, self.jm, self.bm, self.bt)
+            return self.fast(q, qd, force, reflected), eta
         m_arm, h = (
             self.arm.inertia_and_bias(q[None], qd[None])
             if single

@@ -172,6 +172,38 @@ class DriveModel:
         motor = np.einsum("nti,ti->ni", phi, p)
         return motor @ self.reduction
 
+    def friction_one(
+        self, params: NDArray[np.float64], qd: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """:meth:`torques` of one velocity ``(nj,)`` without the rotor inertia, **unchecked**.
+
+        The same terms as :meth:`motor_functions`, for a simulator's inner loop (no stacking
+        over samples).
+
+        Examples
+        --------
+        >>> drive = DriveModel(("viscous", "coulomb"), 2, reduction=[[10.0, 0.0], [10.0, 10.0]])
+        >>> p, qd = np.array([1.0, 2.0, 0.5, 0.5]), np.array([0.1, -0.3])
+        >>> bool(np.allclose(drive.friction_one(p, qd), drive.torques(p, qd[None])[0]))
+        True
+        """
+        p = params.reshape(len(self.terms), self.n_joints)
+        qdm = self.reduction @ qd
+        motor = np.zeros(self.n_joints)
+        for k, term in enumerate(self.terms):
+            if term == "viscous":
+                motor += p[k] * qdm
+            elif term == "coulomb":
+                motor += p[k] * np.sign(qdm)
+            elif term == "offset":
+                motor += p[k]
+            elif term == "tanh":
+                motor += p[k] * np.tanh(qdm / self.tanh_velocity)
+            elif term != "armature":
+                a, sh = self.sigmoid_alpha, self.sigmoid_shift
+                motor += p[k] * (expit(a * (qdm + sh)) - expit(a * sh))
+        return motor @ self.reduction
+
     def armature_matrix(self, params: NDArray[np.float64]) -> NDArray[np.float64]:
         """``R^T diag(I_A) R`` ``(nj, nj)``, the rotors' share of the inertia matrix."""
         if "armature" not in self.terms:

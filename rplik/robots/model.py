@@ -148,6 +148,7 @@ class SerialManipulator:
         self._drive_p = as_finite_array(dp, "drive_parameters", (nd,), "SerialManipulator")
         self._tool = model.getFrameId("tool") if model.existFrame("tool") else len(model.frames) - 1
         self._base: Any = None
+        self._fd: Any = None  # the model copy of accelerations_with_armature, made when first used
         self.urdf_path: Path | None = None
         self.locked_joints: dict[str, float] = {}
         self.dh_table: tuple[dict[str, Any], ...] | None = None
@@ -397,6 +398,74 @@ class SerialManipulator:
             h[k] = pin.nonLinearEffects(model, data, q[k], qd[k])
         h += self.drive.torques(self._drive_p, qd, None, include_armature=False)
         return m, h
+
+    def accelerations_with_armature(
+        self,
+        q: NDArray[np.float64],
+        qd: NDArray[np.float64],
+        tau: NDArray[np.float64],
+        armature: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """``q̈`` of ``(M(q) + diag(armature)) q̈ = tau - bias(q, q̇)`` for one state, **unchecked**.
+
+        A simulator's inner loop adds the drive trains' reflected rotor inertia on the diagonal
+        (:class:`rplik.ctrl.PlantModel`). Pinocchio's ABA on a copy of the model whose armature
+        is ``armature`` plus the model's own rotor inertia (when the drive terms' armature
+        matrix is diagonal, i.e. no coupled reduction; otherwise ``crba`` and a solve), and the
+        drive terms' friction at ``q̇`` subtracted from ``tau``.
+
+        Parameters
+        ----------
+        q, qd, tau : numpy.ndarray, shape (nj,)
+            Joint positions (rad or m), velocities and efforts (N·m or N), float arrays.
+        armature : numpy.ndarray, shape (nj,)
+            Inertia added to the diagonal of ``M`` (kg·m² or kg).
+
+        Returns
+        -------
+        numpy.ndarray, shape (nj,)
+            Joint accelerations.
+
+        Examples
+        --------
+        >>> from rplik.robots.tables import panda_dh
+        >>> panda = SerialManipulator.from_dh(panda_dh(), "modified", friction="viscous")
+        >>> q, qd, tau, extra = np.full(7, 0.3), np.full(7, 0.5), np.ones(7), np.full(7, 2.0)
+        >>> qdd = panda.accelerations_with_armature(q, qd, tau, extra)
+        >>> bool(np.allclose((panda.inertia(q) + np.diag(extra)) @ qdd,
+        ...                  tau - panda.bias_torques(q, qd)))
+        True
+        """
+        if self._fd is None:
+            self._fd = self._forward_dynamics_cache()
+        model, data, own_diag, diagonal, friction = self._fd
+        if not diagonal:
+            m, h = self.inertia_and_bias(q[None], qd[None])
+            return np.linalg.solve(m[0] + np.diag(armature), tau - h[0])
+        model.armature = own_diag + armature
+        return np.array(self._pin.aba(model, data, q, qd, tau - friction(qd)))
+
+    def _forward_dynamics_cache(self) -> tuple[Any, ...]:
+        """The model copy, its rotor inertia and a one-state friction law for the ABA path."""
+        drive, p = self.drive, self._drive_p
+        own = drive.armature_matrix(p)
+        diagonal = bool(np.array_equal(own, np.diag(np.diag(own))))
+        model = self.model.copy()
+        rows = dict(zip(drive.terms, p.reshape(len(drive.terms), self.n_joints), strict=True))
+        if drive.is_identity and set(rows) <= {"viscous", "coulomb", "offset", "armature"}:
+            fv, fc, off = (
+                rows.get(k, np.zeros(self.n_joints)) for k in ("viscous", "coulomb", "offset")
+            )
+
+            def friction(qd):  # type: ignore[no-untyped-def]
+                return fv * qd + fc * np.sign(qd) + off  # DriveModel.motor_functions' terms
+
+        else:
+
+            def friction(qd):  # type: ignore[no-untyped-def]
+                return drive.friction_one(p, qd)
+
+        return model, model.createData(), np.diag(own).copy(), diagonal, friction
 
     def forward_dynamics(self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> NDArray[np.float64]:
         """Joint accelerations ``M^-1 (tau - bias)``, rotors included."""

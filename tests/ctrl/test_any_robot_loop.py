@@ -75,6 +75,28 @@ def panda() -> SerialManipulator:
     return robot.with_parameters(np.r_[robot.link_parameters, drive])
 
 
+@pytest.mark.parametrize("terms", ["viscous+coulomb+offset+armature", "viscous+tanh"])
+def test_the_one_state_aba_path_is_the_plant_law(terms: str) -> None:
+    robot = SerialManipulator.from_urdf("panda", locked_joints=PANDA_FINGERS, friction=terms)
+    rng = np.random.default_rng(8)
+    robot = robot.with_parameters(
+        np.r_[robot.link_parameters, rng.uniform(0.1, 1.0, len(robot.drive_parameter_names))]
+    )
+    plant = PlantModel(robot, default_drives(joint_kinds=robot.joint_kinds))
+    assert plant.fast is not None
+    for _ in range(5):
+        q, qd = rng.uniform(-1.5, 1.5, 7), rng.uniform(-2, 2, 7)
+        te = rng.uniform(-5, 5, 7)
+        one = plant.accelerations(q, qd, te)  # Pinocchio's ABA with the rotors as armature
+        batch = plant.accelerations(q[None], qd[None], te[None])[0]  # crba and a solve
+        np.testing.assert_allclose(one, batch, rtol=0, atol=1e-10 * np.abs(batch).max())
+        # the efforts it implies are the model's inverse dynamics
+        tau = plant.joint_efforts(qd, one, te)
+        np.testing.assert_allclose(
+            robot.inverse_dynamics(q, qd, one), tau, rtol=0, atol=1e-9 * np.abs(tau).max()
+        )
+
+
 def test_numpy_hold_agrees_with_the_compiled_rpp_plant() -> None:
     arm = CylindricalManipulator(viscous_friction=[0.5, 3.0, 2.0])
     drives = default_drives()
