@@ -58,8 +58,9 @@ def _sampled_pid(
 ) -> SampledPid:
     """The sampled PD/PID of :func:`simulate`, reading the encoders and disturbed if asked."""
     nj = loop.nj
-    n_ctrl = int(np.floor((t[-1] - t[0]) * rate_hz * (1.0 + 1e-12))) + 1
-    t_ctrl = t[0] + np.arange(n_ctrl) / rate_hz
+    period = 1.0 / rate_hz  # the controller instants of integrate_sampled, computed alike
+    n_ctrl = int(np.floor((t[-1] - t[0]) / period * (1.0 + 1e-12))) + 1
+    t_ctrl = t[0] + period * np.arange(n_ctrl)
     kwargs: dict[str, Any] = {}
     if feedback == "encoder":
         # its own stream, so that the log's draws (np.random.default_rng(seed)) stay as they were

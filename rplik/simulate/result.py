@@ -183,25 +183,25 @@ def _robot_label(robot: Any) -> str:
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Outcome of :func:`rplik.simulate.simulate`; arrays time-first ``(n, 3)`` or ``(n,)``.
+    """Outcome of :func:`rplik.simulate.simulate`; arrays time-first ``(n, nj)`` or ``(n,)`` (``nj`` joints of the model).
 
     Attributes
     ----------
     t : numpy.ndarray, shape (n,)
         Sample times, s.
-    q, qd, qdd : numpy.ndarray, shape (n, 3)
-        Simulated joint motion (rad, m, m; /s; /s²).
-    q_ref, qd_ref, qdd_ref : numpy.ndarray, shape (n, 3)
+    q, qd, qdd : numpy.ndarray, shape (n, nj)
+        Simulated joint motion (rad or m per joint; /s; /s²).
+    q_ref, qd_ref, qdd_ref : numpy.ndarray, shape (n, nj)
         The reference, same units.
-    tau : numpy.ndarray, shape (n, 3)
-        Joint torque/forces the transmissions apply to the arm (N·m, N, N).
-    T_e, T_cmd : numpy.ndarray, shape (n, 3)
+    tau : numpy.ndarray, shape (n, nj)
+        Joint torque/forces the transmissions apply to the arm (N·m or N).
+    T_e, T_cmd : numpy.ndarray, shape (n, nj)
         Motor electromagnetic and commanded torques, N·m.
-    i_q : numpy.ndarray, shape (n, 3)
+    i_q : numpy.ndarray, shape (n, nj)
         Torque-producing (q-axis) motor currents, A (dq amplitude).
-    counts : numpy.ndarray of int64, shape (n, 3)
+    counts : numpy.ndarray of int64, shape (n, nj)
         Encoder counts on the motor shafts.
-    q_meas, qd_meas, qdd_meas, tau_meas, i_meas : numpy.ndarray, shape (n, 3)
+    q_meas, qd_meas, qdd_meas, tau_meas, i_meas : numpy.ndarray, shape (n, nj)
         The logged measurements (positions from the quantised counts; noise as configured).
     metadata : dict
         The log header (resolutions, torque constants, gains, seed, noise levels, drive model).
@@ -244,11 +244,11 @@ class SimulationResult:
 
     @property
     def error(self) -> NDArray[np.float64]:
-        """Tracking error ``q_ref - q`` (rad, m, m), shape (n, 3)."""
+        """Tracking error ``q_ref - q`` (rad or m per joint), shape (n, nj)."""
         return self.q_ref - self.q
 
     def rms_error(self) -> NDArray[np.float64]:
-        """RMS tracking error per joint (rad, m, m), shape (3,)."""
+        """RMS tracking error per joint (rad or m), shape (nj,)."""
         return np.sqrt(np.mean(self.error**2, axis=0))
 
     def to_frame(self) -> pd.DataFrame:
