@@ -36,6 +36,7 @@ def panda_urdf() -> str:
     return str(path.urdf_path)
 
 
+@pytest.mark.slow  # about 10 s: the Panda simulated, then identified by rplik identify
 def test_a_urdf_file_is_simulated_and_its_log_reads_back(panda_urdf, tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
     out = tmp_path / "panda.csv"
     spec = f"urdf:{panda_urdf}?lock={LOCK}"
