@@ -403,38 +403,48 @@ class SerialManipulator:
         return np.concatenate([self.link_parameters, self._drive_p])
 
     def regressor(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, engine: str = "pinocchio"
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, engine: str = "numba"
     ) -> NDArray[np.float64]:
         """Regressor ``(nj, p)`` or ``(n, nj, p)``: ``inverse_dynamics = Y @ dynamic_parameters``.
 
         Parameters
         ----------
         q, qd, qdd : array_like, shape (nj,) or (n, nj)
-            Joint positions (rad, m), velocities and accelerations.
-        engine : {"pinocchio", "numpy"}
-            ``"pinocchio"``: ``computeJointTorqueRegressor`` per sample (the faster one,
-            see ``benchmarks/bench_robot.py``); ``"numpy"``: rplik's own Newton-Euler
-            regressor vectorised over the samples (:mod:`rplik.robots.regressor`), an
-            independent implementation the tests hold against Pinocchio's.
+            Joint positions (rad, m), velocities (rad/s, m/s) and accelerations (rad/s²,
+            m/s²).
+        engine : {"numba", "numpy", "pinocchio"}
+            ``"numba"`` (default, the fastest): rplik's Newton-Euler regressor compiled with
+            numba (:mod:`rplik.robots.regressor_kernel`; compiled on the first call and
+            cached on disk); ``"numpy"``: the same recursion vectorised over the samples in
+            numpy (:mod:`rplik.robots.regressor`); ``"pinocchio"``:
+            ``computeJointTorqueRegressor`` once per sample. ``benchmarks/bench_robot.py``
+            times all three; the tests hold them to agree to 1e-10.
         """
+        if engine not in ("numba", "numpy", "pinocchio"):
+            raise ParameterError(
+                f"The 'engine' parameter of SerialManipulator.regressor must be 'numba', "
+                f"'numpy' or 'pinocchio'. Got {engine!r} instead."
+            )
         (qq, vv, aa), single = self._traj("regressor", q=q, qd=qd, qdd=qdd)
         n, nj = qq.shape
         r = 10 * nj
         y = np.empty((n, nj, r + self.drive.n_parameters))
-        if engine == "numpy":
-            y[:, :, :r] = rigid_regressor(self.chain, qq, vv, aa)
-        elif engine == "pinocchio":
-            pin, model, data = self._pin, self.model, self.data
-            fn = pin.computeJointTorqueRegressor
-            for k in range(n):
-                y[k, :, :r] = fn(model, data, qq[k], vv[k], aa[k])
-            y[:, :, :r] = y[:, :, self._from_pin]
+        if engine == "numba":
+            # Imported here: numba loads only when a regressor is first asked for.
+            from rplik.robots.regressor_kernel import regressor_into
+
+            phi = self.drive.motor_functions(vv, aa)
+            regressor_into(self.chain, qq, vv, aa, phi, self.drive.reduction, y)
         else:
-            raise ParameterError(
-                f"The 'engine' parameter of SerialManipulator.regressor must be 'pinocchio' "
-                f"or 'numpy'. Got {engine!r} instead."
-            )
-        y[:, :, r:] = self.drive.regressor(vv, aa)
+            if engine == "numpy":
+                y[:, :, :r] = rigid_regressor(self.chain, qq, vv, aa)
+            else:
+                pin, model, data = self._pin, self.model, self.data
+                fn = pin.computeJointTorqueRegressor
+                for k in range(n):
+                    y[k, :, :r] = fn(model, data, qq[k], vv[k], aa[k])
+                y[:, :, :r] = y[:, :, self._from_pin]
+            y[:, :, r:] = self.drive.regressor(vv, aa)
         return y[0] if single else y
 
     def with_parameters(self, theta: ArrayLike) -> SerialManipulator:

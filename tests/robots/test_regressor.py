@@ -55,7 +55,7 @@ def test_regressor_times_parameters_is_rnea_plus_drive(q, qd, qdd, coupled) -> N
     robot = ROBOTS[coupled]
     q, qd, qdd = (np.array(v) for v in (q, qd, qdd))
     ref = pin.rnea(robot.model, robot.data, q, qd, qdd) + drive_torques(robot, qd, qdd)
-    for engine in ("pinocchio", "numpy"):
+    for engine in ("numba", "pinocchio", "numpy"):
         got = robot.regressor(q, qd, qdd, engine=engine) @ robot.dynamic_parameters
         np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * max(1.0, np.abs(ref).max()))
     np.testing.assert_allclose(
