@@ -403,7 +403,13 @@ class SerialManipulator:
         return np.concatenate([self.link_parameters, self._drive_p])
 
     def regressor(
-        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, engine: str = "numba"
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        qdd: ArrayLike,
+        *,
+        engine: str = "numba",
+        threads: int | None = None,
     ) -> NDArray[np.float64]:
         """Regressor ``(nj, p)`` or ``(n, nj, p)``: ``inverse_dynamics = Y @ dynamic_parameters``.
 
@@ -419,11 +425,22 @@ class SerialManipulator:
             numpy (:mod:`rplik.robots.regressor`); ``"pinocchio"``:
             ``computeJointTorqueRegressor`` once per sample. ``benchmarks/bench_robot.py``
             times all three; the tests hold them to agree to 1e-10.
+        threads : int, optional
+            ``engine="numba"`` only: threads that share the samples (the result does not
+            depend on the count). Default one per core, and one per 2,048 samples at most
+            (:func:`rplik.robots.regressor_kernel.default_threads`).
         """
         if engine not in ("numba", "numpy", "pinocchio"):
             raise ParameterError(
                 f"The 'engine' parameter of SerialManipulator.regressor must be 'numba', "
                 f"'numpy' or 'pinocchio'. Got {engine!r} instead."
+            )
+        if threads is not None and (
+            isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
+        ):
+            raise ParameterError(
+                f"The 'threads' parameter of SerialManipulator.regressor must be a whole "
+                f"number >= 1 or None. Got {threads!r} instead."
             )
         (qq, vv, aa), single = self._traj("regressor", q=q, qd=qd, qdd=qdd)
         n, nj = qq.shape
@@ -434,7 +451,7 @@ class SerialManipulator:
             from rplik.robots.regressor_kernel import regressor_into
 
             phi = self.drive.motor_functions(vv, aa)
-            regressor_into(self.chain, qq, vv, aa, phi, self.drive.reduction, y)
+            regressor_into(self.chain, qq, vv, aa, phi, self.drive.reduction, y, threads)
         else:
             if engine == "numpy":
                 y[:, :, :r] = rigid_regressor(self.chain, qq, vv, aa)

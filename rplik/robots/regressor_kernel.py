@@ -2,21 +2,28 @@ r"""The rigid-body regressor of :mod:`rplik.robots.regressor`, compiled: one sam
 
 The same Newton-Euler recursion as :func:`rplik.robots.regressor.rigid_regressor` (forward
 pass for each body's velocity and acceleration in its own frame, gravity as a base
-acceleration; the body's wrench regressor; the projection on the Plücker axis of every joint
-that carries the body, in the base frame), written with scalars in one numba kernel that
-loops over the samples. The numpy version makes a few hundred ``(n, 3)`` temporaries per
-joint; here every intermediate is a handful of floats in cache, and the output is written
-once. ``benchmarks/bench_robot.py`` times both beside a Python loop over Pinocchio's
-``computeJointTorqueRegressor``; the tests hold all three to agree.
+acceleration; the body's wrench regressor ``f``), written with scalars in one numba kernel
+that loops over the samples. The projection differs: where the numpy version carries each
+body's wrench regressor to the base frame, the kernel brings the Plücker axis of each joint
+that carries the body into the body's frame, ``s' = (R^T (l - o \times g), R^T g)`` for
+``s = (l, g)`` in the base frame, and dots it with ``f`` skipping its zeros. The two
+therefore check each other, and Pinocchio checks both (``tests/robots``). The numpy version
+makes a few hundred ``(n, 3)`` temporaries per joint; here every intermediate is a handful
+of floats in cache, and each row of the output (drive columns included) is written once.
+``benchmarks/bench_robot.py`` times the engines beside a Python loop over Pinocchio's
+``computeJointTorqueRegressor``.
 
-The kernel is compiled on the first call (cached on disk, ``cache=True``, so that later
-processes load it) and needs neither Pinocchio nor any other rigid-body library: it reads
-only the :class:`rplik.robots.regressor.Chain` arrays.
+The kernel releases the GIL; :func:`regressor_into` splits long trajectories over threads
+(one per core by default), each a contiguous slice of samples. It is compiled on the first
+call (``cache=True``: later processes load it from numba's cache instead) and needs neither
+Pinocchio nor any other rigid-body library: it reads only the
+:class:`rplik.robots.regressor.Chain` arrays.
 """
 
 from __future__ import annotations
 
-import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from numba import njit
@@ -24,7 +31,7 @@ from numpy.typing import NDArray
 
 from rplik.robots.regressor import Chain
 
-__all__ = ["regressor_into"]
+__all__ = ["MIN_SAMPLES_PER_THREAD", "default_threads", "regressor_into"]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -36,13 +43,18 @@ def _regressor_kernel(
     revolute: NDArray[np.bool_],
     gravity: NDArray[np.float64],
     q: NDArray[np.float64],
+    cos_q: NDArray[np.float64],
+    sin_q: NDArray[np.float64],
     qd: NDArray[np.float64],
     qdd: NDArray[np.float64],
     phi: NDArray[np.float64],
     reduction: NDArray[np.float64],
     out: NDArray[np.float64],
 ) -> None:
-    """Write the ``10 nj`` rigid-body columns, then the drive columns, sample by sample."""
+    """Write the ``10 nj`` rigid-body columns, then the drive columns, sample by sample.
+
+    ``cos_q``, ``sin_q`` are ``cos q`` and ``sin q``, computed by numpy once per call.
+    """
     n, nj = q.shape
     nt, nm = phi.shape[1], phi.shape[2]
     r0 = 10 * nj
@@ -59,15 +71,14 @@ def _regressor_kernel(
     mot = np.empty((nj, 12))  # v_O, omega, a_O, alpha of each body, own frame
     plk = np.empty((nj, 6))  # Plücker axis (linear, angular) of each joint, base frame
     f = np.zeros((6, 10))  # body wrench regressor, own frame (force rows, moment rows)
-    wf = np.zeros((6, 10))  # the same in the base frame, about the base origin
     for k in range(n):
         for j in range(nj):
             u0 = axes[j, 0]
             u1 = axes[j, 1]
             u2 = axes[j, 2]
             if revolute[j]:
-                cq = math.cos(q[k, j])
-                sq = math.sin(q[k, j])
+                cq = cos_q[k, j]
+                sq = sin_q[k, j]
                 t = 1.0 - cq
                 # Rodrigues: c I + s [u]x + (1 - c) u u^T, then r = rot0 @ that.
                 a00 = cq + t * u0 * u0
@@ -236,48 +247,59 @@ def _regressor_kernel(
             f[4, 8] = c0
             f[5, 6] = c1
             f[5, 7] = -c0
-            # Into the base frame, about the base origin: F = R f, N = R n + o x F.
-            # Columns 0-5 carry no force (their zeros stay in wf).
-            for col in range(6, 10):
-                for a in range(3):
-                    wf[a, col] = (
-                        rw[j, a, 0] * f[0, col] + rw[j, a, 1] * f[1, col] + rw[j, a, 2] * f[2, col]
-                    )
-            for col in range(10):
-                for a in range(3):
-                    wf[3 + a, col] = (
-                        rw[j, a, 0] * f[3, col] + rw[j, a, 1] * f[4, col] + rw[j, a, 2] * f[5, col]
-                    )
-            for col in range(6, 10):
-                wf[3, col] += o1 * wf[2, col] - o2 * wf[1, col]
-                wf[4, col] += o2 * wf[0, col] - o0 * wf[2, col]
-                wf[5, col] += o0 * wf[1, col] - o1 * wf[0, col]
-            # Every joint that carries body j takes its Plücker axis dotted with the wrench.
+            # Every joint i that carries body j takes its Plücker axis, brought into frame j
+            # (s' = (R^T (l - o x g), R^T g) for s = (l, g) in the base frame), dotted with
+            # the body's wrench regressor f; the zeros of f are skipped.
+            q00, q01, q02 = rw[j, 0, 0], rw[j, 0, 1], rw[j, 0, 2]
+            q10, q11, q12 = rw[j, 1, 0], rw[j, 1, 1], rw[j, 1, 2]
+            q20, q21, q22 = rw[j, 2, 0], rw[j, 2, 1], rw[j, 2, 2]
             for i in range(nj):
+                c = 10 * j
                 if carries[i, j]:
-                    l0, l1, l2 = plk[i, 0], plk[i, 1], plk[i, 2]
                     g0, g1, g2 = plk[i, 3], plk[i, 4], plk[i, 5]
-                    for col in range(6):  # columns 0-5 carry no force
-                        out[k, i, 10 * j + col] = (
-                            g0 * wf[3, col] + g1 * wf[4, col] + g2 * wf[5, col]
+                    m0 = plk[i, 0] - (o1 * g2 - o2 * g1)
+                    m1 = plk[i, 1] - (o2 * g0 - o0 * g2)
+                    m2 = plk[i, 2] - (o0 * g1 - o1 * g0)
+                    l0 = q00 * m0 + q10 * m1 + q20 * m2
+                    l1 = q01 * m0 + q11 * m1 + q21 * m2
+                    l2 = q02 * m0 + q12 * m1 + q22 * m2
+                    h0 = q00 * g0 + q10 * g1 + q20 * g2
+                    h1 = q01 * g0 + q11 * g1 + q21 * g2
+                    h2 = q02 * g0 + q12 * g1 + q22 * g2
+                    for col in range(6):  # no force
+                        out[k, i, c + col] = h0 * f[3, col] + h1 * f[4, col] + h2 * f[5, col]
+                    for col in range(6, 9):
+                        out[k, i, c + col] = (
+                            l0 * f[0, col]
+                            + l1 * f[1, col]
+                            + l2 * f[2, col]
+                            + h0 * f[3, col]
+                            + h1 * f[4, col]
+                            + h2 * f[5, col]
                         )
-                    for col in range(6, 10):
-                        out[k, i, 10 * j + col] = (
-                            l0 * wf[0, col]
-                            + l1 * wf[1, col]
-                            + l2 * wf[2, col]
-                            + g0 * wf[3, col]
-                            + g1 * wf[4, col]
-                            + g2 * wf[5, col]
-                        )
+                    out[k, i, c + 9] = l0 * f[0, 9] + l1 * f[1, 9] + l2 * f[2, 9]  # no moment
                 else:
                     for col in range(10):
-                        out[k, i, 10 * j + col] = 0.0
+                        out[k, i, c + col] = 0.0
         # Drive columns, while the sample's rows are in cache: (term t, motor m) on joint i.
         for i in range(nj):
             for t in range(nt):
                 for mm in range(nm):
                     out[k, i, r0 + t * nm + mm] = reduction[mm, i] * phi[k, t, mm]
+
+
+#: Fewest samples worth a thread of their own (a thread costs about 0.1 ms to start).
+MIN_SAMPLES_PER_THREAD = 2048
+
+
+def default_threads(n: int) -> int:
+    """Threads :func:`regressor_into` uses for ``n`` samples by default.
+
+    One per core (``os.process_cpu_count`` where it exists, else ``os.cpu_count``), and no
+    more than ``n // MIN_SAMPLES_PER_THREAD``; at least 1.
+    """
+    cores = getattr(os, "process_cpu_count", os.cpu_count)() or 1
+    return max(1, min(cores, n // MIN_SAMPLES_PER_THREAD))
 
 
 def regressor_into(
@@ -288,6 +310,7 @@ def regressor_into(
     motor_functions: NDArray[np.float64],
     reduction: NDArray[np.float64],
     out: NDArray[np.float64],
+    threads: int | None = None,
 ) -> NDArray[np.float64]:
     """Write the whole regressor of :meth:`rplik.robots.SerialManipulator.regressor` into ``out``.
 
@@ -310,6 +333,10 @@ def regressor_into(
         :func:`rplik.robots.regressor.rigid_regressor` returns it; ``out[k, i, 10 nj + t nm
         + m] = reduction[m, i] motor_functions[k, t, m]``, as
         :meth:`rplik.robots.drive.DriveModel.regressor` returns it.
+    threads : int, optional
+        Threads that share the samples (the kernel releases the GIL), each a contiguous
+        slice; every sample is computed the same way whatever the count, so the result does
+        not depend on it. Default :func:`default_threads`.
 
     Returns
     -------
@@ -329,19 +356,36 @@ def regressor_into(
             f"regressor_into needs a C-contiguous float64 out of shape ({n}, {nj}, "
             f"{10 * nj + nt * nm}), motor functions of {n} samples and a ({nm}, {nj}) reduction."
         )
+    n_threads = default_threads(n) if threads is None else int(threads)
+    if n_threads < 1:
+        raise ValueError(f"The 'threads' argument of regressor_into must be >= 1. Got {threads}.")
     f64 = np.float64
-    _regressor_kernel(
+    model = (
         np.asarray(chain.parents, dtype=np.int64),
         np.ascontiguousarray(chain.rotations, dtype=f64),
         np.ascontiguousarray(chain.translations, dtype=f64),
         np.ascontiguousarray(chain.axes, dtype=f64),
         np.ascontiguousarray(chain.revolute, dtype=np.bool_),
         np.ascontiguousarray(chain.gravity, dtype=f64),
-        np.ascontiguousarray(q, dtype=f64),
+    )
+    qq = np.ascontiguousarray(q, dtype=f64)
+    samples = (
+        qq,
+        np.cos(qq),
+        np.sin(qq),
         np.ascontiguousarray(qd, dtype=f64),
         np.ascontiguousarray(qdd, dtype=f64),
         np.ascontiguousarray(motor_functions, dtype=f64),
-        np.ascontiguousarray(reduction, dtype=f64),
-        out,
     )
+    red = np.ascontiguousarray(reduction, dtype=f64)
+
+    def run(k0: int, k1: int) -> None:  # slices of the first axis stay C-contiguous
+        _regressor_kernel(*model, *(a[k0:k1] for a in samples), red, out[k0:k1])
+
+    if n_threads == 1:
+        run(0, n)
+    else:
+        edges = np.linspace(0, n, n_threads + 1).round().astype(int).tolist()
+        with ThreadPoolExecutor(n_threads) as pool:
+            list(pool.map(run, edges[:-1], edges[1:]))
     return out

@@ -7,6 +7,8 @@ joints, the ``(u, 0)`` Plücker axis branch). Each column is held to 1e-10 of it
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -17,7 +19,7 @@ from rplik import CylindricalManipulator
 from rplik.exceptions import ParameterError
 from rplik.robots import SerialManipulator
 from rplik.robots.regressor import rigid_regressor
-from rplik.robots.regressor_kernel import regressor_into
+from rplik.robots.regressor_kernel import default_threads, regressor_into
 from rplik.robots.tables import rpp_dh
 from tests.robots.conftest import PANDA_FINGERS
 
@@ -111,10 +113,22 @@ def test_compiled_regressor_with_coupled_reduction() -> None:
     )
 
 
-def test_unknown_engine_is_refused_by_name() -> None:
+def test_threads_do_not_change_the_result() -> None:
+    robot = ROBOTS["panda"]
+    rng = np.random.default_rng(8)
+    q, qd, qdd = (rng.uniform(-2, 2, size=(301, 7)) for _ in range(3))
+    one = robot.regressor(q, qd, qdd, threads=1)
+    for threads in (2, 3, 7):
+        np.testing.assert_array_equal(robot.regressor(q, qd, qdd, threads=threads), one)
+    assert default_threads(10) == 1
+    assert default_threads(10**7) == (getattr(os, "process_cpu_count", os.cpu_count)() or 1)
+
+
+@pytest.mark.parametrize(("key", "value"), [("engine", "fast"), ("threads", 0), ("threads", 1.5)])
+def test_bad_engine_or_threads_is_refused_by_name(key: str, value: object) -> None:
     robot = ROBOTS["rpp"]
-    with pytest.raises(ParameterError, match="'engine'"):
-        robot.regressor(np.zeros(3), np.zeros(3), np.zeros(3), engine="fast")
+    with pytest.raises(ParameterError, match=f"'{key}'"):
+        robot.regressor(np.zeros(3), np.zeros(3), np.zeros(3), **{key: value})
 
 
 def test_regressor_into_refuses_a_wrong_out() -> None:

@@ -15,6 +15,16 @@ sys.modules["pinocchio"] = None  # importing it now raises ImportError, as if no
 import rplik, rplik.identification, rplik.robots
 from rplik import CylindricalManipulator
 CylindricalManipulator().inverse_dynamics([0, 0.2, 0.3], [0, 0, 0], [0, 0, 0])
+# The compiled regressor reads only Chain arrays: an R-P arm built by hand.
+import numpy as np
+from rplik.robots.regressor import Chain, rigid_regressor
+from rplik.robots.regressor_kernel import regressor_into
+chain = Chain((-1, 0), np.array([np.eye(3), [[1, 0, 0], [0, 0, -1], [0, 1, 0]]]),
+              np.array([[0, 0, 0.4], [0.2, 0, 0]]), np.array([[0, 0, 1.0], [0, 0, 1.0]]),
+              np.array([True, False]), np.array([0, 0, -9.81]))
+q, qd, qdd = (np.random.default_rng(s).uniform(-1, 1, size=(5, 2)) for s in range(3))
+y = regressor_into(chain, q, qd, qdd, np.zeros((5, 0, 2)), np.eye(2), np.empty((5, 2, 20)))
+print("kernel error", float(np.abs(y - rigid_regressor(chain, q, qd, qdd)).max()))
 try:
     rplik.SerialManipulator.from_urdf("panda")
 except ImportError as exc:
@@ -34,3 +44,5 @@ def test_rplik_without_pinocchio() -> None:
     )
     assert "ImportError: rplik.robots needs Pinocchio" in out.stdout
     assert "rplik[robots]" in out.stdout
+    error = float(out.stdout.split("kernel error ")[1].split()[0])
+    assert error < 1e-12
