@@ -445,14 +445,18 @@ class SerialManipulator:
         (qq, vv, aa), single = self._traj("regressor", q=q, qd=qd, qdd=qdd)
         n, nj = qq.shape
         r = 10 * nj
-        y = np.empty((n, nj, r + self.drive.n_parameters))
         if engine == "numba":
+            # Zeroed pages cost no more than fresh ones; the kernel then skips the zeros.
+            y = np.zeros((n, nj, r + self.drive.n_parameters))
             # Imported here: numba loads only when a regressor is first asked for.
             from rplik.robots.regressor_kernel import regressor_into
 
             phi = self.drive.motor_functions(vv, aa)
-            regressor_into(self.chain, qq, vv, aa, phi, self.drive.reduction, y, threads)
+            regressor_into(
+                self.chain, qq, vv, aa, phi, self.drive.reduction, y, threads, zeroed=True
+            )
         else:
+            y = np.empty((n, nj, r + self.drive.n_parameters))
             if engine == "numpy":
                 y[:, :, :r] = rigid_regressor(self.chain, qq, vv, aa)
             else:

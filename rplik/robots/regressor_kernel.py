@@ -50,8 +50,12 @@ def _regressor_kernel(
     phi: NDArray[np.float64],
     reduction: NDArray[np.float64],
     out: NDArray[np.float64],
+    zeroed: bool,
 ) -> None:
     """Write the ``10 nj`` rigid-body columns, then the drive columns, sample by sample.
+
+    With ``zeroed`` (``out`` holds zeros) the entries that are zero whatever the motion
+    (a body no joint ``i`` carries; a motor that does not drive joint ``i``) are skipped.
 
     ``cos_q``, ``sin_q`` are ``cos q`` and ``sin q``, computed by numpy once per call.
     """
@@ -278,14 +282,16 @@ def _regressor_kernel(
                             + h2 * f[5, col]
                         )
                     out[k, i, c + 9] = l0 * f[0, 9] + l1 * f[1, 9] + l2 * f[2, 9]  # no moment
-                else:
+                elif not zeroed:
                     for col in range(10):
                         out[k, i, c + col] = 0.0
         # Drive columns, while the sample's rows are in cache: (term t, motor m) on joint i.
         for i in range(nj):
-            for t in range(nt):
-                for mm in range(nm):
-                    out[k, i, r0 + t * nm + mm] = reduction[mm, i] * phi[k, t, mm]
+            for mm in range(nm):
+                rm = reduction[mm, i]
+                if rm != 0.0 or not zeroed:
+                    for t in range(nt):
+                        out[k, i, r0 + t * nm + mm] = rm * phi[k, t, mm]
 
 
 #: Fewest samples worth a thread of their own (a thread costs about 0.1 ms to start).
@@ -311,6 +317,7 @@ def regressor_into(
     reduction: NDArray[np.float64],
     out: NDArray[np.float64],
     threads: int | None = None,
+    zeroed: bool = False,
 ) -> NDArray[np.float64]:
     """Write the whole regressor of :meth:`rplik.robots.SerialManipulator.regressor` into ``out``.
 
@@ -337,6 +344,10 @@ def regressor_into(
         Threads that share the samples (the kernel releases the GIL), each a contiguous
         slice; every sample is computed the same way whatever the count, so the result does
         not depend on it. Default :func:`default_threads`.
+    zeroed : bool
+        True when ``out`` holds zeros already (``numpy.zeros``): the entries that are zero
+        whatever the motion are then not written (fewer stores; the operating system hands
+        out zeroed pages anyway).
 
     Returns
     -------
@@ -380,7 +391,7 @@ def regressor_into(
     red = np.ascontiguousarray(reduction, dtype=f64)
 
     def run(k0: int, k1: int) -> None:  # slices of the first axis stay C-contiguous
-        _regressor_kernel(*model, *(a[k0:k1] for a in samples), red, out[k0:k1])
+        _regressor_kernel(*model, *(a[k0:k1] for a in samples), red, out[k0:k1], bool(zeroed))
 
     if n_threads == 1:
         run(0, n)
