@@ -150,3 +150,21 @@ def test_regressor_into_without_drive_terms_equals_numpy() -> None:
         robot.chain, q, qd, qdd, np.zeros((9, 0, 6)), np.eye(6), np.empty((9, 6, 60))
     )
     assert_columns_close(out, rigid_regressor(robot.chain, q, qd, qdd), tol=1e-12)
+
+
+def test_regressor_into_writes_every_entry_unless_told_out_is_zeroed() -> None:
+    robot = SerialManipulator.from_urdf(
+        "panda", locked_joints=PANDA_FINGERS, friction="viscous+coulomb+offset"
+    )
+    rng = np.random.default_rng(6)
+    q, qd, qdd = (rng.uniform(-2, 2, size=(12, 7)) for _ in range(3))
+    phi = robot.drive.motor_functions(qd, qdd)
+    red = robot.drive.reduction
+    full = regressor_into(robot.chain, q, qd, qdd, phi, red, np.full((12, 7, 91), np.nan))
+    assert np.isfinite(full).all()
+    sparse = regressor_into(robot.chain, q, qd, qdd, phi, red, np.zeros((12, 7, 91)), zeroed=True)
+    np.testing.assert_array_equal(sparse, full)
+    # zeroed=True leaves the structural zeros alone: garbage there stays garbage.
+    junk = regressor_into(robot.chain, q, qd, qdd, phi, red, np.full((12, 7, 91), 7.0), zeroed=True)
+    assert (junk[:, 1, :10] == 7.0).all()  # joint 2 does not carry body 1
+    np.testing.assert_array_equal(junk[:, 0, :70], full[:, 0, :70])  # joint 1 carries all
