@@ -129,23 +129,25 @@ class DriveModel:
         self, qd: NDArray[np.float64], qdd: NDArray[np.float64]
     ) -> NDArray[np.float64]:
         """Per-motor functions ``(n, n_terms, nj)`` that multiply the drive parameters."""
-        qdm = qd @ self.reduction.T
-        out = []
-        for term in self.terms:
+        identity = self.is_identity
+        qdm = qd if identity else qd @ self.reduction.T
+        # Filled in place, term by term (no list of temporaries to stack).
+        out = np.empty((qd.shape[0], len(self.terms), self.n_joints))
+        for k, term in enumerate(self.terms):
             if term == "viscous":
-                out.append(qdm)
+                out[:, k] = qdm
             elif term == "coulomb":
-                out.append(np.sign(qdm))
+                np.sign(qdm, out=out[:, k])
             elif term == "offset":
-                out.append(np.ones_like(qdm))
+                out[:, k] = 1.0
             elif term == "armature":
-                out.append(qdd @ self.reduction.T)
+                out[:, k] = qdd if identity else qdd @ self.reduction.T
             elif term == "tanh":
-                out.append(np.tanh(qdm / self.tanh_velocity))
+                np.tanh(qdm / self.tanh_velocity, out=out[:, k])
             else:
                 a, s = self.sigmoid_alpha, self.sigmoid_shift
-                out.append(expit(a * (qdm + s)) - expit(a * s))
-        return np.stack(out, axis=1) if out else np.zeros((qd.shape[0], 0, self.n_joints))
+                out[:, k] = expit(a * (qdm + s)) - expit(a * s)
+        return out
 
     def regressor(self, qd: NDArray[np.float64], qdd: NDArray[np.float64]) -> NDArray[np.float64]:
         """Drive columns ``(n, nj, n_terms nj)``: joint torques = ``Y_drive @ drive parameters``."""
