@@ -6,7 +6,7 @@ The Panda of example-robot-data (fingers locked). Four ways to the regressor of 
 samples: ``pinocchio.computeJointTorqueRegressor`` called once per sample from Python (70
 inertial columns only, the peer); rplik's :meth:`SerialManipulator.regressor` with its
 default engine (``"numba"``: the compiled Newton-Euler regressor, 70 inertial plus 21
-friction columns, on one thread per core; also timed on one thread); the same recursion vectorised over the samples in numpy
+friction columns, on one thread; also timed with ``threads=`` one per core); the same recursion vectorised over the samples in numpy
 (``engine="numpy"``); and ``engine="pinocchio"`` (the peer's loop, columns reordered, plus the
 friction columns). All are checked to agree with Pinocchio to 1e-10 of each column's scale
 before timing. Best of ``--repeat``, all in this one process.
@@ -36,7 +36,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import pinocchio as pin
 
 from rplik.robots import SerialManipulator
-from rplik.robots.regressor_kernel import default_threads
 
 FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
 # Pinocchio's per-link order m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz -> rplik's.
@@ -48,7 +47,6 @@ ROOT = Path(__file__).resolve().parents[1]
 FIRST_CALL = """
 import time, numpy as np
 from rplik.robots import SerialManipulator
-from rplik.robots.regressor_kernel import default_threads
 fingers = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
 robot = SerialManipulator.from_urdf("panda", locked_joints=fingers)
 q = np.full((2, 7), 0.3)
@@ -103,7 +101,8 @@ def main() -> None:
         y = robot.regressor(q[:50], qd[:50], qdd[:50], engine=engine)[:, :, :70]
         assert (np.abs(y - ref) / scale).max() <= 1e-10, engine
     t_rplik = best(lambda: robot.regressor(q, qd, qdd), args.repeat)
-    t_one = best(lambda: robot.regressor(q, qd, qdd, threads=1), args.repeat)
+    cores = os.cpu_count() or 1
+    t_cores = best(lambda: robot.regressor(q, qd, qdd, threads=cores), args.repeat)
     t_numpy = best(lambda: robot.regressor(q, qd, qdd, engine="numpy"), args.repeat)
     t_pin_engine = best(lambda: robot.regressor(q, qd, qdd, engine="pinocchio"), args.repeat)
     t_pin = best(pinocchio_loop, args.repeat)
@@ -115,18 +114,17 @@ def main() -> None:
                 "samples": args.samples,
                 "rplik_regressor_s": round(t_rplik, 4),
                 "pinocchio_loop_s": round(t_pin, 4),
-                "rplik_one_thread_s": round(t_one, 4),
+                "rplik_threads_per_core_s": round(t_cores, 4),
                 "rplik_numpy_engine_s": round(t_numpy, 4),
                 "rplik_pinocchio_engine_s": round(t_pin_engine, 4),
                 "ratio_rplik_over_pinocchio": round(t_rplik / t_pin, 2),
-                "ratio_one_thread_over_pinocchio": round(t_one / t_pin, 2),
+                "ratio_threads_per_core_over_pinocchio": round(t_cores / t_pin, 2),
                 "ratio_numpy_engine_over_pinocchio": round(t_numpy / t_pin, 2),
                 "ratio_pinocchio_engine_over_pinocchio": round(t_pin_engine / t_pin, 2),
                 "first_call_empty_cache_s": round(cold, 2),
                 "first_call_cached_s": round(cached, 3),
                 "rplik_columns": int(robot.regressor(q[:1], qd[:1], qdd[:1]).shape[-1]),
-                "threads": default_threads(args.samples),
-                "cpu_count": os.cpu_count(),
+                "cpu_count": cores,
                 "python": platform.python_version(),
                 "pinocchio": pin.__version__,
                 "numba": numba.__version__,

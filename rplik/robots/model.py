@@ -409,7 +409,7 @@ class SerialManipulator:
         qdd: ArrayLike,
         *,
         engine: str = "numba",
-        threads: int | None = None,
+        threads: int = 1,
     ) -> NDArray[np.float64]:
         """Regressor ``(nj, p)`` or ``(n, nj, p)``: ``inverse_dynamics = Y @ dynamic_parameters``.
 
@@ -425,22 +425,19 @@ class SerialManipulator:
             numpy (:mod:`rplik.robots.regressor`); ``"pinocchio"``:
             ``computeJointTorqueRegressor`` once per sample. ``benchmarks/bench_robot.py``
             times all three; the tests hold them to agree to 1e-10.
-        threads : int, optional
+        threads : int
             ``engine="numba"`` only: threads that share the samples (the result does not
-            depend on the count). Default one per core, and one per 2,048 samples at most
-            (:func:`rplik.robots.regressor_kernel.default_threads`).
+            depend on the count). Default 1.
         """
         if engine not in ("numba", "numpy", "pinocchio"):
             raise ParameterError(
                 f"The 'engine' parameter of SerialManipulator.regressor must be 'numba', "
                 f"'numpy' or 'pinocchio'. Got {engine!r} instead."
             )
-        if threads is not None and (
-            isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
-        ):
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
             raise ParameterError(
                 f"The 'threads' parameter of SerialManipulator.regressor must be a whole "
-                f"number >= 1 or None. Got {threads!r} instead."
+                f"number >= 1. Got {threads!r} instead."
             )
         (qq, vv, aa), single = self._traj("regressor", q=q, qd=qd, qdd=qdd)
         n, nj = qq.shape

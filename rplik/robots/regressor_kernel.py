@@ -13,8 +13,8 @@ of floats in cache, and each row of the output (drive columns included) is writt
 ``benchmarks/bench_robot.py`` times the engines beside a Python loop over Pinocchio's
 ``computeJointTorqueRegressor``.
 
-The kernel releases the GIL; :func:`regressor_into` splits long trajectories over threads
-(one per core by default), each a contiguous slice of samples. It is compiled on the first
+The kernel releases the GIL; :func:`regressor_into` can split the samples over threads,
+each a contiguous slice. It is compiled on the first
 call (``cache=True``: later processes load it from numba's cache instead) and needs neither
 Pinocchio nor any other rigid-body library: it reads only the
 :class:`rplik.robots.regressor.Chain` arrays.
@@ -22,7 +22,6 @@ Pinocchio nor any other rigid-body library: it reads only the
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -31,7 +30,7 @@ from numpy.typing import NDArray
 
 from rplik.robots.regressor import Chain
 
-__all__ = ["MIN_SAMPLES_PER_THREAD", "default_threads", "regressor_into"]
+__all__ = ["regressor_into"]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -294,20 +293,6 @@ def _regressor_kernel(
                         out[k, i, r0 + t * nm + mm] = rm * phi[k, t, mm]
 
 
-#: Fewest samples worth a thread of their own (a thread costs about 0.1 ms to start).
-MIN_SAMPLES_PER_THREAD = 2048
-
-
-def default_threads(n: int) -> int:
-    """Threads :func:`regressor_into` uses for ``n`` samples by default.
-
-    One per core (``os.process_cpu_count`` where it exists, else ``os.cpu_count``), and no
-    more than ``n // MIN_SAMPLES_PER_THREAD``; at least 1.
-    """
-    cores = getattr(os, "process_cpu_count", os.cpu_count)() or 1
-    return max(1, min(cores, n // MIN_SAMPLES_PER_THREAD))
-
-
 def regressor_into(
     chain: Chain,
     q: NDArray[np.float64],
@@ -316,7 +301,7 @@ def regressor_into(
     motor_functions: NDArray[np.float64],
     reduction: NDArray[np.float64],
     out: NDArray[np.float64],
-    threads: int | None = None,
+    threads: int = 1,
     zeroed: bool = False,
 ) -> NDArray[np.float64]:
     """Write the whole regressor of :meth:`rplik.robots.SerialManipulator.regressor` into ``out``.
@@ -340,10 +325,11 @@ def regressor_into(
         :func:`rplik.robots.regressor.rigid_regressor` returns it; ``out[k, i, 10 nj + t nm
         + m] = reduction[m, i] motor_functions[k, t, m]``, as
         :meth:`rplik.robots.drive.DriveModel.regressor` returns it.
-    threads : int, optional
+    threads : int
         Threads that share the samples (the kernel releases the GIL), each a contiguous
         slice; every sample is computed the same way whatever the count, so the result does
-        not depend on it. Default :func:`default_threads`.
+        not depend on it. Default 1: on the shared 2-core development machine two threads
+        were no faster than one (``benchmarks/bench_robot.py`` times both).
     zeroed : bool
         True when ``out`` holds zeros already (``numpy.zeros``): the entries that are zero
         whatever the motion are then not written (fewer stores; the operating system hands
@@ -367,7 +353,7 @@ def regressor_into(
             f"regressor_into needs a C-contiguous float64 out of shape ({n}, {nj}, "
             f"{10 * nj + nt * nm}), motor functions of {n} samples and a ({nm}, {nj}) reduction."
         )
-    n_threads = default_threads(n) if threads is None else int(threads)
+    n_threads = min(int(threads), max(n, 1))
     if n_threads < 1:
         raise ValueError(f"The 'threads' argument of regressor_into must be >= 1. Got {threads}.")
     f64 = np.float64

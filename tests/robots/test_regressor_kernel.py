@@ -7,8 +7,6 @@ joints, the ``(u, 0)`` Plücker axis branch). Each column is held to 1e-10 of it
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -19,7 +17,7 @@ from rplik import CylindricalManipulator
 from rplik.exceptions import ParameterError
 from rplik.robots import SerialManipulator
 from rplik.robots.regressor import rigid_regressor
-from rplik.robots.regressor_kernel import default_threads, regressor_into
+from rplik.robots.regressor_kernel import regressor_into
 from rplik.robots.tables import rpp_dh
 from tests.robots.conftest import PANDA_FINGERS
 
@@ -120,11 +118,11 @@ def test_threads_do_not_change_the_result() -> None:
     one = robot.regressor(q, qd, qdd, threads=1)
     for threads in (2, 3, 7):
         np.testing.assert_array_equal(robot.regressor(q, qd, qdd, threads=threads), one)
-    assert default_threads(10) == 1
-    assert default_threads(10**7) == (getattr(os, "process_cpu_count", os.cpu_count)() or 1)
 
 
-@pytest.mark.parametrize(("key", "value"), [("engine", "fast"), ("threads", 0), ("threads", 1.5)])
+@pytest.mark.parametrize(
+    ("key", "value"), [("engine", "fast"), ("threads", 0), ("threads", 1.5), ("threads", None)]
+)
 def test_bad_engine_or_threads_is_refused_by_name(key: str, value: object) -> None:
     robot = ROBOTS["rpp"]
     with pytest.raises(ParameterError, match=f"'{key}'"):
