@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array
 from rplik.exceptions import ConvergenceError, NonFiniteError, ParameterError
-from rplik.filters._params import HyperParameter, HyperParameters
-from rplik.filters._pause import Pausable, missing_sample_prediction, paused_run
+from rplik.filters._estimator import Estimator
+from rplik.filters._params import HyperParameter
 from rplik.filters._srif import covariance as _covariance
 from rplik.filters._srif import min_norm as _min_norm
 from rplik.filters._srif import srif_run
@@ -16,7 +18,7 @@ from rplik.filters.base import (
     FilterResult,
     Layout,
     covariance_from,
-    innovation_log_likelihood,
+    history_arrays,
     reset_protocol_attributes,
 )
 
@@ -26,7 +28,7 @@ __all__ = ["BatchLeastSquares"]
 FIT_CHUNK_ROWS = 65536
 
 
-class BatchLeastSquares(Pausable, HyperParameters):
+class BatchLeastSquares(Estimator):
     r"""Least squares over all samples seen so far, with the estimators' common protocol.
 
     Minimises ``Σ_k w_k ||z_k - H_k x||² + (x - x0)ᵀ P0⁻¹ (x - x0)`` (the prior term only when
@@ -86,18 +88,10 @@ class BatchLeastSquares(Pausable, HyperParameters):
         x0: ArrayLike | None = None,
         shared_regressor: bool = False,
     ) -> None:
-        self._adapt = True
-        self._init_params(dim_x=dim_x, dim_z=dim_z, P0=P0, x0=x0, shared_regressor=shared_regressor)
+        self._weight = 1.0
+        super().__init__(dim_x=dim_x, dim_z=dim_z, P0=P0, x0=x0, shared_regressor=shared_regressor)
 
-    def _apply_params(self, changed: frozenset[str]) -> None:
-        """Validate the hyper-parameters and restart from the prior (every one defines it)."""
-        self._derive()
-        self.reset()
-
-    def _restore_params(self, changed: frozenset[str]) -> None:
-        self._derive()  # the refused change never reached the fit: no reset
-
-    def _derive(self) -> None:
+    def _configure(self) -> None:
         """Validate the hyper-parameters; only then set the layout and the prior."""
         owner = type(self).__name__
         layout = Layout(self.dim_x, self.dim_z, self.shared_regressor, owner)
@@ -127,13 +121,6 @@ class BatchLeastSquares(Pausable, HyperParameters):
             P = self._P0.copy()
         reset_protocol_attributes(self, X, P)
         self.n_samples_ = 0
-
-    def __repr__(self) -> str:
-        p0 = self.P0 if self.P0 is None or np.ndim(self.P0) == 0 else "<array>"
-        return (
-            f"{type(self).__name__}(dim_x={self.dim_x}, dim_z={self.dim_z}, P0={p0}, "
-            f"shared_regressor={self.shared_regressor})"
-        )
 
     # -- helpers --------------------------------------------------------------------------------
     def _weights(self, weights: ArrayLike | None, n: int) -> NDArray[np.float64]:
@@ -171,30 +158,16 @@ class BatchLeastSquares(Pausable, HyperParameters):
             On a wrong shape, NaN/inf in ``z`` or ``H``, or a non-positive weight; the state
             (``x_prior`` and ``P_prior`` included) is left unchanged.
         """
+        self._weight = 1.0 if z is None else float(self._weights([weight], 1)[0])
+        return super().update(z, H)
+
+    def _current_X(self) -> NDArray[np.float64]:
         lay = self._layout
-        if z is None:
-            pred = missing_sample_prediction(self, H, np.asarray(self.x, dtype=float))
-            self.x_prior = np.array(self.x, dtype=float, copy=True)
-            self.P_prior = np.array(self.P, dtype=float, copy=True)
-            self.z = np.full(lay.z_shape, np.nan)
-            self.y = np.zeros(lay.z_shape)
-            self.x_post, self.P_post = self.x_prior.copy(), self.P_prior.copy()
-            return pred
-        if H is None:
-            if not self._has_H:
-                raise ValueError(
-                    f"{type(self).__name__}.update needs a regressor 'H' on the first call."
-                )
-            H = self.H
-        Z = lay.zs_internal(lay.z_internal(z).reshape(1, lay.dim_z), "z")[0]
-        Hm = lay.hs_internal(lay.h_internal(H)[None], 1, "H")[0]
-        w = float(self._weights([weight], 1)[0])
-        pred = (Hm @ np.asarray(self.x, dtype=float).reshape(lay.M, lay.q)).reshape(lay.z_shape)
-        if not self._adapt:
-            paused_run(self, Z[None], Hm[None])
-            return pred
-        res = self._run(Z[None], Hm[None], np.array([w]), True)
-        self._commit(res, Z, Hm)
+        return np.asarray(self.x, dtype=float).reshape(lay.M, lay.q)
+
+    def _update_step(self, Z: NDArray[np.float64], H: NDArray[np.float64]) -> NDArray[np.float64]:
+        pred = (H @ self._current_X()).reshape(self._layout.z_shape)
+        self._run_sequence(Z[None], H[None], False, np.array([self._weight]))
         return pred
 
     def batch_filter(
@@ -226,16 +199,10 @@ class BatchLeastSquares(Pausable, HyperParameters):
         -------
         FilterResult
         """
-        lay = self._layout
-        Zs = lay.zs_internal(zs)
-        n = Zs.shape[0]
-        Hm = lay.hs_internal(Hs, n)
-        w = self._weights(weights, n)
-        if not self._adapt:
-            return paused_run(self, Zs, Hm, store_covariance)
-        res = self._run(Zs, Hm, w, store_covariance)
-        self._commit(res, Zs[-1], Hm[-1])
-        return res
+        return self._filter_sequence(zs, Hs, store_covariance, weights=weights)
+
+    def _sequence_args(self, n: int, **kw: Any) -> tuple[Any, ...]:
+        return (self._weights(kw.get("weights"), n),)
 
     def fit(
         self, zs: ArrayLike, Hs: ArrayLike, weights: ArrayLike | None = None
@@ -286,39 +253,22 @@ class BatchLeastSquares(Pausable, HyperParameters):
         return self
 
     # -- implementation -------------------------------------------------------------------------
-    def _run(
-        self,
-        Zs: NDArray[np.float64],
-        Hm: NDArray[np.float64],
-        w: NDArray[np.float64],
-        store_covariance: bool,
+    def _run_sequence(
+        self, Zs: NDArray[np.float64], Hm: NDArray[np.float64], store_covariance: bool, *args: Any
     ) -> FilterResult:
+        (w,) = args
         lay = self._layout
         M, r, q = lay.M, lay.r, lay.q
         n = Zs.shape[0]
         R = np.ascontiguousarray(self._R, dtype=np.float64).copy()
         d = np.ascontiguousarray(self._d, dtype=np.float64).copy()
-        X0 = np.array(self.x, dtype=float).reshape(M, q)
-        xs = np.empty((n, M, q))
-        K = np.empty((n, M, r))
-        Y = np.empty((n, r, q))
-        S = np.empty((n, r, r))
+        X0 = self._current_X().copy()
+        xs, K, Y, S = history_arrays(n, (M, q), (M, r), (r, q), (r, r))
         Ps = np.empty((n if store_covariance else 0, M, M))
         R_prev = np.empty((M, M))
-        srif_run(
-            R,
-            d,
-            X0.copy(),
-            np.ascontiguousarray(Zs, dtype=np.float64),
-            np.ascontiguousarray(Hm, dtype=np.float64),
-            np.sqrt(w),
-            xs,
-            K,
-            Y,
-            S,
-            Ps,
-            R_prev,
-        )
+        Zc = np.ascontiguousarray(Zs, dtype=np.float64)
+        Hc = np.ascontiguousarray(Hm, dtype=np.float64)
+        srif_run(R, d, X0.copy(), Zc, Hc, np.sqrt(w), xs, K, Y, S, Ps, R_prev)
         bad = ~np.isfinite(xs.reshape(n, -1)).all(axis=1)
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
@@ -327,40 +277,12 @@ class BatchLeastSquares(Pausable, HyperParameters):
                 "regressor or measurement values overflow float64 (rescale them); the state "
                 "was left unchanged."
             )
-        P_last = _covariance(R)
-        P_prev = np.array(self.P, dtype=float, copy=True) if n == 1 else _covariance(R_prev)
-        return FilterResult(
-            x=lay.x_public(xs),
-            x_start=lay.x_public(X0),
-            P=Ps if store_covariance else None,
-            K=K,
-            y=lay.z_public(Y),
-            S=S,
-            zs=lay.z_public(Zs),
-            meta={
-                "estimator": repr(self),
-                "_P_last": P_last,
-                "_P_prev": P_prev,
-                "_R": R,
-                "_d": d,
-            },
-        )
-
-    def _commit(self, res: FilterResult, Z: NDArray[np.float64], Hm: NDArray[np.float64]) -> None:
-        lay = self._layout
-        self._R = res.meta.pop("_R")
-        self._d = res.meta.pop("_d")
-        P = res.meta.pop("_P_last")
-        self.P_prior = res.meta.pop("_P_prev")
-        self.x_prior = res.x_prior[-1].copy()
-        self.x = res.x[-1].copy()
-        self.P = P.copy()
+        self.P_prior = np.array(self.P, dtype=float, copy=True) if n == 1 else _covariance(R_prev)
+        self._commit_last(xs, X0, K, Y, S)
+        self._R, self._d = R, d
+        self.x = lay.x_public(xs[-1]).copy()
+        self.P = _covariance(R)
         self.x_post, self.P_post = self.x.copy(), self.P.copy()
-        self.K = res.K[-1].copy()
-        self.S = res.S[-1].copy()
-        self.y = res.y[-1].copy()
-        self.z = lay.z_public(Z).copy()
-        self.H = Hm.reshape(lay.h_shape).copy()
-        self._has_H = True
-        self.log_likelihood = float(innovation_log_likelihood(res.y[-1:], res.S[-1:])[0])
-        self.n_samples_ += res.n_steps
+        self.log_likelihood = self._last_log_likelihood()
+        self.n_samples_ += n
+        return self._result(xs, X0, Ps if store_covariance else None, K, Y, S, Zs)
