@@ -2,29 +2,26 @@
 
 from __future__ import annotations
 
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import check_in_interval, check_positive
-from rplik.exceptions import ConvergenceError, NonFiniteError, ParameterError
+from rplik.exceptions import ConvergenceError, ParameterError
+from rplik.filters._estimator import Estimator
 from rplik.filters._kernels import static_dims
-from rplik.filters._params import HyperParameter, HyperParameters
-from rplik.filters._pause import Pausable, paused_run
+from rplik.filters._params import HyperParameter
 from rplik.filters._sqrt_kernels import sqrt_run
 from rplik.filters.base import (
     FilterResult,
     Layout,
     covariance_from,
     history_arrays,
-    innovation_log_likelihood,
     reset_protocol_attributes,
 )
 
 __all__ = ["SquareRootRLS"]
-
-_STRUCTURAL = frozenset({"dim_x", "dim_z", "P0", "x0", "shared_regressor"})
 
 OVERFLOW_MESSAGE = (
     "The covariance factor of {owner} overflowed at {where}: covariance wind-up (the "
@@ -34,7 +31,7 @@ OVERFLOW_MESSAGE = (
 )
 
 
-class SquareRootRLS(Pausable, HyperParameters):
+class SquareRootRLS(Estimator):
     r"""Recursive least squares that propagates a square root of ``P``, never ``P`` itself.
 
     The same estimator as :class:`RecursiveLeastSquares` (forgetting factor ``lam``, unit
@@ -109,6 +106,7 @@ class SquareRootRLS(Pausable, HyperParameters):
         "__dict__",
         "__weakref__",
         "_adapt",
+        "_applied",
         "_before",
         "_cfg",
         "_d",
@@ -138,8 +136,7 @@ class SquareRootRLS(Pausable, HyperParameters):
         shared_regressor: bool = False,
         max_trace: float | None = None,
     ) -> None:
-        self._adapt = True
-        self._init_params(
+        super().__init__(
             dim_x=dim_x,
             dim_z=dim_z,
             lam=lam,
@@ -150,17 +147,10 @@ class SquareRootRLS(Pausable, HyperParameters):
         )
 
     # -- hyper-parameters (read-only; set_params re-validates, see rplik.filters._params) -----
-    def _apply_params(self, changed: frozenset[str]) -> None:
-        """Validate the hyper-parameters; reset when the layout or the prior changed.
-
-        ``lam`` and ``max_trace`` apply from the next step on.
-        """
+    def _configure(self) -> None:
+        """Validate the hyper-parameters; ``lam`` and ``max_trace`` apply from the next step."""
         self._cfg = self._validate(self._hyper)
-        if changed & _STRUCTURAL or not hasattr(self, "x"):
-            self.reset()
-
-    def _restore_params(self, changed: frozenset[str]) -> None:
-        self._cfg = self._validate(self._hyper)  # the refused change never reached the state
+        self._layout = self._cfg["layout"]
 
     def _validate(self, p: dict[str, Any]) -> dict[str, Any]:
         owner = type(self).__name__
@@ -190,19 +180,10 @@ class SquareRootRLS(Pausable, HyperParameters):
             cfg["x0"] = lay.x_internal(p["x0"], "x0").copy()
         return cfg
 
-    def __repr__(self) -> str:
-        P0 = self.P0
-        p0 = repr(P0) if isinstance(P0, str) or np.ndim(P0) == 0 else f"<array {np.shape(P0)}>"
-        return (
-            f"{type(self).__name__}(dim_x={self.dim_x}, dim_z={self.dim_z}, lam={self.lam}, "
-            f"P0={p0}, shared_regressor={self.shared_regressor}, max_trace={self.max_trace})"
-        )
-
     # -- state ----------------------------------------------------------------------------------
     def reset(self) -> None:
         """Return to ``x0`` and ``P0`` (or to no information at all with ``"diffuse"``)."""
-        lay = self._cfg["layout"]
-        self._layout = lay
+        lay = self._layout
         M, q = lay.M, lay.q
         P0 = self._cfg["P0"]
         self._R = np.zeros((M, M))
@@ -281,133 +262,38 @@ class SquareRootRLS(Pausable, HyperParameters):
         self.P = np.full((lay.M, lay.M), np.nan) if self._phase[0] == 0 else self._L.T @ self._L
         self._seen = (self.x, self.P)
 
-    def update(self, z: ArrayLike | None, H: ArrayLike | None = None) -> NDArray[np.float64] | None:
-        """Incorporate one sample ``z = H x + e``; return the prediction ``H x_prior``.
-
-        Parameters
-        ----------
-        z : array_like or None
-            Measurement ``(dim_z,)`` (a scalar for one output). None marks a missing sample:
-            the forgetting is applied (time passes), no information arrives.
-        H : array_like, optional
-            Regressor of this sample (shapes as in :class:`RecursiveLeastSquares`); defaults
-            to the last one given.
-
-        Returns
-        -------
-        numpy.ndarray or None
-            The one-step-ahead prediction ``H x_prior`` made before this sample, ``(dim_z,)``;
-            None for a missing sample without any regressor yet.
-
-        Raises
-        ------
-        ShapeError, NonFiniteError, ParameterError
-            On a wrong shape or NaN/inf in ``z`` or ``H`` (the state is left unchanged).
-        ConvergenceError
-            When the factor overflows (wind-up without ``max_trace``; state unchanged).
-        """
-        lay = self._layout
-        if H is None and not self._has_H and z is not None:
-            raise ParameterError(
-                f"{type(self).__name__}.update needs a regressor 'H' on the first call."
-            )
-        Hm = lay.h_internal(self.H if H is None else H) if (H is not None or self._has_H) else None
-        if Hm is not None and not np.isfinite(Hm).all():
-            raise NonFiniteError(
-                f"The 'H' argument of {type(self).__name__}.update must be finite; "
-                "the state was left unchanged."
-            )
+    def _current_X(self) -> NDArray[np.float64]:
         self._sync()
-        pred = None if Hm is None else lay.z_public((Hm @ self._X)[None])[0]
-        if z is None:
-            if self._predicted:  # the forgetting of this step is already applied
-                self._predicted = False
-            else:
-                self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
-                if self.enable_adaptation:
-                    self._step_time()
-            self.z = np.full(lay.z_shape, np.nan)
-            self.y = np.zeros(lay.z_shape)
-            self.x_post, self.P_post = self.x, self.P
-            return pred
-        Z = lay.z_internal(z)
-        if not np.isfinite(Z).all():
-            raise NonFiniteError(
-                f"The 'z' argument of {type(self).__name__}.update must be finite; "
-                "the state was left unchanged."
-            )
-        assert Hm is not None
-        self.z = Z.reshape(lay.z_shape).copy()
-        self.H = Hm.reshape(lay.h_shape).copy()
-        self._has_H = True
-        if not self._adapt:  # paused: predict and record, learn nothing
-            self._sync()
-            self.y = self.z - pred
-            self.S = Hm @ self.P @ Hm.T + np.eye(lay.r)
-            self.K = np.zeros((lay.M, lay.r))
-            return pred
+        return self._X
+
+    def _missing_step(self) -> None:
+        """Time passes: the forgetting is applied (unless ``predict`` already did)."""
+        self._sync()
+        if self._predicted:  # the forgetting of this step is already applied
+            self._predicted = False
+            return
+        self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
+        if self._adapt:
+            self._step_time()
+
+    def _update_step(self, Z: NDArray[np.float64], H: NDArray[np.float64]) -> NDArray[np.float64]:
+        pred = (H @ self._current_X()).reshape(self._layout.z_shape)
         predicted, lam_k = self._predicted, self.lam_k
-        self._run(
-            Z[None],
-            Hm[None],
-            store_covariance=False,
-            where="this update",
-            pending=predicted,
-            single=True,
-        )
+        self._run(Z[None], H[None], store_covariance=False, where="this update", pending=predicted)
         if predicted:
             self._predicted = False
             self.lam_k = lam_k
         return pred
 
-    @property
-    def likelihood(self) -> float:
-        """``exp(log_likelihood)`` of the last innovation."""
-        return float(np.exp(self.log_likelihood))
-
-    def batch_filter(
-        self, zs: ArrayLike, Hs: ArrayLike, *, store_covariance: bool = False
+    def _run_sequence(
+        self, Zs: NDArray[np.float64], Hm: NDArray[np.float64], store_covariance: bool, *args: Any
     ) -> FilterResult:
-        """Run the update over a whole sequence with the compiled kernel (the state advances).
-
-        Equivalent to ``update(zs[k], Hs[k])`` for every ``k``. Arguments and result as in
-        :meth:`RecursiveLeastSquares.batch_filter`; ``result.S`` and ``result.K`` are NaN in
-        the diffuse phase. With ``enable_adaptation`` False the samples are only predicted
-        from the current ``x`` (``x`` and ``P`` stay; the history repeats them).
-
-        Raises
-        ------
-        ShapeError, NonFiniteError
-            On a wrong shape or NaN/inf in ``zs`` or ``Hs`` (the estimator is left as it was).
-        ConvergenceError
-            When the factor overflows (wind-up without ``max_trace``; state unchanged).
-        """
-        lay = self._layout
-        # NaN or inf reaches x or α at its own sample and stops the kernel there; the full
-        # check runs only then, to name the value (a pass over the data saved)
-        Zs = lay.zs_internal(zs, check_finite=False)
-        n = Zs.shape[0]
-        Hm = lay.hs_internal(Hs, n, check_finite=False)
-        if not self._adapt:
-            self._sync()
-            lay.zs_internal(zs)  # the paused run needs finite data: name a bad value now
-            lay.hs_internal(Hs, n)
-            return paused_run(self, Zs, Hm, store_covariance)
         if self._predicted and self.x is self._seen[0] and self.P is self._seen[1]:
             # untouched since predict(): restart the pending step from the state before it
             self._phase, self._R, self._d, self._L, self._X = self._before
         self._predicted = False
         self._sync()
-        try:
-            res = self._run(Zs, Hm, store_covariance=store_covariance, where=None)
-        except ConvergenceError:
-            lay.zs_internal(zs)  # raises the NonFiniteError naming the first bad value, if any
-            lay.hs_internal(Hs, n)
-            raise
-        self.z = lay.z_public(Zs[-1]).copy()
-        self.H = Hm[-1].reshape(lay.h_shape).copy()
-        self._has_H = True
-        return cast(FilterResult, res)
+        return self._run(Zs, Hm, store_covariance=store_covariance, where=None)
 
     # -- implementation -------------------------------------------------------------------------
     def _run(
@@ -418,26 +304,15 @@ class SquareRootRLS(Pausable, HyperParameters):
         store_covariance: bool,
         where: str | None,
         pending: bool = False,
-        single: bool = False,
-    ) -> FilterResult | None:
-        """Run the kernel on copies of the state; commit it and return the history.
-
-        ``single`` (one sample from :meth:`update`): set the last-step attributes and the
-        log-likelihood, and build no result object.
-        """
+    ) -> FilterResult:
+        """Run the kernel on copies of the state; commit it and return the history."""
         lay, owner = self._layout, type(self).__name__
         M, r, q = lay.M, lay.r, lay.q
         n = Zs.shape[0]
         phase = self._phase.copy()
         R, d, L, X = self._R.copy(), self._d.copy(), self._L.copy(), self._X.copy()
         X_start = X.copy()
-        if single:
-            xs, K, Y, S, lam_ks = (
-                np.empty((1, M, q)), np.empty((1, M, r)), np.empty((1, r, q)),
-                np.empty((1, r, r)), np.empty(1),
-            )  # fmt: skip
-        else:
-            xs, K, Y, S, lam_ks = history_arrays(n, (M, q), (M, r), (r, q), (r, r), ())
+        xs, K, Y, S, lam_ks = history_arrays(n, (M, q), (M, r), (r, q), (r, r), ())
         Ps = np.empty((n if store_covariance else 0, M, M))
         status, k = sqrt_run(
             phase, R, d, L, X, 1.0 if pending else self._cfg["lam"],
@@ -457,29 +332,16 @@ class SquareRootRLS(Pausable, HyperParameters):
         self._phase, self._R, self._d, self._L = phase, R, d, L
         self._n_seen += n
         self.lam_k = float(lam_ks[-1])
-        self.x_prior = lay.x_public(xs[-2]).copy() if n > 1 else X_start.reshape(lay.x_shape)
+        self._commit_last(xs, X_start, K, Y, S)
         self._publish(X)
         Kl = K[-1]
         # P_post = P_prior - K S Kᵀ, so the last prior follows without keeping it
         self.P_prior = self.P + Kl @ S[-1] @ Kl.T if np.isfinite(Kl).all() else self.P.copy()
         self.x_post, self.P_post = self.x, self.P
-        self.K = K[-1].copy()
-        self.S = S[-1].copy()
-        self.y = lay.z_public(Y[-1]).copy()
         # the last sample's log-likelihood only (the history's is derived when it is read)
-        self.log_likelihood = float(innovation_log_likelihood(self.y[None], S[-1:])[0])
-        if single:
-            return None
-        y_pub = lay.z_public(Y)
-        return FilterResult(
-            x=lay.x_public(xs),
-            x_start=X_start.reshape(lay.x_shape),
-            P=Ps if store_covariance else None,
-            K=K,
-            y=y_pub,
-            S=S,
-            zs=lay.z_public(Zs),
-            meta={"estimator": repr(self), "lam_k": lam_ks},
+        self.log_likelihood = self._last_log_likelihood()
+        return self._result(
+            xs, X_start, Ps if store_covariance else None, K, Y, S, Zs, lam_k=lam_ks
         )
 
 
