@@ -200,8 +200,9 @@ class Estimator(Pausable, HyperParameters):
         if not self._adapt:
             return self._paused_update(Z, Hm)
         pred = self._update_step(Z, Hm)
-        self.z = Z.reshape(lay.z_shape) if Z is not z else Z.reshape(lay.z_shape).copy()
-        self.H = Hm.reshape(lay.h_shape) if Hm is not H else Hm.reshape(lay.h_shape).copy()
+        # copies: never alias the caller's buffers
+        self.z = Z.reshape(lay.z_shape).copy()
+        self.H = Hm.reshape(lay.h_shape).copy()
         self._has_H = True
         return pred
 
@@ -337,7 +338,7 @@ class Estimator(Pausable, HyperParameters):
         """Log-likelihood of the last innovation ``y`` under ``S`` (unit noise)."""
         return float(innovation_log_likelihood(self.y.reshape(1, -1), self.S[None])[0])
 
-    def _result(
+    def _history(
         self,
         xs: NDArray[np.float64],
         X_start: NDArray[np.float64],

@@ -221,7 +221,7 @@ class RecursiveEstimator(Estimator):
         if store_covariance and self._has_P:
             P_hist = np.broadcast_to(self._P, (n, lay.M, lay.M)).copy()
         Ys = Zs.reshape(n, lay.q) - Hm @ X
-        return self._result(
+        return self._history(
             xs, X.copy(), P_hist, np.zeros((n, lay.M, 1)), Ys, np.full((n, 1, 1), np.nan), Zs
         )
 
@@ -255,7 +255,7 @@ class RecursiveEstimator(Estimator):
             self.P_prior = Pp_last.copy()
         self.log_likelihood = _log_likelihood(float(Ss[-1, 0, 0]), float(Ys[-1] @ Ys[-1]), q)
         P_hist = Ps if (store_covariance and self._has_P) else None
-        return self._result(xs, X_start, P_hist, Ks, Ys, Ss, Zs)
+        return self._history(xs, X_start, P_hist, Ks, Ys, Ss, Zs)
 
     def _run(self, X, P, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last) -> int:
         """Run the compiled step over the samples (override); -1 or the failing index."""

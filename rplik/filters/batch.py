@@ -285,4 +285,4 @@ class BatchLeastSquares(Estimator):
         self.x_post, self.P_post = self.x.copy(), self.P.copy()
         self.log_likelihood = self._last_log_likelihood()
         self.n_samples_ += n
-        return self._result(xs, X0, Ps if store_covariance else None, K, Y, S, Zs)
+        return self._history(xs, X0, Ps if store_covariance else None, K, Y, S, Zs)

@@ -174,6 +174,8 @@ class PSOTunedRLS(RecursiveLeastSquares):
         saved = (self.P0_, self.lam_, self.tuning_)
         tuned = saved[0] is not None
         self._clear_tuning()
+        if tuned:  # the filter ran with the tuned P0_: restart from the user's prior
+            self._applied = None
         try:
             super()._apply_params(changed | ({"P0"} if tuned else set()))
         except BaseException:
@@ -183,11 +185,7 @@ class PSOTunedRLS(RecursiveLeastSquares):
 
     def _restore_params(self, changed: frozenset[str]) -> None:
         self.settings = self._settings()
-        self._configure()
-
-    def __repr__(self) -> str:
-        base = super().__repr__()[:-1]
-        return f"{base}, preset={self.preset!r}, tune_lam={self.tune_lam}, seed={self.seed!r})"
+        super()._restore_params(changed)
 
     def _run_lam(self) -> float:
         """The tuned ``lam_`` once :meth:`tune` has run, else the user's ``lam``."""

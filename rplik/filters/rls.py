@@ -10,8 +10,8 @@ from numpy.typing import ArrayLike, NDArray
 from rplik._validation import check_in_interval, check_positive
 from rplik.exceptions import ConvergenceError, ParameterError
 from rplik.filters import _kernels
-from rplik.filters._params import HyperParameter, HyperParameters
-from rplik.filters._pause import Pausable, missing_sample_prediction, paused_run
+from rplik.filters._estimator import Estimator
+from rplik.filters._params import HyperParameter
 from rplik.filters.base import (
     FilterResult,
     Layout,
@@ -25,7 +25,7 @@ from rplik.filters.base import (
 __all__ = ["RecursiveLeastSquares"]
 
 
-class RecursiveLeastSquares(Pausable, HyperParameters):
+class RecursiveLeastSquares(Estimator):
     r"""Recursive least squares with exponential forgetting, in filterpy's vocabulary.
 
     Estimates ``x`` in ``z_k = H_k x + e_k`` one sample at a time. The update is Eq. 23-25 of
@@ -110,7 +110,8 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
     # kept out of __dict__: filterpy's Saver records every instance attribute, and these are
     # not state (nor are the hyper-parameters and the adaptation switch).
     __slots__ = (
-        "_G", "_L", "_Pa", "_W", "_Xa", "__dict__", "__weakref__", "_adapt", "_dims", "_hyper",
+        "_G", "_L", "_Pa", "_W", "_Xa", "__dict__", "__weakref__", "_adapt", "_applied", "_dims",
+        "_hyper",
         "_out", "_state_cache", "_v",
     )  # fmt: skip
 
@@ -122,11 +123,12 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
     shared_regressor = HyperParameter("Whether the outputs share one regressor row.")
     max_trace = HyperParameter("Anti-windup bound on trace(P) (None: off).")
 
-    #: Hyper-parameters whose change resets the filter (the state belongs to the old prior or
-    #: layout); the others (``lam``, ``max_trace``) apply from the next step on.
-    _RESETTING = frozenset({"dim_x", "dim_z", "shared_regressor", "P0", "x0"})
-    #: Hyper-parameters that only retune the running filter.
-    _GAINS = frozenset({"lam", "max_trace"})
+    #: Gains a running loop retunes alone (a forgetting profile changes ``lam`` every sample):
+    #: only they are checked and replaced, not the layout, the prior or the workspaces.
+    _gains = frozenset({"lam", "max_trace"})
+    #: NaN or inf in the data reaches s, x or P at its own sample, so the kernel stops there;
+    #: the full check runs only then, to say where (a pass over the data saved).
+    _kernel_finds_nonfinite = True
 
     def __init__(
         self,
@@ -139,8 +141,7 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
         shared_regressor: bool = False,
         max_trace: float | None = None,
     ) -> None:
-        self._adapt = True
-        self._init_params(
+        super().__init__(
             dim_x=dim_x,
             dim_z=dim_z,
             lam=lam,
@@ -151,19 +152,8 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
         )
 
     # -- set-up ---------------------------------------------------------------------------------
-    def _apply_params(self, changed: frozenset[str]) -> None:
-        """Validate the hyper-parameters, rebuild the derived state, reset when needed."""
-        if changed <= self._GAINS and hasattr(self, "_layout"):
-            # a running loop retuned (a forgetting profile changes lam every sample): only the
-            # two gains are checked and replaced, not the layout, the prior or the workspaces
-            self._lam, self._max_trace = self._checked_gains(type(self).__name__)
-            return
-        self._configure()
-        if changed & self._RESETTING or not hasattr(self, "x"):
-            self.reset()
-
-    def _restore_params(self, changed: frozenset[str]) -> None:
-        self._configure()  # the refused change never reached the state: no reset
+    def _retune(self) -> None:
+        self._lam, self._max_trace = self._checked_gains(type(self).__name__)
 
     def _run_lam(self) -> float:
         """The forgetting factor the filter runs with (the user's ``lam`` here)."""
@@ -223,13 +213,6 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
         self._P_before = self.P.copy()
         self._state_cache: tuple[Any, Any, Any] = (None, None, None)  # (x, X (M, q), P)
 
-    def __repr__(self) -> str:
-        p0 = self.P0 if np.ndim(self.P0) == 0 else f"<array {np.shape(self.P0)}>"
-        return (
-            f"{type(self).__name__}(dim_x={self.dim_x}, dim_z={self.dim_z}, lam={self.lam}, "
-            f"P0={p0}, shared_regressor={self.shared_regressor}, max_trace={self.max_trace})"
-        )
-
     # -- state access ---------------------------------------------------------------------------
     def _state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(X (M, q), P (M, M))`` from the public attributes, checked (fast when unchanged)."""
@@ -259,62 +242,20 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
         self._state_cache = (self.x, self.x.reshape(self._layout.M, self._layout.q), self.P)
         self._predicted = True
 
-    def update(self, z: ArrayLike | None, H: ArrayLike | None = None) -> NDArray[np.float64] | None:
-        """Incorporate one sample ``z = H x + e``; return the prediction made before it.
+    def _current_X(self) -> NDArray[np.float64]:
+        return self._state()[0]
 
-        Parameters
-        ----------
-        z : array_like or None
-            Measurement, shape ``(dim_z,)`` (a scalar for one output), in the output's units.
-            None marks a missing sample: ``x`` is kept and ``P`` becomes ``P_prior``.
-        H : array_like, optional
-            Regressor of this sample: ``(M,)`` with a shared row or one output, ``(dim_z, M)``
-            with several rows. Defaults to the last one given.
+    def _missing_step(self) -> None:
+        """Time passes, no information arrives: ``x`` kept, ``P`` becomes ``P_prior``."""
+        self._state()  # a NaN x or a P = -I set by the user is refused here
+        if self._adapt and not self._predicted:
+            self.predict()
+        self._predicted = False
 
-        Returns
-        -------
-        numpy.ndarray, shape (dim_z,), or None
-            The one-step-ahead prediction ``H x_prior`` (before this sample is used), in the
-            output's units; None for a missing sample before any regressor was given.
-            With :attr:`enable_adaptation` False, ``x`` and ``P`` stay as they are and only
-            this prediction (and the innovation ``y``) is computed.
-
-        Raises
-        ------
-        ShapeError
-            If ``z`` or ``H`` has the wrong shape.
-        NonFiniteError
-            If ``z`` or ``H`` holds NaN or infinity (the state is left unchanged).
-        """
+    def _update_step(self, Z: NDArray[np.float64], H: NDArray[np.float64]) -> NDArray[np.float64]:
         lay = self._layout
-        if z is None:
-            pred = missing_sample_prediction(self, H, self._state()[0])
-            if self._adapt and not self._predicted:
-                self.predict()
-            self._predicted = False
-            self.z = np.full(lay.z_shape, np.nan)
-            self.y = np.zeros(lay.z_shape)
-            self.x_post = np.array(self.x, dtype=float, copy=True)
-            self.P_post = np.array(self.P, dtype=float, copy=True)
-            return pred
-        if H is None:
-            if not self._has_H:
-                raise ParameterError(
-                    f"{type(self).__name__}.update needs a regressor 'H' on the first call."
-                )
-            H = self.H
-        # np.asarray(dtype=float) would read "0.9" as 0.9 and drop an imaginary part: only
-        # real numbers and real arrays take the fast path; the rest gets the clear error
-        Z = np.asarray(z, dtype=float) if _real(z) else lay.real(z, "z", ".update")
-        Hm = np.asarray(H, dtype=float) if _real(H) else lay.real(H, "H", ".update")
-        if Z.shape not in lay.z_ok:
-            Z = lay.z_internal(Z)  # raises the ShapeError
-        if Hm.shape not in lay.h_ok:
-            Hm = lay.h_internal(Hm)
         X, P = self._state()
         M, r, q = lay.M, lay.r, lay.q
-        if not self._adapt:
-            return self._paused_update(Z, Hm, X)
         if self._predicted:
             if np.array_equal(P, self.P_prior) and np.array_equal(X.ravel(), self.x_prior.ravel()):
                 # untouched since predict(): run the fused step from the state before it, so
@@ -326,23 +267,15 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
         else:
             lam, max_trace = self._lam, self._max_trace
         empty = np.empty
-        Xn = empty((M, q))
-        Pn = empty((M, M))
-        Xp = empty((M, q))
-        Pp = empty((M, M))
-        K = empty((M, r))
-        Y = empty((r, q))
-        S = empty((r, r))
-        Zp = empty((r, q))
-        Hk = Hm.reshape(r, M)
-        Zk = Z.reshape(r, q)
+        Xn, Pn, Xp, Pp = empty((M, q)), empty((M, M)), empty((M, q)), empty((M, M))
+        K, Y, S, Zp = empty((M, r)), empty((r, q)), empty((r, r)), empty((r, q))
         if r == 1:
             status = _kernels.rls_step_r1(
-                X, P, lam, max_trace, Zk, Hk, Xn, Pn, Xp, Pp, K, Y, S, Zp, self._G, self._out
+                X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, Zp, self._G, self._out
             )
         else:
             status = _kernels.rls_step_rows(
-                X, P, lam, max_trace, Zk, Hk, Xn, Pn, Xp, Pp, K, Y, S, Zp,
+                X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, Zp,
                 self._L, self._W, self._v, self._out,
             )  # fmt: skip
         if status:
@@ -363,84 +296,29 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
         self.K = K
         self.S = S
         self.y = Y.reshape(lay.z_shape)
-        # never alias the caller's buffers (asarray of a scalar or a list is already a new array)
-        self.z = Z.reshape(lay.z_shape) if Z is not z else Z.reshape(lay.z_shape).copy()
-        self.H = Hm.reshape(lay.h_shape) if Hm is not H else Hm.reshape(lay.h_shape).copy()
-        self._has_H = True
         self.log_likelihood = self._out[0]
         return Zp.reshape(lay.z_shape)  # H x_prior, computed by the kernel
 
-    def _paused_update(
-        self, Z: NDArray[np.float64], Hm: NDArray[np.float64], X: NDArray[np.float64]
-    ) -> NDArray[np.float64]:
-        """``update`` with adaptation off: predict, record the innovation, keep ``x`` and ``P``."""
+    def _pause_state(self) -> None:
+        """A pending ``predict()`` changes nothing while paused: back to the state before it."""
         lay = self._layout
-        if not np.isfinite(Z).all():
-            check_finite_or_raise(1, type(self).__name__)
-        if not np.isfinite(Hm).all():
-            check_finite_or_raise(2, type(self).__name__)
-        if self._predicted:  # a pending predict() changes nothing while paused
-            X = self._x_before
+        X, P = self._state()
+        if self._predicted:
+            X, P = self._x_before, self._P_before
             self.x = X.reshape(lay.x_shape).copy()
-            self.P = self._P_before.copy()
+            self.P = P.copy()
             self._state_cache = (self.x, X, self.P)
         self._predicted = False
         self.lam_k = 1.0
-        Hk = Hm.reshape(1, lay.r, lay.M)
-        paused_run(self, Z.reshape(1, lay.r, lay.q), Hk)
-        return (Hk[0] @ X).reshape(lay.z_shape)
 
-    @property
-    def likelihood(self) -> float:
-        """``exp(log_likelihood)`` of the last innovation."""
-        return float(np.exp(self.log_likelihood))
-
-    def batch_filter(
-        self, zs: ArrayLike, Hs: ArrayLike, *, store_covariance: bool = False
+    def _run_sequence(
+        self, Zs: NDArray[np.float64], Hm: NDArray[np.float64], store_covariance: bool, *args: Any
     ) -> FilterResult:
-        """Run the update over a whole sequence with the compiled kernel.
-
-        Equivalent to calling ``update(zs[k], Hs[k])`` for every ``k``; the estimator's state
-        advances to the end of the sequence.
-
-        Parameters
-        ----------
-        zs : array_like
-            Measurements ``(n, dim_z)`` (``(n,)`` for one output).
-        Hs : array_like
-            Regressors ``(n, M)`` (shared row / one output) or ``(n, dim_z, M)``.
-        store_covariance : bool, default False
-            Keep ``P`` after every sample in the result (``n M²`` floats: 3.2 GB for
-            ``n = 10⁶``, ``M = 20``); off by default, so ``result.P`` is None.
-
-        Returns
-        -------
-        FilterResult
-            Time-first history.
-
-        Raises
-        ------
-        ShapeError, NonFiniteError
-            On a wrong shape or NaN/inf anywhere in ``zs`` or ``Hs`` (the estimator is left
-            as it was).
-        """
         lay = self._layout
-        # NaN or inf in the data reaches s, x or P at its own sample, so the kernel stops
-        # there; the full check runs only then, to say where (a pass over the data saved)
-        Zs = lay.zs_internal(zs, check_finite=False)
         n = Zs.shape[0]
-        Hm = lay.hs_internal(Hs, n, check_finite=False)
         X, P = self._state()
         if self._predicted:  # restart the pending step from the state before predict()
             X, P = self._x_before, self._P_before
-        if not self._adapt:
-            lay.zs_internal(zs)  # the finiteness check the kernel would have made
-            lay.hs_internal(Hs, n)
-            self._predicted = False
-            self.lam_k = 1.0
-            self.x, self.P = lay.x_public(np.array(X, dtype=float)), np.array(P, dtype=float)
-            self._state_cache = (self.x, self.x.reshape(lay.M, lay.q), self.P)
-            return paused_run(self, Zs, Hm, store_covariance)
         X = np.ascontiguousarray(X, dtype=float).copy()
         P = np.ascontiguousarray(P, dtype=float).copy()
         X_start = X.copy()
@@ -463,42 +341,17 @@ class RecursiveLeastSquares(Pausable, HyperParameters):
                 work, _kernels.static_dims(M, r),
             )  # fmt: skip
         if failed >= 0:
-            lay.zs_internal(zs)  # raise NonFiniteError naming the first bad value, if any
-            lay.hs_internal(Hs, n)
             raise ConvergenceError(
                 covariance_failure_message(type(self).__name__, f"sample {failed}", self._lam)
             )
         self._predicted = False
         self.lam_k = float(last[0])
-        self.x_prior = (lay.x_public(xs[-2]) if n > 1 else X_start.reshape(lay.x_shape)).copy()
+        self._commit_last(xs, X_start, Ks, Ys, Ss)
         self.P_prior = Pp_last
         self.x = X.reshape(lay.x_shape)
         self.P = P
         self._state_cache = (self.x, X, P)
         self.x_post = self.x.copy()
         self.P_post = P.copy()
-        self.K = Ks[-1].copy()
-        self.S = Ss[-1].copy()
-        self.y = lay.z_public(Ys[-1]).copy()
-        self.z = lay.z_public(Zs[-1]).copy()
-        self.H = Hm[-1].reshape(lay.h_shape).copy()
-        self._has_H = True
-        y_pub = lay.z_public(Ys)
         self.log_likelihood = float(last[1])
-        return FilterResult(
-            x=lay.x_public(xs),
-            x_start=X_start.reshape(lay.x_shape),
-            P=Ps if store_covariance else None,
-            K=Ks,
-            y=y_pub,
-            S=Ss,
-            zs=lay.z_public(Zs),
-            meta={"estimator": repr(self)},
-        )
-
-
-def _real(value: Any) -> bool:
-    """Whether ``value`` is a real number or a real numpy array (the fast path of update)."""
-    if isinstance(value, np.ndarray):
-        return value.dtype.kind in "biuf"
-    return isinstance(value, (float, int, np.floating, np.integer))
+        return self._history(xs, X_start, Ps if store_covariance else None, Ks, Ys, Ss, Zs)

@@ -340,7 +340,7 @@ class SquareRootRLS(Estimator):
         self.x_post, self.P_post = self.x, self.P
         # the last sample's log-likelihood only (the history's is derived when it is read)
         self.log_likelihood = self._last_log_likelihood()
-        return self._result(
+        return self._history(
             xs, X_start, Ps if store_covariance else None, K, Y, S, Zs, lam_k=lam_ks
         )
 
