@@ -157,3 +157,45 @@ def test_ill_posed_downdate_falls_back_to_an_exact_rebuild(rng):
     zs = Hs @ [0.5, -1.5] + 1e-3 * rng.normal(size=n)
     res = SlidingWindowLS(M, window=L).batch_filter(zs, Hs)
     assert max_rel_error(res, zs, Hs, L, M) < 1e-9
+
+
+def rotated_regressors(rng, n, M, cond):
+    """Regressors whose ill-conditioning lies along random directions, not along the axes."""
+    Q1, _ = np.linalg.qr(rng.normal(size=(M, M)))
+    Q2, _ = np.linalg.qr(rng.normal(size=(M, M)))
+    return rng.normal(size=(n, M)) @ (Q1 @ np.diag(np.logspace(0.0, -np.log10(cond), M)) @ Q2)
+
+
+def max_error_over_bound(res, zs, Hs, L, start):
+    """Largest ``error / (10³ ε cond)`` over the samples, the docstring's bound."""
+    worst = 0.0
+    for k in range(start, len(zs)):
+        a = max(0, k - L + 1)
+        ref = window_lstsq(zs, Hs, L, k)
+        err = np.abs(res.x[k] - ref).max() / max(1.0, np.abs(ref).max())
+        bound = 1e3 * np.finfo(float).eps * np.linalg.cond(Hs[a : k + 1])
+        worst = max(worst, err / bound)
+    return worst
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_parameter_step_inside_the_window_keeps_the_stated_bound(seed):
+    # the tracking case the window exists for: while a step sits inside the window its
+    # residual is large, and a hyperbolic downdate then errs by ~ eps cond² |r| / |H| (4e-8 to
+    # 2.5e-7 here, up to 10x the bound, before the residual test made such samples rebuild)
+    rng = np.random.default_rng(seed)
+    M, L, n = 5, 40, 1500
+    Hs = rotated_regressors(rng, n, M, 1e5)
+    th1 = rng.normal(size=M)
+    theta = np.where(np.arange(n)[:, None] < n // 2, th1, th1 + rng.normal(size=M))
+    zs = np.einsum("nm,nm->n", Hs, theta)
+    res = SlidingWindowLS(M, window=L).batch_filter(zs, Hs)
+    assert max_error_over_bound(res, zs, Hs, L, M) < 1.0
+
+
+def test_consistent_rotated_data_stay_far_inside_the_bound(rng):
+    M, L, n = 5, 40, 1500
+    Hs = rotated_regressors(rng, n, M, 1e5)
+    zs = Hs @ rng.normal(size=M)
+    res = SlidingWindowLS(M, window=L).batch_filter(zs, Hs)
+    assert max_error_over_bound(res, zs, Hs, L, M) < 0.05
