@@ -8,11 +8,14 @@ of the window are kept in a ring buffer, and the window's triangular factor ``R`
 - the newest sample enters by Givens rotations (orthogonal, backward stable);
 - the oldest leaves by hyperbolic rotations (a Cholesky downdate, Alexander, Pan & Plemmons,
   1988), applied after the update so that the factor being downdated is the larger one;
-- every ``L`` samples, and whenever a downdate would be ill-conditioned (``1 - (h_i/R_ii)² <
-  1/2``: the leaving sample holds half the information along a direction or more), the factor
-  is rebuilt from the buffer by Givens rotations alone, so rounding errors of the downdates
-  cannot accumulate over a long run (the cost, ``O(L M²)`` every ``L`` samples, is ``O(M²)`` per
-  sample, like the update itself).
+- every ``L`` samples, whenever a downdate would be ill-conditioned (``1 - (h_i/R_ii)² <
+  1/2``: the leaving sample holds half the information along a direction or more), and while
+  the window's residual is large against its conditioning (a parameter step inside the window,
+  where a downdate errs like the normal equations, ``ε κ² ρ / ‖H‖``: ``_MAX_RESIDUAL``), the
+  factor is rebuilt from the buffer by Givens rotations alone, so rounding errors of the
+  downdates cannot accumulate over a long run (the cost, ``O(L M²)`` every ``L`` samples, is
+  ``O(M²)`` per sample, like the update itself; ``O(L M²)`` per sample while a step sits in
+  the window).
 
 ``x`` solves ``R x = d`` (``O(M²)``); ``P = (Rᵀ R)⁻¹`` is formed once per ``update`` or run,
 or per sample with ``store_covariance``. Until the window's regressors have full column rank
@@ -47,6 +50,16 @@ _JIT = {"cache": True, "error_model": "numpy", "nogil": True}
 #: leaves by a rebuild (``c > 0.7``). With ``L`` well above ``M`` that is rare; with ``L ≈ M``
 #: it is most steps (a rebuild is ``O(L M²)``, here ``O(M³)``).
 _MIN_DOWNDATE = 0.5
+
+#: A downdate is also replaced by a rebuild while the window's residual is large: a hyperbolic
+#: downdate errs in ``x`` by about ``ε κ² ρ / ‖H‖`` (``κ`` the window's condition number, ``ρ``
+#: its residual norm), the term of the normal equations that an orthogonal rebuild does not
+#: have, against the stated ``10³ ε κ max(1, ‖x‖)``. So a sample leaves by a rebuild when
+#: ``κ̂ ρ > _MAX_RESIDUAL ‖H‖̂ max(1, ‖x‖∞)`` with the cheap estimates ``κ̂ = max|R_ii| /
+#: min|R_ii|`` and ``‖H‖̂ = max|R_ii|``. That happens in the tracking case the window exists for
+#: (a parameter step inside the window: 8 to 50 on rotated cond-1e5 regressors, the tests) and
+#: not on consistent or mildly noisy data (1e-11 and 1e-2 there), where downdates stay exact.
+_MAX_RESIDUAL = 0.1
 
 
 @njit(inline="always", **_JIT)
@@ -133,6 +146,33 @@ def _full_rank(R, rtol):
 
 
 @njit(inline="always", **_JIT)
+def _residual_large(R, D, zz, X):
+    """Whether the window's residual makes a downdate inaccurate (see ``_MAX_RESIDUAL``).
+
+    ``zz`` (q,) holds ``Σ z²`` over the window, so ``ρ² = zz - ‖D‖²`` column by column (its
+    cancellation error, ``~ L ε zz``, is far below the threshold).
+    """
+    M = R.shape[0]
+    big = 0.0
+    small = np.inf
+    for i in range(M):
+        v = abs(R[i, i])
+        big = max(big, v)
+        small = min(small, v)
+    if small == 0.0:
+        return False  # not full rank: no estimate to protect yet
+    xmax = 1.0
+    rho2 = 0.0
+    for c in range(D.shape[1]):
+        acc = zz[c]
+        for i in range(M):
+            acc -= D[i, c] * D[i, c]
+            xmax = max(xmax, abs(X[i, c]))
+        rho2 = max(rho2, acc)
+    return (big / small) * math.sqrt(rho2) > _MAX_RESIDUAL * big * xmax
+
+
+@njit(inline="always", **_JIT)
 def _covariance(R, P, Rinv):
     """``P = R⁻¹ R⁻ᵀ`` (``Rinv`` (M, M) workspace); ``P`` symmetric by construction."""
     M = R.shape[0]
@@ -179,16 +219,18 @@ def _covariance_or_inf(R, full, P, Rinv):
 def window_run(X, P, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, state, work):
     """Slide the window over ``n`` samples, updating ``X`` (M, q), ``P`` and the window state.
 
-    ``state`` is ``(Hb (L, M), Zb (L, q), R (M, M), D (M, q), meta (4,) int64)`` with
+    ``state`` is ``(Hb (L, M), Zb (L, q), R (M, M), D (M, q), zz (q,), meta (4,) int64)``
+    (``zz`` the window's ``Σ z²`` per column) with
     ``meta = [count, head, since_rebuild, full_rank]`` (``head`` is the ring index of the oldest
     sample); ``work`` is ``(w (M,), wz (q,), u (M,), v (M,), h_old (M,), z_old (q,),
     Rinv (M, M))``. The histories are those of the other kernels: ``Ks[k, :, 0] = P_k h_k``
     (the weight of the newest sample; 0 before full rank), ``Ss[k] = 1 + h_kᵀ P_{k-1} h_k``
     (infinite before full rank). ``P`` is formed at the end (and per sample when ``Ps`` has
     ``n`` rows); ``Pp_last`` receives the covariance before the last sample. Returns -1 (a
-    downdate that fails is replaced by a rebuild, so the run cannot fail).
+    downdate that fails, or would be inaccurate, is replaced by a rebuild, so the run cannot
+    fail).
     """
-    Hb, Zb, R, D, meta = state
+    Hb, Zb, R, D, zz, meta = state
     w, wz, u, v, h_old, z_old, Rinv = work
     n = Z2.shape[0]
     M = X.shape[0]
@@ -231,11 +273,14 @@ def window_run(X, P, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, state, work):
             Hb[slot, j] = h[j]
         for c in range(q):
             Zb[slot, c] = Z2[k, c]
+            zz[c] += Z2[k, c] * Z2[k, c]
+            if removing:
+                zz[c] -= z_old[c] * z_old[c]
         since += 1
         _givens_add(R, D, h, Z2[k], w, wz)
         ok = True
         if removing and since < L:
-            ok = _hyperbolic_remove(R, D, h_old, z_old, w, wz)
+            ok = not _residual_large(R, D, zz, X) and _hyperbolic_remove(R, D, h_old, z_old, w, wz)
         if since >= L or not ok:
             # rebuild from the buffer, oldest sample first: no downdate error survives this
             for i in range(M):
@@ -243,9 +288,13 @@ def window_run(X, P, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, state, work):
                     R[i, j] = 0.0
                 for c in range(q):
                     D[i, c] = 0.0
+            for c in range(q):
+                zz[c] = 0.0
             for t in range(count):
                 idx = (head + t) % L
                 _givens_add(R, D, Hb[idx], Zb[idx], w, wz)
+                for c in range(q):
+                    zz[c] += Zb[idx, c] * Zb[idx, c]
             since = 0
         full = 1 if (count >= M and _full_rank(R, rtol)) else 0
         if full == 1:
@@ -302,7 +351,9 @@ class SlidingWindowLS(RecursiveEstimator):
     equal to a batch least squares over the window to 1e-9 (relative) at every sample in the
     tests, for well- and moderately ill-conditioned regressors over runs many windows long, and
     within ``10³ ε cond`` of it for any window (hypothesis, with samples scaled over six
-    decades, ``cond`` the window's condition number, ``ε`` the machine epsilon). ``P`` is
+    decades, ``cond`` the window's condition number, ``ε`` the machine epsilon), also while a
+    parameter step sits inside the window (rotated cond-1e5 regressors: at most 0.04 of the
+    bound, ``tests/filters/test_window.py``). ``P`` is
     the unscaled covariance: ``σ² P`` estimates ``Cov(x_k)``. The method has no forgetting and
     no prior, so a sample's influence ends exactly ``L`` samples later (a parameter step is
     fully tracked after ``L`` samples). Memory is ``O(L M)``; the cost ``O(M²)`` per sample plus
@@ -362,6 +413,7 @@ class SlidingWindowLS(RecursiveEstimator):
             np.zeros((L, lay.q)),
             np.zeros((lay.M, lay.M)),
             np.zeros((lay.M, lay.q)),
+            np.zeros(lay.q),
             np.zeros(4, dtype=np.int64),
         )
 
@@ -379,12 +431,12 @@ class SlidingWindowLS(RecursiveEstimator):
     @property
     def n_in_window(self) -> int:
         """Number of samples in the window now (``≤ window``)."""
-        return int(self._window[4][0])
+        return int(self._window[5][0])
 
     @property
     def full_rank(self) -> bool:
         """Whether the window's regressors have full column rank (``x`` is the unique LS fit)."""
-        return bool(self._window[4][3])
+        return bool(self._window[5][3])
 
     def _run(self, X, P, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last) -> int:
         # the buffers change in place: safe, as the data were checked finite and the kernel
