@@ -3,7 +3,7 @@
 Each estimator in :mod:`rplik.filters.kalman`, :mod:`~rplik.filters.gradient`,
 :mod:`~rplik.filters.window` and :mod:`~rplik.filters.directional` is a subclass of
 :class:`RecursiveEstimator` that supplies three things: the validation of its hyper-parameters
-(``_configure_method``), its initial state (``_initial``) and one compiled kernel that runs its
+(``_validated``), its initial state (``_initial``) and one compiled kernel that runs its
 step over ``n`` samples (``_run``). The protocol (``update``, ``batch_filter``, ``step``,
 ``enable_adaptation``, ``set_params``) is :class:`~rplik.filters._estimator.Estimator`'s, as for
 every rplik estimator; this driver adds the state ``(X, P)`` published as ``x`` and ``P``, and
@@ -85,13 +85,11 @@ class RecursiveEstimator(Estimator):
                 f"shared_regressor=True for several outputs. Got dim_z={params['dim_z']} with "
                 "shared_regressor=False instead."
             )
-        config = self._configure_method(params, layout, owner)
+        config = self._validated(params, layout, owner)
         self._layout = layout
         self._config = config
 
-    def _configure_method(
-        self, params: dict[str, Any], layout: Layout, owner: str
-    ) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         """Validate the method's own hyper-parameters; return their internal form."""
         raise NotImplementedError
 

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["covariance", "min_norm", "srif_run"]
+__all__ = ["covariance", "fold_rows", "min_norm", "srif_run"]
 
 # -- the square-root information kernel -----------------------------------------------------------
 _EPS = float(np.finfo(float).eps)
@@ -203,3 +203,27 @@ def min_norm(
     else:
         P = np.full((M, M), np.nan)
     return X, P
+
+
+def fold_rows(R: NDArray[np.float64], rows: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The triangular QR factor of ``[R; rows]``, padded to ``R``'s square shape.
+
+    The chunked least squares of :meth:`~rplik.filters.BatchLeastSquares.fit` and of the
+    identification (:mod:`rplik.identification._chunked`) fold a chunk of rows at a time into
+    the factor with LAPACK's Householder QR (``O(c k²)`` for ``c`` rows of ``k`` columns), so the
+    memory is ``O(k²)`` beyond one chunk, and the condition number is that of the rows, not its
+    square as with the normal equations.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> A = np.arange(12.0).reshape(6, 2) + np.eye(6, 2)
+    >>> R = fold_rows(fold_rows(np.zeros((2, 2)), A[:3]), A[3:])
+    >>> bool(np.allclose(R.T @ R, A.T @ A))
+    True
+    """
+    k = R.shape[1]
+    out = np.linalg.qr(np.vstack([R, rows]), mode="r")[:k]
+    if out.shape[0] < k:
+        out = np.vstack([out, np.zeros((k - out.shape[0], k))])
+    return out

@@ -12,8 +12,8 @@ from rplik.exceptions import ConvergenceError, NonFiniteError, ParameterError
 from rplik.filters._estimator import Estimator
 from rplik.filters._params import HyperParameter
 from rplik.filters._srif import covariance as _covariance
+from rplik.filters._srif import fold_rows, srif_run
 from rplik.filters._srif import min_norm as _min_norm
-from rplik.filters._srif import srif_run
 from rplik.filters.base import (
     FilterResult,
     Layout,
@@ -239,10 +239,7 @@ class BatchLeastSquares(Estimator):
                     f"The weighted rows of {type(self).__name__}.fit overflow float64 from "
                     f"sample {lo} on (weights times values too large); nothing was fitted."
                 )
-            stacked = np.vstack([Rd, rows.reshape(-1, M + q)])
-            Rd = np.linalg.qr(stacked, mode="r")[: M + q]
-            if Rd.shape[0] < M + q:
-                Rd = np.vstack([Rd, np.zeros((M + q - Rd.shape[0], M + q))])
+            Rd = fold_rows(Rd, rows.reshape(-1, M + q))
         R, d = np.triu(Rd[:M, :M]), Rd[:M, M:]
         X, P = _min_norm(R, d, max(n * lay.r + (M if self._P0 is not None else 0), M))
         self._R, self._d = np.ascontiguousarray(R), np.ascontiguousarray(d)

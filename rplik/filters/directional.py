@@ -167,7 +167,7 @@ class DirectionalForgettingRLS(RecursiveEstimator):
             dim_x=dim_x, dim_z=dim_z, lam=lam, P0=P0, x0=x0, shared_regressor=shared_regressor
         )
 
-    def _configure_method(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         mu = scalar(params["lam"], "lam", owner, 0.0, 1.0, "right")
         P0 = covariance_from(params["P0"], layout.M, owner)
         if params["x0"] is not None:

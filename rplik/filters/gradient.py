@@ -135,7 +135,7 @@ class NormalizedGradient(_GradientBase):
             dim_x=dim_x, dim_z=dim_z, mu=mu, bias=bias, x0=x0, shared_regressor=shared_regressor
         )
 
-    def _configure_method(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         mu = scalar(params["mu"], "mu", owner, 0.0, 2.0, "neither")
         bias = scalar(params["bias"], "bias", owner, 0.0, np.inf, "both")
         if params["x0"] is not None:
@@ -186,7 +186,7 @@ class GradientEstimator(_GradientBase):
     ) -> None:
         super().__init__(dim_x=dim_x, dim_z=dim_z, mu=mu, x0=x0, shared_regressor=shared_regressor)
 
-    def _configure_method(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         mu = scalar(params["mu"], "mu", owner, 0.0, np.inf, "neither")
         if params["x0"] is not None:
             layout.x_internal(params["x0"], "x0")

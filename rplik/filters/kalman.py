@@ -167,7 +167,7 @@ class RandomWalkKalman(RecursiveEstimator):
             dim_x=dim_x, dim_z=dim_z, Q=Q, R=R, P0=P0, x0=x0, shared_regressor=shared_regressor
         )
 
-    def _configure_method(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         M = layout.M
         R = scalar(params["R"], "R", owner, 0.0, np.inf, "neither")
         Q = process_noise(params["Q"], M, owner)

@@ -391,7 +391,7 @@ class SlidingWindowLS(RecursiveEstimator):
             dim_x=dim_x, dim_z=dim_z, window=window, x0=x0, shared_regressor=shared_regressor
         )
 
-    def _configure_method(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         L = check_int(params["window"], "window", owner, minimum=layout.M)
         if params["x0"] is not None:
             layout.x_internal(params["x0"], "x0")

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from rplik._reduce import sum_of_squares, weighted_sum
 from rplik.exceptions import ParameterError
+from rplik.filters._srif import fold_rows
 from rplik.identification._linear import LinearFit, factor_rank_check
 
 __all__ = ["CHUNK_SAMPLES", "chunks", "fit_ls_chunked"]
@@ -41,18 +42,9 @@ def chunks(n: int, size: int | None = None) -> Iterator[tuple[int, int]]:
         yield lo, min(n, lo + step)
 
 
-def _fold(R: NDArray[np.float64], rows: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The triangular QR factor of ``[R; rows]``, padded to ``R``'s square shape."""
-    k = R.shape[1]
-    out = np.linalg.qr(np.vstack([R, rows]), mode="r")[:k]
-    if out.shape[0] < k:
-        out = np.vstack([out, np.zeros((k - out.shape[0], k))])
-    return out
-
-
 def _combine(Rj: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.float64]:
     """The factor of all joints' rows weighted by ``w``: QR of the stacked ``w_j R_j``."""
-    return _fold(np.zeros(Rj.shape[1:]), (Rj * w[:, None, None]).reshape(-1, Rj.shape[2]))
+    return fold_rows(np.zeros(Rj.shape[1:]), (Rj * w[:, None, None]).reshape(-1, Rj.shape[2]))
 
 
 class _Passes:
@@ -88,7 +80,7 @@ class _Passes:
         for j, A, b in self.rows():
             if A.shape[0] == 0:
                 continue
-            Rj[j] = _fold(Rj[j], np.column_stack([A, b]))
+            Rj[j] = fold_rows(Rj[j], np.column_stack([A, b]))
             n_j[j] += A.shape[0]
             excited[j] |= np.any(A != 0.0, axis=0)
             tss[j] += sum_of_squares(b)
