@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from rplik.filters import PredictionCost, PSOTunedRLS, RecursiveLeastSquares, SquareRootRLS
 
@@ -170,6 +171,89 @@ def bench_layouts(n: int, repeats: int) -> dict:
         "speedup_shared": t["shared: statsmodels, 3 runs"]
         / t["shared: rplik batch_filter, 3 outputs"],
     }
+
+
+def _bare_rls_loop(M: int):
+    """The same recursion as a bare compiled loop: ``x`` and ``P`` only, no histories.
+
+    ``M`` is a compile-time constant (a closure variable), so numba unrolls the loops as
+    rplik's kernels do with their static sizes: the strongest bare loop, not a strawman.
+    """
+    from numba import njit
+
+    @njit(cache=False, error_model="numpy")
+    def loop(X, P, zs, Hs, G):
+        n = Hs.shape[0]
+        for k in range(n):
+            s = 1.0
+            for i in range(M):
+                a = 0.0
+                for j in range(M):
+                    a += P[i, j] * Hs[k, j]
+                G[i] = a
+                s += Hs[k, i] * a
+            e = zs[k]
+            for j in range(M):
+                e -= Hs[k, j] * X[j]
+            inv = 1.0 / s
+            for i in range(M):
+                X[i] += G[i] * inv * e
+            for i in range(M):
+                gi = G[i] * inv
+                for j in range(i, M):
+                    v = P[i, j] - gi * G[j]
+                    P[i, j] = v
+                    P[j, i] = v
+        return X
+
+    return loop
+
+
+def bench_histories(n: int, M: int, repeats: int) -> dict:
+    """``batch_filter`` (histories of x, K, y, S kept, a FilterResult) against a bare loop.
+
+    The bare loop is the recursion alone, compiled by numba, writing nothing per sample: the
+    ceiling of any recursive estimator that keeps its history. The ratio is its time over
+    ``batch_filter``'s (1 would mean the histories, checks and result object cost nothing).
+    """
+    zs, Hs = make_data(n, M)
+    z1 = np.ascontiguousarray(zs[:, 0])
+    loop = _bare_rls_loop(M)
+    G = np.empty(M)
+    rls = RecursiveLeastSquares(M, P0=1e3)
+
+    def bare():
+        loop(np.zeros(M), 1e3 * np.eye(M), z1, Hs, G)
+
+    def ours():
+        rls.reset()
+        rls.batch_filter(z1, Hs)
+
+    x_bare = loop(np.zeros(M), 1e3 * np.eye(M), z1, Hs, G)
+    ours()
+    assert np.allclose(rls.x, x_bare, rtol=1e-9, atol=1e-12)  # the same recursion
+    t = {
+        "bare compiled loop": best_time(bare, repeats),
+        "rplik batch_filter": best_time(ours, repeats),
+    }
+    return {
+        "n": n,
+        "M": M,
+        "seconds": t,
+        "ratio": t["bare compiled loop"] / t["rplik batch_filter"],
+    }
+
+
+def bench_cold_update() -> dict:
+    """The first ``RecursiveLeastSquares(4).update()`` in a fresh process, empty numba cache."""
+    import tempfile
+
+    from bench_coldstart import ROOT, SNIPPETS, run_snippet
+
+    with tempfile.TemporaryDirectory() as cache:
+        cold = run_snippet(ROOT, SNIPPETS["update M=4"][1], cache)
+        warm = run_snippet(ROOT, SNIPPETS["update M=4"][1], cache)
+    return {"cold": cold, "warm": warm}
 
 
 def bench_update(M: int, n_calls: int) -> dict:
@@ -399,6 +483,8 @@ def main(argv: list[str] | None = None) -> int:
         "batch_filter_M20": bench_batch(n, 20, reps),
         "layouts": bench_layouts(n, reps),
         "update_M4": bench_update(4, 2000 if args.quick else 20000),
+        "histories_M4": bench_histories(n, 4, reps),
+        "cold_update_M4": bench_cold_update(),
         "swarm_60": bench_swarm(n, 4, 60),
         "paper_preset": bench_paper_preset(n),
         "second_generation_M4": bench_second_generation(n, 4, reps),
@@ -424,6 +510,20 @@ def main(argv: list[str] | None = None) -> int:
     )
     u = results["update_M4"]
     print(f"\nupdate() M=4: {u['us_per_call']}  speedup vs filterpy {u['speedup']:.1f}x")
+    h = results["histories_M4"]
+    print(
+        f"batch_filter with histories vs a bare compiled loop, M=4, n={h['n']}: "
+        f"{h['seconds']}  ratio {h['ratio']:.2f}"
+    )
+    c = results["cold_update_M4"]
+    print(
+        f"first update() M=4, fresh process: empty cache {c['cold']['first_call_s']:.2f} s "
+        f"({c['cold']['first_call_cpu_s']:.2f} CPU s), filled cache "
+        f"{c['warm']['first_call_s']:.2f} s"
+    )
+    for key in ("batch_filter_M4", "batch_filter_M20"):
+        r = results[key]["speedup_of_rplik_vs"]["statsmodels RecursiveLS.filter"]
+        print(f"{key}: batch_filter is {r:.1f}x statsmodels RecursiveLS")
     s = results["swarm_60"]
     print(f"swarm of 60 over n={s['n']}: {s['seconds']}  speedup {s['speedup']:.0f}x")
     p = results["paper_preset"]

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from rplik.exceptions import ConvergenceError, NonFiniteError, ParameterError
-from rplik.filters._params import HyperParameters
+from rplik.filters._params import HyperParameter, HyperParameters
 from rplik.filters._pause import Pausable, paused_run
 from rplik.filters.base import FilterResult, Layout, innovation_log_likelihood
 
@@ -52,6 +52,10 @@ class Estimator(Pausable, HyperParameters):
     _kernel_finds_nonfinite = False
 
     _layout: Layout
+
+    dim_x = HyperParameter("Number of parameters ``M`` (per output column).")
+    dim_z = HyperParameter("Number of measured values per sample.")
+    shared_regressor = HyperParameter("True when the outputs share one regressor row.")
 
     def __init__(self, **params: Any) -> None:
         self._adapt = True
@@ -181,8 +185,10 @@ class Estimator(Pausable, HyperParameters):
                 Hm = H.reshape(lay.r, lay.M)  # the fast path of a control loop
             else:
                 Hm = lay.h_internal(H)
-            # a sum is finite when every value is (a sum that overflowed gets the full check)
-            if not math.isfinite(Hm.sum()) and not np.isfinite(Hm).all():
+            # the kernels of some methods stop at a non-finite regressor themselves; a missing
+            # sample runs no kernel. A dot product is finite when every value is (one that
+            # overflowed gets the full check).
+            if (z is None or not self._kernel_finds_nonfinite) and not _finite_row(Hm):
                 raise self._nonfinite("H")
         if z is None:
             pred = (Hm @ self._current_X()).reshape(lay.z_shape)
@@ -192,16 +198,20 @@ class Estimator(Pausable, HyperParameters):
             self._has_H = True
             return pred
         if lay.dim_z == 1 and isinstance(z, (float, int, np.floating, np.integer)):
+            if not math.isfinite(z):
+                raise self._nonfinite("z")
             Z = np.array([[z]], dtype=float)
+            fresh = True
         else:
             Z = lay.z_internal(z)
-        if not math.isfinite(Z.sum()) and not np.isfinite(Z).all():
-            raise self._nonfinite("z")
+            fresh = False
+            if not _finite_row(Z):
+                raise self._nonfinite("z")
         if not self._adapt:
             return self._paused_update(Z, Hm)
         pred = self._update_step(Z, Hm)
-        # copies: never alias the caller's buffers
-        self.z = Z.reshape(lay.z_shape).copy()
+        # never alias the caller's buffers
+        self.z = Z.reshape(lay.z_shape) if fresh else Z.reshape(lay.z_shape).copy()
         self.H = Hm.reshape(lay.h_shape).copy()
         self._has_H = True
         return pred
@@ -362,6 +372,12 @@ class Estimator(Pausable, HyperParameters):
             zs=Zs.reshape(n, lay.dim_z),
             meta={"estimator": repr(self), **meta},
         )
+
+
+def _finite_row(A: NDArray[np.float64]) -> bool:
+    """Whether every value of a small array is finite (fast when they are)."""
+    flat = A.ravel()
+    return math.isfinite(flat @ flat) or bool(np.isfinite(flat).all())
 
 
 def same_value(a: Any, b: Any) -> bool:

@@ -25,7 +25,6 @@ from numpy.typing import NDArray
 from rplik._validation import check_in_interval, check_positive
 from rplik.exceptions import ConvergenceError, ParameterError
 from rplik.filters._estimator import Estimator
-from rplik.filters._params import HyperParameter
 from rplik.filters.base import (
     FilterResult,
     Layout,
@@ -69,10 +68,6 @@ class RecursiveEstimator(Estimator):
 
     #: Whether the method has a covariance ``P`` (the gradient methods have none).
     _has_P = True
-
-    dim_x = HyperParameter("Number of parameters ``M``.")
-    dim_z = HyperParameter("Number of measured outputs per sample.")
-    shared_regressor = HyperParameter("True when the outputs share one regressor row.")
 
     # -- hyper-parameters -----------------------------------------------------------------------
     def _configure(self) -> None:

@@ -73,11 +73,8 @@ class BatchLeastSquares(Estimator):
     array([2., 1.])
     """
 
-    dim_x = HyperParameter("Number of parameters M.")
-    dim_z = HyperParameter("Number of measured values per sample.")
     P0 = HyperParameter("Prior covariance as given by the user (None: no prior).")
     x0 = HyperParameter("Prior mean as given by the user (None: zeros).")
-    shared_regressor = HyperParameter("Whether the outputs share one regressor row.")
 
     def __init__(
         self,
@@ -192,8 +189,7 @@ class BatchLeastSquares(Estimator):
         weights : array_like (n,), optional
             Positive weight of each sample (inverse noise variance); default ones.
         store_covariance : bool, default False
-            Keep ``P`` after every sample in the result (``n M²`` floats: 3.2 GB for
-            ``n = 10⁶``, ``M = 20``); off by default, so ``result.P`` is None.
+            As in :meth:`RecursiveLeastSquares.batch_filter`.
 
         Returns
         -------

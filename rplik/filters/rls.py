@@ -7,11 +7,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rplik._validation import check_in_interval, check_positive
-from rplik.exceptions import ConvergenceError, ParameterError
+from rplik.exceptions import ConvergenceError
 from rplik.filters import _kernels
-from rplik.filters._estimator import Estimator
-from rplik.filters._params import HyperParameter
+from rplik.filters._forgetting import ForgettingLS
 from rplik.filters.base import (
     FilterResult,
     Layout,
@@ -25,7 +23,7 @@ from rplik.filters.base import (
 __all__ = ["RecursiveLeastSquares"]
 
 
-class RecursiveLeastSquares(Estimator):
+class RecursiveLeastSquares(ForgettingLS):
     r"""Recursive least squares with exponential forgetting, in filterpy's vocabulary.
 
     Estimates ``x`` in ``z_k = H_k x + e_k`` one sample at a time. The update is Eq. 23-25 of
@@ -115,66 +113,17 @@ class RecursiveLeastSquares(Estimator):
         "_out", "_state_cache", "_v",
     )  # fmt: skip
 
-    dim_x = HyperParameter("Number of parameters M.")
-    dim_z = HyperParameter("Number of measured values per sample.")
-    lam = HyperParameter("Forgetting factor in (0, 1] as given by the user.")
-    P0 = HyperParameter("Initial covariance as given by the user.")
-    x0 = HyperParameter("Initial estimate as given by the user (None: zeros).")
-    shared_regressor = HyperParameter("Whether the outputs share one regressor row.")
-    max_trace = HyperParameter("Anti-windup bound on trace(P) (None: off).")
-
-    #: Gains a running loop retunes alone (a forgetting profile changes ``lam`` every sample):
-    #: only they are checked and replaced, not the layout, the prior or the workspaces.
-    _gains = frozenset({"lam", "max_trace"})
     #: NaN or inf in the data reaches s, x or P at its own sample, so the kernel stops there;
     #: the full check runs only then, to say where (a pass over the data saved).
     _kernel_finds_nonfinite = True
-
-    def __init__(
-        self,
-        dim_x: int,
-        dim_z: int = 1,
-        *,
-        lam: float = 1.0,
-        P0: ArrayLike = 1000.0,
-        x0: ArrayLike | None = None,
-        shared_regressor: bool = False,
-        max_trace: float | None = None,
-    ) -> None:
-        super().__init__(
-            dim_x=dim_x,
-            dim_z=dim_z,
-            lam=lam,
-            P0=P0,
-            x0=x0,
-            shared_regressor=shared_regressor,
-            max_trace=max_trace,
-        )
 
     # -- set-up ---------------------------------------------------------------------------------
     def _retune(self) -> None:
         self._lam, self._max_trace = self._checked_gains(type(self).__name__)
 
-    def _run_lam(self) -> float:
-        """The forgetting factor the filter runs with (the user's ``lam`` here)."""
-        return self.lam
-
     def _run_P0(self) -> ArrayLike:
         """The initial covariance the filter starts from (the user's ``P0`` here)."""
         return self.P0
-
-    def _checked_gains(self, owner: str) -> tuple[float, float]:
-        """``(lam, max_trace)`` validated (``max_trace`` 0 when off)."""
-        lam_in = self._run_lam()
-        if isinstance(lam_in, (str, bytes)):  # float("0.9") would accept it silently
-            raise ParameterError(
-                f"The 'lam' parameter of {owner} must be a float in (0, 1]. Got {lam_in!r} instead."
-            )
-        lam = check_in_interval(lam_in, "lam", 0.0, 1.0, owner, closed="right")
-        max_trace = (
-            0.0 if self.max_trace is None else check_positive(self.max_trace, "max_trace", owner)
-        )
-        return lam, max_trace
 
     def _configure(self) -> None:
         owner = type(self).__name__

@@ -5,11 +5,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
-from rplik._validation import check_in_interval, check_positive
 from rplik.exceptions import ConvergenceError, ParameterError
-from rplik.filters._estimator import Estimator
+from rplik.filters._forgetting import ForgettingLS
 from rplik.filters._kernels import static_dims
 from rplik.filters._params import HyperParameter
 from rplik.filters._sqrt_kernels import sqrt_run
@@ -31,7 +30,7 @@ OVERFLOW_MESSAGE = (
 )
 
 
-class SquareRootRLS(Estimator):
+class SquareRootRLS(ForgettingLS):
     r"""Recursive least squares that propagates a square root of ``P``, never ``P`` itself.
 
     The same estimator as :class:`RecursiveLeastSquares` (forgetting factor ``lam``, unit
@@ -117,34 +116,7 @@ class SquareRootRLS(Estimator):
         "_seen",
     )  # fmt: skip
 
-    dim_x = HyperParameter("Number of parameters M.")
-    dim_z = HyperParameter("Number of measured values per sample.")
-    lam = HyperParameter("Forgetting factor in (0, 1] as given by the user.")
     P0 = HyperParameter("Initial covariance as given by the user, or 'diffuse'.")
-    x0 = HyperParameter("Initial estimate as given by the user (None: zeros).")
-    shared_regressor = HyperParameter("Whether the outputs share one regressor row.")
-    max_trace = HyperParameter("Anti-windup bound on trace(P) (None: off).")
-
-    def __init__(
-        self,
-        dim_x: int,
-        dim_z: int = 1,
-        *,
-        lam: float = 1.0,
-        P0: ArrayLike | str = 1000.0,
-        x0: ArrayLike | None = None,
-        shared_regressor: bool = False,
-        max_trace: float | None = None,
-    ) -> None:
-        super().__init__(
-            dim_x=dim_x,
-            dim_z=dim_z,
-            lam=lam,
-            P0=P0,
-            x0=x0,
-            shared_regressor=shared_regressor,
-            max_trace=max_trace,
-        )
 
     # -- hyper-parameters (read-only; set_params re-validates, see rplik.filters._params) -----
     def _configure(self) -> None:
@@ -155,15 +127,8 @@ class SquareRootRLS(Estimator):
     def _validate(self, p: dict[str, Any]) -> dict[str, Any]:
         owner = type(self).__name__
         lay = Layout(p["dim_x"], p["dim_z"], p["shared_regressor"], owner)
-        lam = p["lam"]
-        if isinstance(lam, (str, bytes)):
-            raise ParameterError(
-                f"The 'lam' parameter of {owner} must be a float in (0, 1]. Got {lam!r} instead."
-            )
         cfg: dict[str, Any] = {"layout": lay, "dims": static_dims(lay.M, lay.q)}
-        cfg["lam"] = check_in_interval(lam, "lam", 0.0, 1.0, owner, closed="right")
-        mt = p["max_trace"]
-        cfg["max_trace"] = 0.0 if mt is None else check_positive(mt, "max_trace", owner)
+        cfg["lam"], cfg["max_trace"] = self._checked_gains(owner)
         P0 = p["P0"]
         if isinstance(P0, str):
             if P0 != "diffuse":
