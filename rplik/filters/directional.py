@@ -27,7 +27,16 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from rplik.filters._kernels import static_dim
-from rplik.filters._kernels.step import diagonal_finite, store_matrix
+from rplik.filters._kernels.frame import (
+    copy_matrix,
+    gain_step,
+    innovation,
+    quad_form,
+    run_done,
+    sample_finite,
+    store_matrix,
+    symmetric_downdate,
+)
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout, covariance_from
@@ -59,50 +68,22 @@ def df_run(X, P, mu, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, G, m_static):
     store_P = Ps.shape[0] == n
     for k in range(n):
         if k == n - 1:
-            for i in range(M):
-                for j in range(M):
-                    Pp_last[i, j] = P[i, j]
-        r = 0.0
-        for i in range(M):
-            a = 0.0
-            for j in range(M):
-                a += P[i, j] * H2[k, j]
-            G[i] = a
-            r += H2[k, i] * a
+            copy_matrix(Pp_last, P, M)
+        r = quad_form(P, H2, k, G, M)
         if not r >= 0.0:  # hᵀ P h < 0 (or NaN): P is no longer positive semi-definite
             return k
         inv = 1.0 / (1.0 + r)
-        for c in range(q):
-            e = Z2[k, c]
-            for j in range(M):
-                e -= H2[k, j] * X[j, c]
-            Ys[k, c] = e
-        for i in range(M):
-            ki = G[i] * inv
-            Ks[k, i, 0] = ki
-            for c in range(q):
-                X[i, c] += ki * Ys[k, c]
-                xs[k, i, c] = X[i, c]
+        innovation(Z2, H2, k, X, Ys, k, M, q)
+        check = r + gain_step(X, G, inv, Ks, Ys, xs, k, M, q)
         if r > 0.0:
             beta = mu - (1.0 - mu) / r
-            coef = beta * inv / mu
-            for i in range(M):
-                gi = coef * G[i]
-                for j in range(i, M):
-                    v = P[i, j] - gi * G[j]
-                    P[i, j] = v
-                    P[j, i] = v
+            symmetric_downdate(P, beta * inv / mu, G, G, M)
         Ss[k, 0, 0] = 1.0 + r
-        check = r
-        for c in range(q):
-            check += Ys[k, c] + X[0, c]
-        if not np.isfinite(check):
+        if not sample_finite(check, Ys, k, q):
             return k
         if store_P:
             store_matrix(Ps, k, P, M)
-    if not diagonal_finite(P, M):
-        return n - 1
-    return -1
+    return run_done(P, M, n)
 
 
 class DirectionalForgettingRLS(RecursiveEstimator):

@@ -22,6 +22,7 @@ from numba import njit
 from numpy.typing import ArrayLike
 
 from rplik.filters._kernels import static_dim
+from rplik.filters._kernels.frame import gain_step, innovation, sample_finite
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout
@@ -51,21 +52,10 @@ def gradient_run(X, mu, bias, normalized, Z2, H2, xs, Ks, Ys, Ss, m_static):
             for j in range(M):
                 hh += H2[k, j] * H2[k, j]
             g = mu / hh
-        for c in range(q):
-            e = Z2[k, c]
-            for j in range(M):
-                e -= H2[k, j] * X[j, c]
-            Ys[k, c] = e
-        check = 0.0
-        for i in range(M):
-            ki = g * H2[k, i]
-            Ks[k, i, 0] = ki
-            for c in range(q):
-                X[i, c] += ki * Ys[k, c]
-                xs[k, i, c] = X[i, c]
-                check += X[i, c]
+        innovation(Z2, H2, k, X, Ys, k, M, q)
+        check = gain_step(X, H2[k], g, Ks, Ys, xs, k, M, q)
         Ss[k, 0, 0] = np.nan
-        if not np.isfinite(check):
+        if not sample_finite(check, Ys, k, q):
             return k
     return -1
 

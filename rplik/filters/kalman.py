@@ -22,7 +22,16 @@ from numpy.typing import ArrayLike, NDArray
 from rplik._validation import as_finite_array, check_positive
 from rplik.exceptions import ParameterError
 from rplik.filters._kernels import static_dim
-from rplik.filters._kernels.step import diagonal_finite, store_matrix
+from rplik.filters._kernels.frame import (
+    copy_matrix,
+    gain_step,
+    innovation,
+    quad_form,
+    run_done,
+    sample_finite,
+    store_matrix,
+    symmetric_downdate,
+)
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout, covariance_from
@@ -56,47 +65,20 @@ def kalman_run(X, P, Q, R, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, W, m_static):
             for j in range(M):
                 P[i, j] += Q[i, j]
         if k == n - 1:
-            for i in range(M):
-                for j in range(M):
-                    Pp_last[i, j] = P[i, j]
-        s = R
-        for i in range(M):
-            a = 0.0
-            for j in range(M):
-                a += P[i, j] * H2[k, j]
-            W[i] = a
-            s += H2[k, i] * a
-        if not s - R >= 0.0:  # hᵀ P⁻ h < 0 (or NaN): P⁻ is no longer positive semi-definite
+            copy_matrix(Pp_last, P, M)
+        r = quad_form(P, H2, k, W, M)
+        if not r >= 0.0:  # hᵀ P⁻ h < 0 (or NaN): P⁻ is no longer positive semi-definite
             return k
-        inv_s = 1.0 / s
-        for c in range(q):
-            e = Z2[k, c]
-            for j in range(M):
-                e -= H2[k, j] * X[j, c]
-            Ys[k, c] = e
-        for i in range(M):
-            ki = W[i] * inv_s
-            Ks[k, i, 0] = ki
-            for c in range(q):
-                X[i, c] += ki * Ys[k, c]
-                xs[k, i, c] = X[i, c]
-        for i in range(M):
-            ki = Ks[k, i, 0]
-            for j in range(i, M):
-                v = P[i, j] - ki * W[j]
-                P[i, j] = v
-                P[j, i] = v
+        s = R + r
+        innovation(Z2, H2, k, X, Ys, k, M, q)
+        check = s + gain_step(X, W, 1.0 / s, Ks, Ys, xs, k, M, q)
+        symmetric_downdate(P, 1.0, Ks[k, :, 0], W, M)
         Ss[k, 0, 0] = s
-        check = s
-        for c in range(q):
-            check += Ys[k, c] + X[0, c]
-        if not np.isfinite(check):
+        if not sample_finite(check, Ys, k, q):
             return k
         if store_P:
             store_matrix(Ps, k, P, M)
-    if not diagonal_finite(P, M):
-        return n - 1
-    return -1
+    return run_done(P, M, n)
 
 
 class RandomWalkKalman(RecursiveEstimator):

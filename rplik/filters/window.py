@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import check_int
 from rplik.exceptions import ParameterError
-from rplik.filters._kernels.step import store_matrix
+from rplik.filters._kernels.frame import store_matrix
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator
 from rplik.filters.base import Layout

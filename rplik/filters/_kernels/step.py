@@ -13,19 +13,19 @@ import math
 
 from numba import njit
 
+from rplik.filters._kernels.frame import innovation
+
 __all__ = [
     "STATUS_NONFINITE_H",
     "STATUS_NONFINITE_STATE",
     "STATUS_NONFINITE_Z",
     "STATUS_OK",
     "all_finite",
-    "diagonal_finite",
     "effective_lambda",
     "loglik_S",
     "state_finite",
     "step_r1",
     "step_rows",
-    "store_matrix",
 ]
 
 STATUS_OK = 0
@@ -80,11 +80,7 @@ def step_r1(X, P, lam_k, Z2, H2, k, G, E2, ke, M, q):
         G[1, i] = a * inv_lam
         s += H2[k, i] * a
     inv_s = 1.0 / s
-    for c in range(q):
-        a = Z2[k, c]
-        for j in range(M):
-            a -= H2[k, j] * X[j, c]
-        E2[ke, c] = a
+    innovation(Z2, H2, k, X, E2, ke, M, q)
     for i in range(M):
         ki = G[0, i] * inv_s
         G[0, i] = ki
@@ -224,20 +220,3 @@ def state_finite(X, P):
             if not math.isfinite(X[i, c]):
                 return False
     return True
-
-
-@njit(inline="always", **_JIT)
-def diagonal_finite(P, M):
-    """True when the first ``M`` diagonal entries of ``P`` are finite."""
-    for i in range(M):
-        if not math.isfinite(P[i, i]):
-            return False
-    return True
-
-
-@njit(inline="always", **_JIT)
-def store_matrix(Ps, k, P, M):
-    """Copy ``P`` (M, M) into the history slot ``Ps[k]``."""
-    for i in range(M):
-        for j in range(M):
-            Ps[k, i, j] = P[i, j]
