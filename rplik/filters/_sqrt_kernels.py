@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from rplik.filters._srif import _p_ht, _rotate_in, _solve_x
+from rplik.filters._srif import _p_ht, _solve_x, rotate_in
 
 __all__ = ["STATUS_OVERFLOW", "sqrt_run"]
 
@@ -168,7 +168,7 @@ def sqrt_run(  # type: ignore[no-untyped-def]
                     h[i] = Hs[k, a, i]
                 for c in range(q):
                     b[c] = Zs[k, a, c]
-                _rotate_in(R, d, h, b)
+                rotate_in(R, d, h, b)
             full = _solve_x(R, d, X)
             if full:
                 _upper_inverse(R, L)  # C = R⁻¹ upper, stored as T = Cᵀ (lower)

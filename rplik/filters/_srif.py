@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["covariance", "fold_rows", "min_norm", "srif_run"]
+__all__ = ["covariance", "fold_rows", "min_norm", "rotate_in", "srif_run"]
 
 # -- the square-root information kernel -----------------------------------------------------------
 _EPS = float(np.finfo(float).eps)
@@ -31,8 +31,8 @@ def _full_rank(R):  # type: ignore[no-untyped-def]
     return top > 0.0 and low > 10.0 * M * _EPS * top
 
 
-@njit(cache=True, error_model="numpy")
-def _rotate_in(R, d, h, b):  # type: ignore[no-untyped-def]
+@njit(cache=True, error_model="numpy", inline="always")
+def rotate_in(R, d, h, b):  # type: ignore[no-untyped-def]
     """Fold the row ``[h | b]`` into ``[R | d]`` by Givens rotations (``h``, ``b`` are consumed)."""
     M = R.shape[0]
     q = d.shape[1]
@@ -144,7 +144,7 @@ def srif_run(R, d, x, Zs, Hs, sw, xs, K, Y, S, Ps, R_prev):  # type: ignore[no-u
                 h[i] = Hs[k, a, i] * sw[k]
             for c in range(q):
                 b[c] = Zs[k, a, c] * sw[k]
-            _rotate_in(R, d, h, b)
+            rotate_in(R, d, h, b)
         full = _solve_x(R, d, x)
         xs[k] = x
         if full:

@@ -26,17 +26,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from rplik.filters._kernels import static_dim
-from rplik.filters._kernels.frame import (
-    copy_matrix,
-    gain_step,
-    innovation,
-    quad_form,
-    run_done,
-    sample_finite,
-    store_matrix,
-    symmetric_downdate,
-)
+from rplik.filters._kernels import frame, static_dim
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout, covariance_from
@@ -68,22 +58,22 @@ def df_run(X, P, mu, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, G, m_static):
     store_P = Ps.shape[0] == n
     for k in range(n):
         if k == n - 1:
-            copy_matrix(Pp_last, P, M)
-        r = quad_form(P, H2, k, G, M)
+            frame.copy_matrix(Pp_last, P, M)
+        r = frame.quad_form(P, H2, k, G, M)
         if not r >= 0.0:  # hᵀ P h < 0 (or NaN): P is no longer positive semi-definite
             return k
         inv = 1.0 / (1.0 + r)
-        innovation(Z2, H2, k, X, Ys, k, M, q)
-        check = r + gain_step(X, G, inv, Ks, Ys, xs, k, M, q)
+        frame.innovation(Z2, H2, k, X, Ys, k, M, q)
+        check = r + frame.gain_step(X, G, inv, Ks, Ys, xs, k, M, q)
         if r > 0.0:
             beta = mu - (1.0 - mu) / r
-            symmetric_downdate(P, beta * inv / mu, G, G, M)
+            frame.symmetric_downdate(P, beta * inv / mu, G, G, M)
         Ss[k, 0, 0] = 1.0 + r
-        if not sample_finite(check, Ys, k, q):
+        if not frame.sample_finite(check, Ys, k, q):
             return k
         if store_P:
-            store_matrix(Ps, k, P, M)
-    return run_done(P, M, n)
+            frame.store_matrix(Ps, k, P, M)
+    return frame.run_done(P, M, n)
 
 
 class DirectionalForgettingRLS(RecursiveEstimator):

@@ -21,8 +21,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike
 
-from rplik.filters._kernels import static_dim
-from rplik.filters._kernels.frame import gain_step, innovation, sample_finite
+from rplik.filters._kernels import frame, static_dim
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout
@@ -52,10 +51,10 @@ def gradient_run(X, mu, bias, normalized, Z2, H2, xs, Ks, Ys, Ss, m_static):
             for j in range(M):
                 hh += H2[k, j] * H2[k, j]
             g = mu / hh
-        innovation(Z2, H2, k, X, Ys, k, M, q)
-        check = gain_step(X, H2[k], g, Ks, Ys, xs, k, M, q)
+        frame.innovation(Z2, H2, k, X, Ys, k, M, q)
+        check = frame.gain_step(X, H2[k], g, Ks, Ys, xs, k, M, q)
         Ss[k, 0, 0] = np.nan
-        if not sample_finite(check, Ys, k, q):
+        if not frame.sample_finite(check, Ys, k, q):
             return k
     return -1
 

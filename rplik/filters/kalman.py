@@ -21,17 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array, check_positive
 from rplik.exceptions import ParameterError
-from rplik.filters._kernels import static_dim
-from rplik.filters._kernels.frame import (
-    copy_matrix,
-    gain_step,
-    innovation,
-    quad_form,
-    run_done,
-    sample_finite,
-    store_matrix,
-    symmetric_downdate,
-)
+from rplik.filters._kernels import frame, static_dim
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout, covariance_from
@@ -65,20 +55,20 @@ def kalman_run(X, P, Q, R, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, W, m_static):
             for j in range(M):
                 P[i, j] += Q[i, j]
         if k == n - 1:
-            copy_matrix(Pp_last, P, M)
-        r = quad_form(P, H2, k, W, M)
+            frame.copy_matrix(Pp_last, P, M)
+        r = frame.quad_form(P, H2, k, W, M)
         if not r >= 0.0:  # hᵀ P⁻ h < 0 (or NaN): P⁻ is no longer positive semi-definite
             return k
         s = R + r
-        innovation(Z2, H2, k, X, Ys, k, M, q)
-        check = s + gain_step(X, W, 1.0 / s, Ks, Ys, xs, k, M, q)
-        symmetric_downdate(P, 1.0, Ks[k, :, 0], W, M)
+        frame.innovation(Z2, H2, k, X, Ys, k, M, q)
+        check = s + frame.gain_step(X, W, 1.0 / s, Ks, Ys, xs, k, M, q)
+        frame.symmetric_downdate(P, 1.0, Ks[k, :, 0], W, M)
         Ss[k, 0, 0] = s
-        if not sample_finite(check, Ys, k, q):
+        if not frame.sample_finite(check, Ys, k, q):
             return k
         if store_P:
-            store_matrix(Ps, k, P, M)
-    return run_done(P, M, n)
+            frame.store_matrix(Ps, k, P, M)
+    return frame.run_done(P, M, n)
 
 
 class RandomWalkKalman(RecursiveEstimator):

@@ -37,6 +37,7 @@ from rplik.exceptions import ParameterError
 from rplik.filters._kernels.frame import store_matrix
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator
+from rplik.filters._srif import rotate_in
 from rplik.filters.base import Layout
 
 __all__ = ["SlidingWindowLS", "window_run"]
@@ -63,32 +64,19 @@ _MAX_RESIDUAL = 0.1
 
 
 @njit(inline="always", **_JIT)
+def _load(w, wz, h, z):
+    """Copy the row ``[hᵀ zᵀ]`` into the workspaces ``w``, ``wz`` (the rotations consume them)."""
+    for j in range(w.shape[0]):
+        w[j] = h[j]
+    for c in range(wz.shape[0]):
+        wz[c] = z[c]
+
+
+@njit(inline="always", **_JIT)
 def _givens_add(R, D, h, z, w, wz):
     """``[R D] ← triangular factor of [R D; hᵀ zᵀ]`` by Givens rotations (``w``, ``wz`` work)."""
-    M = R.shape[0]
-    q = D.shape[1]
-    for j in range(M):
-        w[j] = h[j]
-    for c in range(q):
-        wz[c] = z[c]
-    for i in range(M):
-        a = w[i]
-        if a == 0.0:
-            continue
-        r = R[i, i]
-        rho = math.hypot(r, a)
-        c_ = r / rho
-        s_ = a / rho
-        R[i, i] = rho
-        w[i] = 0.0
-        for j in range(i + 1, M):
-            rij = R[i, j]
-            R[i, j] = c_ * rij + s_ * w[j]
-            w[j] = c_ * w[j] - s_ * rij
-        for c in range(q):
-            dic = D[i, c]
-            D[i, c] = c_ * dic + s_ * wz[c]
-            wz[c] = c_ * wz[c] - s_ * dic
+    _load(w, wz, h, z)
+    rotate_in(R, D, w, wz)
 
 
 @njit(inline="always", **_JIT)
@@ -100,10 +88,7 @@ def _hyperbolic_remove(R, D, h, z, w, wz):
     """
     M = R.shape[0]
     q = D.shape[1]
-    for j in range(M):
-        w[j] = h[j]
-    for c in range(q):
-        wz[c] = z[c]
+    _load(w, wz, h, z)
     for i in range(M):
         a = w[i]
         if a == 0.0:
