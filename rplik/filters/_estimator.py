@@ -35,6 +35,9 @@ from rplik.filters.base import FilterResult, Layout, innovation_log_likelihood
 
 __all__ = ["Estimator", "same_value"]
 
+#: A float array (the histories and states the kernels fill).
+Array = NDArray[np.float64]
+
 
 class Estimator(Pausable, HyperParameters):
     """Base of every rplik estimator (not public): the protocol, around three hooks."""
@@ -328,14 +331,7 @@ class Estimator(Pausable, HyperParameters):
         """Run the kernel over ``Zs`` (n, r, q), ``Hm`` (n, r, M); commit; return the history."""
         raise NotImplementedError
 
-    def _commit_last(
-        self,
-        xs: NDArray[np.float64],
-        X_start: NDArray[np.float64],
-        Ks: NDArray[np.float64],
-        Ys: NDArray[np.float64],
-        Ss: NDArray[np.float64],
-    ) -> None:
+    def _commit_last(self, xs: Array, X_start: Array, Ks: Array, Ys: Array, Ss: Array) -> None:
         """The last step's ``x_prior``, ``K``, ``S`` and ``y`` from a run's histories."""
         lay = self._layout
         n = xs.shape[0]
@@ -349,16 +345,9 @@ class Estimator(Pausable, HyperParameters):
         return float(innovation_log_likelihood(self.y.reshape(1, -1), self.S[None])[0])
 
     def _history(
-        self,
-        xs: NDArray[np.float64],
-        X_start: NDArray[np.float64],
-        Ps: NDArray[np.float64] | None,
-        Ks: NDArray[np.float64],
-        Ys: NDArray[np.float64],
-        Ss: NDArray[np.float64],
-        Zs: NDArray[np.float64],
-        **meta: Any,
-    ) -> FilterResult:
+        self, xs: Array, X_start: Array, Ps: Array | None, Ks: Array, Ys: Array, Ss: Array,
+        Zs: Array, **meta: Any,
+    ) -> FilterResult:  # fmt: skip
         """The run's :class:`FilterResult` in public shapes."""
         lay = self._layout
         n = xs.shape[0]

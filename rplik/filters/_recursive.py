@@ -49,6 +49,18 @@ def scalar(value: Any, name: str, owner: str, low: float, high: float, closed: s
     return check_in_interval(value, name, low, high, owner, closed=closed)
 
 
+#: The numpydoc entries every single-row estimator's constructor shares: a class docstring
+#: names them ``%(dims)s`` and ``%(shared_regressor)s`` (filled in when the class is made).
+SHARED_DOC = {
+    "%(dims)s": """dim_x : int
+        Number of parameters ``M``.
+    dim_z : int, default 1
+        Number of outputs; several outputs must share one regressor row.""",
+    "%(shared_regressor)s": """shared_regressor : bool, default False
+        True when ``dim_z`` outputs share one regressor row (one ``x`` column per output).""",
+}
+
+
 class RecursiveEstimator(Estimator):
     """The kernel driver of the estimators with one regressor row per sample (not public).
 
@@ -68,6 +80,14 @@ class RecursiveEstimator(Estimator):
 
     #: Whether the method has a covariance ``P`` (the gradient methods have none).
     _has_P = True
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        doc = cls.__dict__.get("__doc__")
+        if doc:
+            for key, text in SHARED_DOC.items():
+                doc = doc.replace(key, text)
+            cls.__doc__ = doc
 
     # -- hyper-parameters -----------------------------------------------------------------------
     def _configure(self) -> None:

@@ -87,23 +87,23 @@ class Layout:
 
     def z_internal(self, z: ArrayLike) -> NDArray[np.float64]:
         """``z`` as an ``(r, q)`` float array (finiteness is checked by the kernel)."""
-        arr = self.real(z, "z", ".update")
-        if arr.shape not in self.z_ok:
-            raise ShapeError(
-                f"The 'z' argument of {self.owner}.update must have shape {self.z_shape}. "
-                f"Got shape {arr.shape} instead."
-            )
-        return arr.reshape(self.r, self.q)
+        return self._one(z, "z", self.z_ok, self.z_shape).reshape(self.r, self.q)
 
     def h_internal(self, H: ArrayLike) -> NDArray[np.float64]:
         """``H`` as an ``(r, M)`` float array."""
-        arr = self.real(H, "H", ".update")
-        if arr.shape not in self.h_ok:
+        return self._one(H, "H", self.h_ok, self.h_shape).reshape(self.r, self.M)
+
+    def _one(
+        self, value: ArrayLike, name: str, ok: frozenset[tuple[int, ...]], shape: tuple[int, ...]
+    ) -> NDArray[np.float64]:
+        """One sample's ``value`` as a float array of one of the ``ok`` shapes."""
+        arr = self.real(value, name, ".update")
+        if arr.shape not in ok:
             raise ShapeError(
-                f"The 'H' argument of {self.owner}.update must have shape {self.h_shape}. "
+                f"The '{name}' argument of {self.owner}.update must have shape {shape}. "
                 f"Got shape {arr.shape} instead."
             )
-        return arr.reshape(self.r, self.M)
+        return arr
 
     # -- whole sequences ----------------------------------------------------------------------
     def zs_internal(

@@ -52,28 +52,10 @@ def df_run(X, P, mu, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, G, m_static):
     or the first sample where the state is not finite or ``hᵀ P h < 0`` (``P`` lost positive
     definiteness).
     """
-    n = Z2.shape[0]
     M = len(m_static) if len(m_static) > 0 else P.shape[0]
-    q = X.shape[1]
-    store_P = Ps.shape[0] == n
-    for k in range(n):
-        if k == n - 1:
-            frame.copy_matrix(Pp_last, P, M)
-        r = frame.quad_form(P, H2, k, G, M)
-        if not r >= 0.0:  # hᵀ P h < 0 (or NaN): P is no longer positive semi-definite
-            return k
-        inv = 1.0 / (1.0 + r)
-        frame.innovation(Z2, H2, k, X, Ys, k, M, q)
-        check = r + frame.gain_step(X, G, inv, Ks, Ys, xs, k, M, q)
-        if r > 0.0:
-            beta = mu - (1.0 - mu) / r
-            frame.symmetric_downdate(P, beta * inv / mu, G, G, M)
-        Ss[k, 0, 0] = 1.0 + r
-        if not frame.sample_finite(check, Ys, k, q):
-            return k
-        if store_P:
-            frame.store_matrix(Ps, k, P, M)
-    return frame.run_done(P, M, n)
+    return frame.covariance_row_run(
+        X, P, P, 1.0, mu, False, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, G, M
+    )
 
 
 class DirectionalForgettingRLS(RecursiveEstimator):
@@ -81,10 +63,7 @@ class DirectionalForgettingRLS(RecursiveEstimator):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     lam : float, default 0.98
         Directional forgetting factor ``μ`` in (0, 1]: the fraction of the information along
         the current regressor that is kept (``μ = 1`` is RLS without forgetting).
@@ -92,8 +71,7 @@ class DirectionalForgettingRLS(RecursiveEstimator):
         Initial covariance (parameter units² per output unit²).
     x0 : array_like, optional
         Initial estimate (zeros by default).
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row.
+    %(shared_regressor)s
 
     Notes
     -----

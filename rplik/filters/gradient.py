@@ -78,10 +78,7 @@ class NormalizedGradient(_GradientBase):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     mu : float, default 1.0
         Adaptation gain ``μ`` (dimensionless), in (0, 2): the a-posteriori error is
         ``(1 - μ hᵀh / (b + hᵀh)) e``, so ``μ = 1``, ``b = 0`` fits each sample exactly and
@@ -91,8 +88,7 @@ class NormalizedGradient(_GradientBase):
         regressor. MATLAB's ``NormalizationBias``; padasip's ``eps``.
     x0 : array_like, optional
         Initial estimate (zeros by default).
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row.
+    %(shared_regressor)s
 
     Examples
     --------
@@ -137,18 +133,14 @@ class GradientEstimator(_GradientBase):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     mu : float
         Adaptation gain ``μ > 0`` (units of 1 / h²). The mean error converges when
         ``0 < μ < 2 / λ_max(E[h hᵀ])``; it is not normalised, so choose it for the scale of
         your regressors. MATLAB's ``AdaptationGain``; padasip's ``mu``.
     x0 : array_like, optional
         Initial estimate (zeros by default).
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row.
+    %(shared_regressor)s
 
     Examples
     --------

@@ -46,29 +46,10 @@ def kalman_run(X, P, Q, R, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, W, m_static):
     variance or state is not finite, or where ``hᵀ P⁻ h < 0`` (``P`` lost positive
     definiteness, as rounding can at extreme ``P0``).
     """
-    n = Z2.shape[0]
     M = len(m_static) if len(m_static) > 0 else P.shape[0]
-    q = X.shape[1]
-    store_P = Ps.shape[0] == n
-    for k in range(n):
-        for i in range(M):
-            for j in range(M):
-                P[i, j] += Q[i, j]
-        if k == n - 1:
-            frame.copy_matrix(Pp_last, P, M)
-        r = frame.quad_form(P, H2, k, W, M)
-        if not r >= 0.0:  # hᵀ P⁻ h < 0 (or NaN): P⁻ is no longer positive semi-definite
-            return k
-        s = R + r
-        frame.innovation(Z2, H2, k, X, Ys, k, M, q)
-        check = s + frame.gain_step(X, W, 1.0 / s, Ks, Ys, xs, k, M, q)
-        frame.symmetric_downdate(P, 1.0, Ks[k, :, 0], W, M)
-        Ss[k, 0, 0] = s
-        if not frame.sample_finite(check, Ys, k, q):
-            return k
-        if store_P:
-            frame.store_matrix(Ps, k, P, M)
-    return frame.run_done(P, M, n)
+    return frame.covariance_row_run(
+        X, P, Q, R, 1.0, True, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, W, M
+    )
 
 
 class RandomWalkKalman(RecursiveEstimator):
@@ -76,10 +57,7 @@ class RandomWalkKalman(RecursiveEstimator):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     Q : float, array_like (M,) or (M, M), default 0
         Process-noise covariance of the parameter random walk per sample (parameter units²).
         A scalar means ``Q I``, a vector a diagonal; ``Q = 0`` turns the drift off. MATLAB's
@@ -90,8 +68,7 @@ class RandomWalkKalman(RecursiveEstimator):
         Initial covariance (parameter units²). MATLAB's ``InitialParameterCovariance``.
     x0 : array_like, optional
         Initial estimate (zeros by default). MATLAB's ``InitialParameters``.
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row (one ``x`` column per output).
+    %(shared_regressor)s
 
     Notes
     -----

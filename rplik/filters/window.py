@@ -315,17 +315,13 @@ class SlidingWindowLS(RecursiveEstimator):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     window : int
         Window length ``L ≥ dim_x`` (samples). MATLAB's ``WindowLength``.
     x0 : array_like, optional
         Estimate held until the window first has full column rank (zeros by default).
         MATLAB's ``InitialParameters``.
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row.
+    %(shared_regressor)s
 
     Notes
     -----

@@ -19,6 +19,7 @@ normal equations: the condition number stays that of ``A``). From the factors:
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -29,7 +30,7 @@ from rplik.exceptions import ParameterError
 from rplik.filters._srif import fold_rows
 from rplik.identification._linear import LinearFit, factor_rank_check
 
-__all__ = ["CHUNK_SAMPLES", "chunks", "fit_ls_chunked"]
+__all__ = ["CHUNK_SAMPLES", "LogChunks", "chunks", "fit_ls_chunked"]
 
 #: Samples per chunk: ``65 536 x 3 x 14`` regressor entries are 22 MB.
 CHUNK_SAMPLES = 65_536
@@ -47,21 +48,26 @@ def _combine(Rj: NDArray[np.float64], w: NDArray[np.float64]) -> NDArray[np.floa
     return fold_rows(np.zeros(Rj.shape[1:]), (Rj * w[:, None, None]).reshape(-1, Rj.shape[2]))
 
 
-class _Passes:
-    """Chunked passes over one log (the regressor is rebuilt per chunk and pass)."""
+@dataclass(frozen=True)
+class LogChunks:
+    """One log, passed over chunk by chunk (the regressor is rebuilt per chunk and pass).
 
-    def __init__(
-        self,
-        regressor: Callable[..., NDArray[np.float64]],
-        q: NDArray[np.float64],
-        qd: NDArray[np.float64],
-        qdd: NDArray[np.float64],
-        tau: NDArray[np.float64],
-        mask: NDArray[np.bool_],
-    ) -> None:
-        self.regressor, self.q, self.qd, self.qdd = regressor, q, qd, qdd
-        self.tau, self.mask = tau, mask
-        self.r = tau.shape[1]
+    ``regressor(q, qd, qdd, start=lo)`` gives the stacked rows ``(c, r, p)`` of samples ``lo``
+    to ``lo + c`` (``start`` only locates errors); ``q``, ``qd``, ``qdd``, ``tau`` are the motion
+    and the measured efforts ``(n, r)``, ``mask`` ``(n, r)`` the rows to use.
+    """
+
+    regressor: Callable[..., NDArray[np.float64]]
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    qdd: NDArray[np.float64]
+    tau: NDArray[np.float64]
+    mask: NDArray[np.bool_]
+
+    @property
+    def r(self) -> int:
+        """Number of joints (effort channels)."""
+        return int(self.tau.shape[1])
 
     def rows(self) -> Iterator[tuple[int, NDArray[np.float64], NDArray[np.float64]]]:
         """``(j, A_j, b_j)``: the used rows of joint ``j`` in each chunk."""
@@ -101,27 +107,14 @@ def _solve(R: NDArray[np.float64], d: NDArray[np.float64]) -> NDArray[np.float64
 
 
 def fit_ls_chunked(
-    regressor: Callable[..., NDArray[np.float64]],
-    q: NDArray[np.float64],
-    qd: NDArray[np.float64],
-    qdd: NDArray[np.float64],
-    tau: NDArray[np.float64],
-    mask: NDArray[np.bool_],
-    names: tuple[str, ...],
-    *,
-    weighting: str,
+    log: LogChunks, names: tuple[str, ...], *, weighting: str
 ) -> tuple[LinearFit, dict[str, Any]]:
     """Batch LS on the used rows, optionally Gautier-weighted per joint, in chunks.
 
     Parameters
     ----------
-    regressor : callable
-        ``regressor(q, qd, qdd, start=lo)`` gives the stacked rows ``(c, r, p)`` of samples
-        ``lo`` to ``lo + c`` (``start`` only locates errors).
-    q, qd, qdd, tau : numpy.ndarray, shape (n, r)
-        Motion and measured efforts.
-    mask : numpy.ndarray of bool, shape (n, r)
-        Rows to use.
+    log : LogChunks
+        The log and the rows to use.
     names : tuple of str
         Parameter names (for messages).
     weighting : {"none", "joint"}
@@ -135,9 +128,8 @@ def fit_ls_chunked(
         The weighting settings (``noise_std`` and ``row_weights`` for ``"joint"``).
     """
     p = len(names)
-    r = tau.shape[1]
-    passes = _Passes(regressor, q, qd, qdd, tau, mask)
-    Rj, n_j, excited, tss = passes.factors(p)
+    r = log.r
+    Rj, n_j, excited, tss = log.factors(p)
     n_rows = int(n_j.sum())
     if n_rows <= p:
         raise ParameterError(
@@ -159,7 +151,7 @@ def fit_ls_chunked(
                     "few to estimate its noise level for weighting='joint'. Use "
                     "weighting='none'."
                 )
-        ss0 = passes.residual_ss(beta0)
+        ss0 = log.residual_ss(beta0)
         sigma = np.empty(r)
         for j in range(r):
             rms = float(np.sqrt(tss[j] / n_j[j]))
@@ -170,7 +162,7 @@ def fit_ls_chunked(
     R = _combine(Rj, w) if weighting == "joint" and r > 1 else R0
     cond, cond_scaled = factor_rank_check(R[:p, :p], dead, names)
     beta = _solve(R[:p, :p], R[:p, p])
-    sigma2 = weighted_sum(w**2, passes.residual_ss(beta)) / (n_rows - p)
+    sigma2 = weighted_sum(w**2, log.residual_ss(beta)) / (n_rows - p)
     _, s, vt = np.linalg.svd(R[:p, :p])
     cov = sigma2 * (vt.T / s**2) @ vt
     cov = 0.5 * (cov + cov.T)

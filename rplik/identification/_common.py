@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from rplik._reduce import sum_of_squares
 from rplik._validation import as_finite_array, check_choice
 from rplik.exceptions import ParameterError, ShapeError
-from rplik.identification._chunked import fit_ls_chunked
+from rplik.identification._chunked import LogChunks, fit_ls_chunked
 from rplik.identification._linear import (
     METHODS,
     LinearFit,
@@ -151,7 +151,8 @@ def run_identification(
     check_choice(method, "method", METHODS)
     mask = friction_mask(qd, threshold)
     if method == "ls":
-        fit, extra = fit_ls_chunked(regressor, q, qd, qdd, tau, mask, names, weighting=weighting)
+        log = LogChunks(regressor, q, qd, qdd, tau, mask)
+        fit, extra = fit_ls_chunked(log, names, weighting=weighting)
     else:
         fit, extra = _fit_whole(
             regressor, q, qd, qdd, tau, mask, names, method, lam, P0, pso, seed, weighting

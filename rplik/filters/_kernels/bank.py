@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
+from rplik.filters._kernels.frame import start_state
 from rplik.filters._kernels.step import effective_lambda, state_finite, step_r1, step_rows
 
 __all__ = ["rls_bank_sse_r1", "rls_bank_sse_rows"]
@@ -39,12 +40,7 @@ def rls_bank_sse_r1(P0diag, lams, X0, Z2, H2, max_trace, k0, b0, b1, sse, work, 
     n = Z2.shape[0]
     for b in range(b0, b1):
         lam = lams[b]
-        for i in range(M):
-            for c in range(q):
-                X[i, c] = X0[i, c]
-            for j in range(M):
-                P[i, j] = 0.0
-            P[i, i] = P0diag[b, i]
+        start_state(X, P, X0, P0diag[b], M, q)
         for c in range(q):
             sse[b, c] = 0.0
         for k in range(n):
@@ -73,12 +69,7 @@ def rls_bank_sse_rows(P0diag, lams, X0, Zs, Hs, max_trace, k0, b0, b1, sse, work
     q = X0.shape[1]
     for b in range(b0, b1):
         lam = lams[b]
-        for i in range(M):
-            for c in range(q):
-                Xa[i, c] = X0[i, c]
-            for j in range(M):
-                Pa[i, j] = 0.0
-            Pa[i, i] = P0diag[b, i]
+        start_state(Xa, Pa, X0, P0diag[b], M, q)
         for a in range(r):
             for c in range(q):
                 sse[b, a, c] = 0.0

@@ -12,6 +12,7 @@ import math
 
 from numba import njit
 
+from rplik.filters._kernels.frame import copy_matrix, copy_state, store_matrix
 from rplik.filters._kernels.step import (
     STATUS_NONFINITE_H,
     STATUS_NONFINITE_STATE,
@@ -61,6 +62,16 @@ def static_dims(M: int, r: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
     return static_dim(M), static_dim(r)
 
 
+@njit(inline="always", **_JIT)
+def _input_status(Z, H):
+    """``STATUS_NONFINITE_Z`` / ``_H`` when ``Z`` or ``H`` holds NaN or infinity, else OK."""
+    if not all_finite(Z):
+        return STATUS_NONFINITE_Z
+    if not all_finite(H):
+        return STATUS_NONFINITE_H
+    return STATUS_OK
+
+
 @njit(**_JIT)
 def rls_step_r1(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, Zp, G, out):
     """One checked step with one regressor row ``H`` (1, M), outputs ``Z`` (1, q).
@@ -72,10 +83,9 @@ def rls_step_r1(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, Zp, G, out)
     ``H`` holds NaN or infinity (nothing written), or ``STATUS_NONFINITE_STATE`` when the new
     ``x`` or ``P`` is not finite (covariance wind-up).
     """
-    if not all_finite(Z):
-        return STATUS_NONFINITE_Z
-    if not all_finite(H):
-        return STATUS_NONFINITE_H
+    status = _input_status(Z, H)
+    if status != STATUS_OK:
+        return status
     lam_k = effective_lambda(P, lam, max_trace)
     M = P.shape[0]
     inv_lam = 1.0 / lam_k
@@ -109,10 +119,9 @@ def rls_step_rows(X, P, lam, max_trace, Z, H, Xn, Pn, Xp, Pp, K, Y, S, Zp, L, W,
     ``K`` is (M, r), ``S`` (r, r), ``Zp`` (r, q); ``L`` (r, r), ``W`` (M, r) and ``v`` (r,) are
     workspace.
     """
-    if not all_finite(Z):
-        return STATUS_NONFINITE_Z
-    if not all_finite(H):
-        return STATUS_NONFINITE_H
+    status = _input_status(Z, H)
+    if status != STATUS_OK:
+        return status
     lam_k = effective_lambda(P, lam, max_trace)
     M = P.shape[0]
     r = H.shape[0]
@@ -155,11 +164,7 @@ def rls_run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, Pp_last, last, 
     M = len(m_static) if len(m_static) > 0 else P.shape[0]
     q = len(q_static) if len(q_static) > 0 else X.shape[1]
     store_P = Ps.shape[0] == n
-    for i in range(M):
-        for c in range(q):
-            Xa[i, c] = X[i, c]
-        for j in range(M):
-            Pa[i, j] = P[i, j]
+    copy_state(Xa, Pa, X, P, M, q)
     lam_k = lam
     for k in range(n):
         if max_trace > 0.0:
@@ -184,16 +189,10 @@ def rls_run_r1(X, P, lam, max_trace, Z2, H2, xs, Ps, Ks, Y2, Ss, Pp_last, last, 
         if not math.isfinite(check):
             return k
         if store_P:
-            for i in range(M):
-                for j in range(M):
-                    Ps[k, i, j] = Pa[i, j]
+            store_matrix(Ps, k, Pa, M)
     if not state_finite(Xa, Pa):
         return n - 1
-    for i in range(M):
-        for c in range(q):
-            X[i, c] = Xa[i, c]
-        for j in range(M):
-            P[i, j] = Pa[i, j]
+    copy_state(X, P, Xa, Pa, M, q)
     last[0] = lam_k
     last[1] = loglik_S(Ss[n - 1, 0, 0], Y2, n - 1)
     return -1
@@ -216,11 +215,7 @@ def rls_run_rows(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last
     q = X.shape[1]
     Xa, Xb, Xp, Pa, Pb, Pp, L, W, v = work
     store_P = Ps.shape[0] == n
-    for i in range(M):
-        for c in range(q):
-            Xa[i, c] = X[i, c]
-        for j in range(M):
-            Pa[i, j] = P[i, j]
+    copy_state(Xa, Pa, X, P, M, q)
     lam_k = lam
     ll = 0.0
     for k in range(n):
@@ -237,15 +232,9 @@ def rls_run_rows(X, P, lam, max_trace, Zs, Hs, xs, Ps, Ks, Ys, Ss, Pp_last, last
             for c in range(q):
                 xs[k, i, c] = Xa[i, c]
         if store_P:
-            for i in range(M):
-                for j in range(M):
-                    Ps[k, i, j] = Pa[i, j]
-    for i in range(M):
-        for c in range(q):
-            X[i, c] = Xa[i, c]
-        for j in range(M):
-            P[i, j] = Pa[i, j]
-            Pp_last[i, j] = Pp[i, j]
+            store_matrix(Ps, k, Pa, M)
+    copy_state(X, P, Xa, Pa, M, q)
+    copy_matrix(Pp_last, Pp, M)
     last[0] = lam_k
     last[1] = ll
     return -1
