@@ -13,8 +13,6 @@ import math
 
 from numba import njit
 
-from rplik.filters._kernels.frame import innovation
-
 __all__ = [
     "STATUS_NONFINITE_H",
     "STATUS_NONFINITE_STATE",
@@ -80,7 +78,11 @@ def step_r1(X, P, lam_k, Z2, H2, k, G, E2, ke, M, q):
         G[1, i] = a * inv_lam
         s += H2[k, i] * a
     inv_s = 1.0 / s
-    innovation(Z2, H2, k, X, E2, ke, M, q)
+    for c in range(q):  # written out, not frame.innovation: tests run this as plain Python
+        a = Z2[k, c]
+        for j in range(M):
+            a -= H2[k, j] * X[j, c]
+        E2[ke, c] = a
     for i in range(M):
         ki = G[0, i] * inv_s
         G[0, i] = ki
