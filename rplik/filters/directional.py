@@ -26,8 +26,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from rplik.filters._kernels import static_dim
-from rplik.filters._kernels.step import diagonal_finite, store_matrix
+from rplik.filters._kernels import frame, static_dim
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout, covariance_from
@@ -53,56 +52,10 @@ def df_run(X, P, mu, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, G, m_static):
     or the first sample where the state is not finite or ``hᵀ P h < 0`` (``P`` lost positive
     definiteness).
     """
-    n = Z2.shape[0]
     M = len(m_static) if len(m_static) > 0 else P.shape[0]
-    q = X.shape[1]
-    store_P = Ps.shape[0] == n
-    for k in range(n):
-        if k == n - 1:
-            for i in range(M):
-                for j in range(M):
-                    Pp_last[i, j] = P[i, j]
-        r = 0.0
-        for i in range(M):
-            a = 0.0
-            for j in range(M):
-                a += P[i, j] * H2[k, j]
-            G[i] = a
-            r += H2[k, i] * a
-        if not r >= 0.0:  # hᵀ P h < 0 (or NaN): P is no longer positive semi-definite
-            return k
-        inv = 1.0 / (1.0 + r)
-        for c in range(q):
-            e = Z2[k, c]
-            for j in range(M):
-                e -= H2[k, j] * X[j, c]
-            Ys[k, c] = e
-        for i in range(M):
-            ki = G[i] * inv
-            Ks[k, i, 0] = ki
-            for c in range(q):
-                X[i, c] += ki * Ys[k, c]
-                xs[k, i, c] = X[i, c]
-        if r > 0.0:
-            beta = mu - (1.0 - mu) / r
-            coef = beta * inv / mu
-            for i in range(M):
-                gi = coef * G[i]
-                for j in range(i, M):
-                    v = P[i, j] - gi * G[j]
-                    P[i, j] = v
-                    P[j, i] = v
-        Ss[k, 0, 0] = 1.0 + r
-        check = r
-        for c in range(q):
-            check += Ys[k, c] + X[0, c]
-        if not np.isfinite(check):
-            return k
-        if store_P:
-            store_matrix(Ps, k, P, M)
-    if not diagonal_finite(P, M):
-        return n - 1
-    return -1
+    return frame.covariance_row_run(
+        X, P, P, 1.0, mu, False, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, G, M
+    )
 
 
 class DirectionalForgettingRLS(RecursiveEstimator):
@@ -110,10 +63,7 @@ class DirectionalForgettingRLS(RecursiveEstimator):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     lam : float, default 0.98
         Directional forgetting factor ``μ`` in (0, 1]: the fraction of the information along
         the current regressor that is kept (``μ = 1`` is RLS without forgetting).
@@ -121,8 +71,7 @@ class DirectionalForgettingRLS(RecursiveEstimator):
         Initial covariance (parameter units² per output unit²).
     x0 : array_like, optional
         Initial estimate (zeros by default).
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row.
+    %(shared_regressor)s
 
     Notes
     -----
@@ -167,7 +116,7 @@ class DirectionalForgettingRLS(RecursiveEstimator):
             dim_x=dim_x, dim_z=dim_z, lam=lam, P0=P0, x0=x0, shared_regressor=shared_regressor
         )
 
-    def _configure(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         mu = scalar(params["lam"], "lam", owner, 0.0, 1.0, "right")
         P0 = covariance_from(params["P0"], layout.M, owner)
         if params["x0"] is not None:

@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike
 
-from rplik.filters._kernels import static_dim
+from rplik.filters._kernels import frame, static_dim
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout
@@ -51,21 +51,10 @@ def gradient_run(X, mu, bias, normalized, Z2, H2, xs, Ks, Ys, Ss, m_static):
             for j in range(M):
                 hh += H2[k, j] * H2[k, j]
             g = mu / hh
-        for c in range(q):
-            e = Z2[k, c]
-            for j in range(M):
-                e -= H2[k, j] * X[j, c]
-            Ys[k, c] = e
-        check = 0.0
-        for i in range(M):
-            ki = g * H2[k, i]
-            Ks[k, i, 0] = ki
-            for c in range(q):
-                X[i, c] += ki * Ys[k, c]
-                xs[k, i, c] = X[i, c]
-                check += X[i, c]
+        frame.innovation(Z2, H2, k, X, Ys, k, M, q)
+        check = frame.gain_step(X, H2[k], g, Ks, Ys, xs, k, M, q)
         Ss[k, 0, 0] = np.nan
-        if not np.isfinite(check):
+        if not frame.sample_finite(check, Ys, k, q):
             return k
     return -1
 
@@ -89,10 +78,7 @@ class NormalizedGradient(_GradientBase):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     mu : float, default 1.0
         Adaptation gain ``μ`` (dimensionless), in (0, 2): the a-posteriori error is
         ``(1 - μ hᵀh / (b + hᵀh)) e``, so ``μ = 1``, ``b = 0`` fits each sample exactly and
@@ -102,8 +88,7 @@ class NormalizedGradient(_GradientBase):
         regressor. MATLAB's ``NormalizationBias``; padasip's ``eps``.
     x0 : array_like, optional
         Initial estimate (zeros by default).
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row.
+    %(shared_regressor)s
 
     Examples
     --------
@@ -135,7 +120,7 @@ class NormalizedGradient(_GradientBase):
             dim_x=dim_x, dim_z=dim_z, mu=mu, bias=bias, x0=x0, shared_regressor=shared_regressor
         )
 
-    def _configure(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         mu = scalar(params["mu"], "mu", owner, 0.0, 2.0, "neither")
         bias = scalar(params["bias"], "bias", owner, 0.0, np.inf, "both")
         if params["x0"] is not None:
@@ -148,18 +133,14 @@ class GradientEstimator(_GradientBase):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     mu : float
         Adaptation gain ``μ > 0`` (units of 1 / h²). The mean error converges when
         ``0 < μ < 2 / λ_max(E[h hᵀ])``; it is not normalised, so choose it for the scale of
         your regressors. MATLAB's ``AdaptationGain``; padasip's ``mu``.
     x0 : array_like, optional
         Initial estimate (zeros by default).
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row.
+    %(shared_regressor)s
 
     Examples
     --------
@@ -186,7 +167,7 @@ class GradientEstimator(_GradientBase):
     ) -> None:
         super().__init__(dim_x=dim_x, dim_z=dim_z, mu=mu, x0=x0, shared_regressor=shared_regressor)
 
-    def _configure(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         mu = scalar(params["mu"], "mu", owner, 0.0, np.inf, "neither")
         if params["x0"] is not None:
             layout.x_internal(params["x0"], "x0")

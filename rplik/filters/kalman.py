@@ -21,8 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from rplik._validation import as_finite_array, check_positive
 from rplik.exceptions import ParameterError
-from rplik.filters._kernels import static_dim
-from rplik.filters._kernels.step import diagonal_finite, store_matrix
+from rplik.filters._kernels import frame, static_dim
 from rplik.filters._params import HyperParameter
 from rplik.filters._recursive import RecursiveEstimator, scalar
 from rplik.filters.base import Layout, covariance_from
@@ -47,56 +46,10 @@ def kalman_run(X, P, Q, R, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, W, m_static):
     variance or state is not finite, or where ``hᵀ P⁻ h < 0`` (``P`` lost positive
     definiteness, as rounding can at extreme ``P0``).
     """
-    n = Z2.shape[0]
     M = len(m_static) if len(m_static) > 0 else P.shape[0]
-    q = X.shape[1]
-    store_P = Ps.shape[0] == n
-    for k in range(n):
-        for i in range(M):
-            for j in range(M):
-                P[i, j] += Q[i, j]
-        if k == n - 1:
-            for i in range(M):
-                for j in range(M):
-                    Pp_last[i, j] = P[i, j]
-        s = R
-        for i in range(M):
-            a = 0.0
-            for j in range(M):
-                a += P[i, j] * H2[k, j]
-            W[i] = a
-            s += H2[k, i] * a
-        if not s - R >= 0.0:  # hᵀ P⁻ h < 0 (or NaN): P⁻ is no longer positive semi-definite
-            return k
-        inv_s = 1.0 / s
-        for c in range(q):
-            e = Z2[k, c]
-            for j in range(M):
-                e -= H2[k, j] * X[j, c]
-            Ys[k, c] = e
-        for i in range(M):
-            ki = W[i] * inv_s
-            Ks[k, i, 0] = ki
-            for c in range(q):
-                X[i, c] += ki * Ys[k, c]
-                xs[k, i, c] = X[i, c]
-        for i in range(M):
-            ki = Ks[k, i, 0]
-            for j in range(i, M):
-                v = P[i, j] - ki * W[j]
-                P[i, j] = v
-                P[j, i] = v
-        Ss[k, 0, 0] = s
-        check = s
-        for c in range(q):
-            check += Ys[k, c] + X[0, c]
-        if not np.isfinite(check):
-            return k
-        if store_P:
-            store_matrix(Ps, k, P, M)
-    if not diagonal_finite(P, M):
-        return n - 1
-    return -1
+    return frame.covariance_row_run(
+        X, P, Q, R, 1.0, True, Z2, H2, xs, Ps, Ks, Ys, Ss, Pp_last, W, M
+    )
 
 
 class RandomWalkKalman(RecursiveEstimator):
@@ -104,10 +57,7 @@ class RandomWalkKalman(RecursiveEstimator):
 
     Parameters
     ----------
-    dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.
+    %(dims)s
     Q : float, array_like (M,) or (M, M), default 0
         Process-noise covariance of the parameter random walk per sample (parameter units²).
         A scalar means ``Q I``, a vector a diagonal; ``Q = 0`` turns the drift off. MATLAB's
@@ -118,8 +68,7 @@ class RandomWalkKalman(RecursiveEstimator):
         Initial covariance (parameter units²). MATLAB's ``InitialParameterCovariance``.
     x0 : array_like, optional
         Initial estimate (zeros by default). MATLAB's ``InitialParameters``.
-    shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row (one ``x`` column per output).
+    %(shared_regressor)s
 
     Notes
     -----
@@ -167,7 +116,7 @@ class RandomWalkKalman(RecursiveEstimator):
             dim_x=dim_x, dim_z=dim_z, Q=Q, R=R, P0=P0, x0=x0, shared_regressor=shared_regressor
         )
 
-    def _configure(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
+    def _validated(self, params: dict[str, Any], layout: Layout, owner: str) -> dict[str, Any]:
         M = layout.M
         R = scalar(params["R"], "R", owner, 0.0, np.inf, "neither")
         Q = process_noise(params["Q"], M, owner)
