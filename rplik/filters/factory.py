@@ -102,7 +102,7 @@ def make_estimator(
     --------
     >>> from rplik.filters import make_estimator
     >>> make_estimator("rls", 4, 3, shared_regressor=True, P0=5.0)
-    RecursiveLeastSquares(dim_x=4, dim_z=3, lam=1.0, P0=5.0, shared_regressor=True, max_trace=None)
+    RecursiveLeastSquares(dim_x=4, dim_z=3, shared_regressor=True, lam=1.0, P0=5.0, x0=None, max_trace=None)
     >>> s = make_estimator("rlspso", 4).settings
     >>> s.n_particles, s.iters, s.n_runs, s.bounds, s.space
     (20, 10, 1, (0.01, 100000000.0), 'log')
