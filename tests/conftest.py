@@ -14,8 +14,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-import pytest
+# One BLAS thread per test process, set before numpy loads OpenBLAS here, and inherited by the
+# pytest-xdist workers and by every subprocess a test starts (``rplik`` runs, notebook kernels).
+# `-n 2` on two cores already runs two processes; each one's OpenBLAS adding a second thread that
+# spins while it waits made the small SVDs and solves of the tests up to 15x slower in CPU time
+# (a 210 x 77 SVD: 4 ms on one thread, 67 ms on two, the 2-core machine loaded) and starved the
+# other worker. An explicit setting in the environment wins (tests/test_reduce.py sets its own).
+for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 # ../shared beside the checkout; RPLIK_SHARED points elsewhere (e.g. from a git worktree).
