@@ -11,20 +11,25 @@ from rplik.filters import CusumDetector, SquareRootRLS, siegmund_arl
 
 
 def _run_lengths(h, drift, dim, n_paths, seed, max_len=50_000):
-    """Samples to the first alarm of n_paths independent two-sided CUSUMs on N(0, I) noise."""
+    """Samples to the first alarm of n_paths independent two-sided CUSUMs on N(0, I) noise.
+
+    Every step draws the noise of all n_paths (the same numbers whichever paths are left), but
+    only the paths still without an alarm are stepped.
+    """
     g = np.random.default_rng(seed)
     gp = np.zeros((n_paths, dim))
     gm = np.zeros((n_paths, dim))
     rl = np.full(n_paths, -1)
-    alive = np.ones(n_paths, bool)
+    alive = np.arange(n_paths)
     for k in range(max_len):
-        u = g.normal(size=(n_paths, dim))
+        u = g.normal(size=(n_paths, dim))[alive]
         gp = np.maximum(0.0, gp + u - drift)
         gm = np.maximum(0.0, gm - u - drift)
-        hit = alive & (np.maximum(gp, gm).max(axis=1) > h)
-        rl[hit] = k + 1
-        alive &= ~hit
-        if not alive.any():
+        hit = np.maximum(gp, gm).max(axis=1) > h
+        rl[alive[hit]] = k + 1
+        keep = ~hit
+        alive, gp, gm = alive[keep], gp[keep], gm[keep]
+        if alive.size == 0:
             break
     return rl
 
