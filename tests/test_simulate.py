@@ -172,10 +172,15 @@ def test_bad_reference_arrays_are_refused():
 
 
 def test_coulomb_friction_simulates_smoothly_and_feedforward_still_wins():
-    """Coulomb friction used to stall or wreck the integration (sign(qd) is discontinuous)."""
+    """Coulomb friction used to stall or wreck the integration (sign(qd) is discontinuous).
+
+    A quarter of the default helix at its speeds (5 s, 0.75 turns): every joint starts and stops
+    at rest, and joints 1 and 3 reverse once on the way; the 20 s helix (six reversals) took 4x
+    as long to show the same.
+    """
     from rplik.ctrl.plant import COULOMB_SMOOTHING, bias_forces
 
-    traj = helix(rate_hz=200.0)
+    traj = helix(rate_hz=200.0, duration=5.0, turns=0.75)
     arm = CylindricalManipulator(coulomb_friction=[1.5, 8.0, 5.0], viscous_friction=[0.5, 5, 5])
     pd_only = np.asarray(
         simulate(traj.t, traj.q, traj.qd, traj.qdd, arm=arm, controller="pd").rms_error()
