@@ -66,13 +66,19 @@ def test_every_file_exists_and_parses(quick_run: Path, reproduce_seed: int, tmp_
     assert _same_tables(quick_run, _quick(reproduce_seed, tmp_path))
 
 
-def test_same_seed_gives_identical_tables(tmp_path: Path) -> None:
-    assert _same_tables(_quick(7, tmp_path / "a"), _quick(7, tmp_path / "b"))
+@pytest.fixture(scope="module")
+def seed_7(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The quick tables of seed 7, computed once for the two seed tests (read-only)."""
+    return _quick(7, tmp_path_factory.mktemp("seed-7"))
 
 
-def test_another_seed_changes_the_noisy_table(tmp_path: Path) -> None:
-    a = pd.read_csv(_quick(7, tmp_path / "a") / "table4.csv").drop(columns="cost_s")
-    b = pd.read_csv(_quick(8, tmp_path / "b") / "table4.csv").drop(columns="cost_s")
+def test_same_seed_gives_identical_tables(seed_7: Path, tmp_path: Path) -> None:
+    assert _same_tables(seed_7, _quick(7, tmp_path))
+
+
+def test_another_seed_changes_the_noisy_table(seed_7: Path, tmp_path: Path) -> None:
+    a = pd.read_csv(seed_7 / "table4.csv").drop(columns="cost_s")
+    b = pd.read_csv(_quick(8, tmp_path) / "table4.csv").drop(columns="cost_s")
     assert not a.equals(b)
 
 
