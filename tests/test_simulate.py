@@ -175,8 +175,8 @@ def test_coulomb_friction_simulates_smoothly_and_feedforward_still_wins():
     """Coulomb friction used to stall or wreck the integration (sign(qd) is discontinuous).
 
     A quarter of the default helix at its speeds (5 s, 0.75 turns): every joint starts and stops
-    at rest, and joints 1 and 3 reverse once on the way; the 20 s helix (six reversals) took 4x
-    as long to show the same.
+    at rest, and joints 1 and 3 reverse once on the way; the default 20 s helix (six reversals)
+    simulated four times as long to show the same.
     """
     from rplik.ctrl.plant import COULOMB_SMOOTHING, bias_forces
 
