@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from rplik.exceptions import NonFiniteError, ShapeError, WorkspaceError
@@ -21,13 +21,19 @@ d3 = st.floats(0.0, 0.90)
 @pytest.mark.parametrize("geometry", GEOMETRIES)
 @settings(max_examples=200, deadline=None)
 @given(t=theta, b=d2, c=d3)
+@example(t=3.141592652589793, b=0.0, c=1e-9)  # the IK's joint 1 comes back as -pi
 def test_ik_of_fk_is_identity(geometry: str, t: float, b: float, c: float) -> None:
     arm = ARMS[geometry]
     q = np.array([t, b, c])
     # For Table 2, d3 = sqrt(px² + py² - a2²) is ill-conditioned at d3 -> 0: a rounding
     # error e in the radius becomes sqrt(2 a2 e) ~ 1e-9 m there (a property of the geometry).
     atol = 1e-7 if geometry == "table2" and c < 1e-3 else 1e-12
-    np.testing.assert_allclose(arm.ikine(arm.fkine(q)), q, rtol=0, atol=atol)
+    got = arm.ikine(arm.fkine(q))
+    # joint 1 is an angle: within atol of pi, its error may carry it to the other side, -pi
+    # (hypothesis found theta = pi - 1e-9 with d3 = 1e-9 on Table 2); compare it modulo 2 pi
+    turn = np.angle(np.exp(1j * (got[0] - q[0])))
+    assert abs(turn) <= atol
+    np.testing.assert_allclose(got[1:], q[1:], rtol=0, atol=atol)
 
 
 @pytest.mark.parametrize("geometry", GEOMETRIES)
