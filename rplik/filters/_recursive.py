@@ -51,14 +51,30 @@ def scalar(value: Any, name: str, owner: str, low: float, high: float, closed: s
 
 #: The numpydoc entries every single-row estimator's constructor shares: a class docstring
 #: names them ``%(dims)s`` and ``%(shared_regressor)s`` (filled in when the class is made).
+#: Each entry is written without the docstring's indentation: it takes the indentation of the
+#: line that names it (class docstrings are indented in the source, and dedented by the compiler
+#: from Python 3.13 on).
 SHARED_DOC = {
     "%(dims)s": """dim_x : int
-        Number of parameters ``M``.
-    dim_z : int, default 1
-        Number of outputs; several outputs must share one regressor row.""",
+    Number of parameters ``M``.
+dim_z : int, default 1
+    Number of outputs; several outputs must share one regressor row.""",
     "%(shared_regressor)s": """shared_regressor : bool, default False
-        True when ``dim_z`` outputs share one regressor row (one ``x`` column per output).""",
+    True when ``dim_z`` outputs share one regressor row (one ``x`` column per output).""",
 }
+
+
+def fill_shared_doc(doc: str) -> str:
+    """``doc`` with each :data:`SHARED_DOC` name replaced by its entry, at that line's indent."""
+    lines = []
+    for line in doc.split("\n"):
+        key = line.strip()
+        if key in SHARED_DOC:
+            indent = line[: len(line) - len(line.lstrip())]
+            lines += [indent + entry if entry else entry for entry in SHARED_DOC[key].split("\n")]
+        else:
+            lines.append(line)
+    return "\n".join(lines)
 
 
 class RecursiveEstimator(Estimator):
@@ -85,9 +101,7 @@ class RecursiveEstimator(Estimator):
         super().__init_subclass__(**kwargs)
         doc = cls.__dict__.get("__doc__")
         if doc:
-            for key, text in SHARED_DOC.items():
-                doc = doc.replace(key, text)
-            cls.__doc__ = doc
+            cls.__doc__ = fill_shared_doc(doc)
 
     # -- hyper-parameters -----------------------------------------------------------------------
     def _configure(self) -> None:

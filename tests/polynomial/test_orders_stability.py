@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from rplik.exceptions import ParameterError, ShapeError
@@ -113,14 +113,19 @@ def test_the_floating_point_recursion_decides_only_when_exact_arithmetic_agrees(
 
 @settings(max_examples=100, deadline=None)
 @given(roots_strategy)
+@example([(0.999, 0.5)])  # a pair on the bound
 def test_projection_is_stable_and_keeps_the_magnitude_shape(pairs):
     poly, radius = _poly(pairs)
     out = project_stable(poly)
     assert out[0] == 1.0 and out.shape == poly.shape
     assert is_stable(out)
     assert root_radius(out) <= 0.999 + 1e-3  # np.roots of a repeated root: sqrt(eps)-ish
-    if np.all(radius <= 0.999):
+    if np.all(radius <= 0.999 - 1e-6):
         np.testing.assert_array_equal(out, poly)  # a stable polynomial is left alone
+    elif np.all(radius <= 0.999):
+        # roots on the bound itself: np.roots may put one an ulp beyond it, and pulling it back
+        # rebuilds the coefficients (hypothesis: a pair at 0.999, angle 0.5, moved them 1 ulp)
+        np.testing.assert_allclose(out, poly, rtol=0, atol=1e-12)
     elif np.all(np.abs(radius - 1.0) > 1e-3) and np.all(radius > 1e-3):
         # reflecting r -> 1/conj(r) scales |P(e^{jw})| by a constant: the ratio is flat
         w = np.linspace(0.0, np.pi, 64)
